@@ -1,0 +1,55 @@
+"""Benchmark: trace + solve on 100², 300² and 1000² plain grids.
+
+Beside the vectorised tracer and solver, the literal pure-Python particle walk
+(engine.reference_tracer) runs on the same grids in the same process, so the
+ratio is meaningful on a shared, noisy machine. The naive walk is skipped on the
+largest grid unless --naive-all is given (it takes a minute or more there).
+
+    python bench/trace_solve.py [--repeat 3] [--naive-all]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from engine.grid import Grid
+from engine.grid_crossings import solve_grid
+from engine.reference_tracer import trace_naive
+from engine.tracer import trace
+
+
+def best_of(repeat: int, fn) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--naive-all", action="store_true")
+    args = parser.parse_args()
+    print(f"{'grid':>10} {'crossings':>10} {'trace s':>9} {'solve s':>9} {'total s':>9} "
+          f"{'naive s':>9} {'ratio':>7}")
+    for n in (100, 300, 1000):
+        grid = Grid(n, n)
+        t_trace = best_of(args.repeat, lambda g=grid: trace(g))
+        traced = trace(grid)
+        t_solve = best_of(args.repeat, lambda t=traced: solve_grid(t))
+        total = t_trace + t_solve
+        if n < 1000 or args.naive_all:
+            t_naive = best_of(1, lambda g=grid: trace_naive(g))
+            naive, ratio = f"{t_naive:9.3f}", f"{t_naive / t_trace:6.0f}×"
+        else:
+            naive, ratio = f"{'—':>9}", f"{'—':>7}"
+        print(f"{n:>4} × {n:<4}{traced.crossing_count:>10} {t_trace:9.3f} {t_solve:9.3f} "
+              f"{total:9.3f} {naive} {ratio}")
+    print("ratio = naive walk (trace only) / vectorised trace, same grid, same process")
+
+
+if __name__ == "__main__":
+    main()

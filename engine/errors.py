@@ -1,0 +1,39 @@
+"""The engine's one error family.
+
+Every error the engine raises on bad input or an impossible request derives from
+:class:`CelticError` (itself a ``ValueError``), so the service can map the whole
+family to problem-details responses in one place and the CLI to one-line messages.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+__all__ = ["CelticError", "CrossingConflict", "GeometryError", "GridError"]
+
+
+class CelticError(ValueError):
+    """Base class of every error the engine raises on bad input."""
+
+
+class GridError(CelticError):
+    """A grid or break pattern that is not well formed (size, site, mirror kind)."""
+
+
+class GeometryError(CelticError):
+    """A curve that cannot be built within its constraints (e.g. cord too wide)."""
+
+
+class CrossingConflict(CelticError):
+    """No alternating above/below assignment exists: a needed reservation is taken.
+
+    Attributes:
+        intersections: ids of the intersections whose constraints contradict
+            each other (at least one).
+        curves: ids of the curves that pass through those intersections.
+    """
+
+    def __init__(self, message: str, intersections: Sequence[int], curves: Sequence[int]):
+        super().__init__(message)
+        self.intersections = tuple(int(i) for i in intersections)
+        self.curves = tuple(int(c) for c in curves)

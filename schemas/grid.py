@@ -1,0 +1,70 @@
+"""The grid genotype: a p × q grid and its breaks (DESIGN.md §2)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+__all__ = ["MAX_GRID_SIZE", "Break", "GridGenotype"]
+
+#: Largest width or height a stored or rendered design may have.
+MAX_GRID_SIZE = 200
+
+Coordinate = Annotated[int, Field(ge=0, le=2 * MAX_GRID_SIZE)]
+
+
+class Break(BaseModel):
+    """A mirror placed at an internal site, in doubled coordinates.
+
+    ``mirror`` is ``"h"`` (horizontal mirror line) or ``"v"`` (vertical); when
+    omitted the break lies along its edge: ``"h"`` on a horizontal edge (Y even),
+    ``"v"`` on a vertical one.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    at: tuple[Coordinate, Coordinate] = Field(description="site (X, Y) in doubled coordinates")
+    mirror: Literal["h", "v"] | None = Field(default=None, description="mirror kind")
+
+    @property
+    def kind(self) -> str:
+        """The mirror kind, with the default applied."""
+        if self.mirror is not None:
+            return self.mirror
+        return "h" if self.at[1] % 2 == 0 else "v"
+
+
+class GridGenotype(BaseModel):
+    """``{"width": p, "height": q, "breaks": [...]}``: p columns, q rows of cells."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    width: int = Field(ge=1, le=MAX_GRID_SIZE, description="columns of cells")
+    height: int = Field(ge=1, le=MAX_GRID_SIZE, description="rows of cells")
+    breaks: list[Break] = Field(
+        default_factory=list,
+        max_length=2 * MAX_GRID_SIZE * MAX_GRID_SIZE,
+        description="mirrors at internal sites",
+    )
+
+    @model_validator(mode="after")
+    def _sites_are_internal_and_distinct(self) -> GridGenotype:
+        seen: set[tuple[int, int]] = set()
+        p2, q2 = 2 * self.width, 2 * self.height
+        for i, b in enumerate(self.breaks):
+            x, y = b.at
+            where = f"breaks[{i}].at = [{x}, {y}]"
+            if (x + y) % 2 == 0:
+                raise ValueError(f"{where} is not a site: X + Y must be odd")
+            if x > p2 or y > q2:
+                raise ValueError(
+                    f"{where} is outside the {self.width} × {self.height} grid "
+                    f"(0 ≤ X ≤ {p2}, 0 ≤ Y ≤ {q2})"
+                )
+            if x in (0, p2) or y in (0, q2):
+                raise ValueError(f"{where} is on the border: breaks go on internal sites")
+            if (x, y) in seen:
+                raise ValueError(f"{where} is a duplicate break")
+            seen.add((x, y))
+        return self

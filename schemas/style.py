@@ -1,0 +1,52 @@
+"""How a knotwork design is drawn: cord, gaps, outline, corners, colours."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+__all__ = ["Colour", "Style"]
+
+#: A colour as ``#rrggbb``; nothing else reaches the SVG.
+Colour = Annotated[str, Field(pattern=r"^#[0-9a-fA-F]{6}$", examples=["#2f6f4f"])]
+
+# An insular manuscript palette: verdigris, orpiment, red lead, lapis, folium, kermes.
+DEFAULT_PALETTE = ("#2f7d62", "#d9a521", "#c2452d", "#2c4f8a", "#6b3f7a", "#8f2d3b")
+
+
+class Style(BaseModel):
+    """Drawing parameters, in cell units unless stated.
+
+    The cord is ``cord_width`` wide with an ``outline_width`` edge line; where it
+    passes under another cord it stops ``gap`` short of the other's outline, and
+    at breaks and the border it keeps the same gap from the cord on the other
+    side. Corners at mirrors are ``rounded`` or ``pointed`` (Bain's sharp tips).
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    cord_width: float = Field(default=0.36, ge=0.05, le=0.45)
+    outline_width: float = Field(default=0.04, ge=0.0, le=0.1)
+    gap: float = Field(default=0.08, ge=0.0, le=0.2)
+    corner: Literal["rounded", "pointed"] = "rounded"
+    palette: list[Colour] = Field(default_factory=lambda: list(DEFAULT_PALETTE), min_length=1,
+                                  max_length=16)
+    outline: Colour = "#1d1a16"
+    background: Colour = "#f4ecd8"
+    margin: float = Field(default=0.5, ge=0.0, le=5.0, description="cells around the grid")
+
+    @model_validator(mode="after")
+    def _corners_fit_in_a_cell(self) -> Style:
+        # A cord turning round a grid corner keeps (w + outline + gap) / 2 from both
+        # mirror lines; its radius there, 1/2 minus that, must stay at least w/2 or the
+        # inner edge folds. So 2w + outline + gap ≤ 1 (with a little room for the
+        # easing into the corner).
+        total = 2 * self.cord_width + self.outline_width + self.gap
+        if total > 0.92:
+            raise ValueError(
+                f"cord_width {self.cord_width}, outline_width {self.outline_width} and gap "
+                f"{self.gap} are too wide for the cells: 2·cord_width + outline_width + gap "
+                f"= {total:.3f} must be at most 0.92"
+            )
+        return self

@@ -1,0 +1,167 @@
+"""The ``celtic`` command line.
+
+``celtic render`` draws a design to SVG or PNG and ``celtic info`` describes its
+knot. A design comes from a JSON file (``-`` for standard input), from
+``--grid``/``--break`` options, or both (options override the file). Bad input
+ends with one line on standard error naming the problem and exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+from pydantic import ValidationError
+
+from engine.errors import CelticError
+from schemas.design import DesignGenotype
+
+__all__ = ["main"]
+
+MAX_PNG_SIZE = 4096
+
+
+class UsageError(Exception):
+    """Bad command-line input: reported in one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:  # one line, not argparse's usage block
+        raise UsageError(message)
+
+
+def _grid_size(text: str) -> tuple[int, int]:
+    try:
+        p, q = text.lower().split("x")
+        return int(p), int(q)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--grid wants PxQ such as 6x4, got {text!r}") from None
+
+
+def _break(text: str) -> dict[str, Any]:
+    parts = text.split(",")
+    try:
+        if len(parts) not in (2, 3):
+            raise ValueError
+        brk: dict[str, Any] = {"at": [int(parts[0]), int(parts[1])]}
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--break wants X,Y or X,Y,h|v, got {text!r}") from None
+    if len(parts) == 3:
+        brk["mirror"] = parts[2]
+    return brk
+
+
+def _add_design_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("design", nargs="?", help="design JSON file ({grid, style}); - reads stdin")
+    p.add_argument("--grid", type=_grid_size, metavar="PxQ", help="grid of P columns, Q rows")
+    p.add_argument("--break", dest="breaks", type=_break, action="append", default=[],
+                   metavar="X,Y[,h|v]", help="a break at site (X, Y) (repeatable)")
+    p.add_argument("--flip", action="store_true", help="mirror image of the over/under phase")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="celtic", description="Celtic Canvas: knotwork from grids with breaks")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    render = sub.add_parser("render", help="render a design to SVG or PNG")
+    _add_design_options(render)
+    render.add_argument("-o", "--output", help="OUT.svg or OUT.png (default: SVG on stdout)")
+    render.add_argument("--size", type=int, default=1024, help="PNG width in pixels (≤ 4096)")
+    info = sub.add_parser("info", help="describe a design's knot: cords, crossings, PD code")
+    _add_design_options(info)
+    info.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    info.add_argument("--no-pd", action="store_true", help="skip the PD code")
+    return parser
+
+
+def _load_design(args: argparse.Namespace) -> DesignGenotype:
+    doc: dict[str, Any] = {}
+    if args.design:
+        try:
+            text = sys.stdin.read() if args.design == "-" else Path(args.design).read_text()
+        except OSError as exc:
+            raise UsageError(f"cannot read {args.design}: {exc.strerror}") from None
+        try:
+            doc = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise UsageError(f"{args.design} is not JSON: {exc.msg} at line {exc.lineno}") from None
+        if not isinstance(doc, dict):
+            raise UsageError(f"{args.design} must hold a JSON object with a 'grid'")
+    elif args.grid is None:
+        raise UsageError("give a DESIGN.json or --grid PxQ")
+    grid = dict(doc.get("grid") or {}) if isinstance(doc.get("grid", {}), dict) else doc["grid"]
+    if args.grid is not None and isinstance(grid, dict):
+        grid["width"], grid["height"] = args.grid
+    if args.breaks and isinstance(grid, dict):
+        grid["breaks"] = list(grid.get("breaks") or []) + args.breaks
+    doc = {**doc, "grid": grid}
+    if args.flip:
+        doc["flip"] = True
+    return DesignGenotype.model_validate(doc)
+
+
+def _one_line(exc: ValidationError) -> str:
+    first = exc.errors()[0]
+    where = ".".join(str(p) for p in first["loc"]) or "design"
+    more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
+    return f"{where}: {first['msg']}{more}"
+
+
+def _run(args: argparse.Namespace) -> None:
+    from engine.knotwork import build, render_design_png, render_design_svg
+
+    design = _load_design(args)
+    knot = build(design)
+    if args.command == "info":
+        info = knot.info(with_pd=not args.no_pd)
+        if args.json:
+            print(json.dumps(info))
+        else:
+            for key in ("width", "height", "breaks", "cords", "open", "crossings", "free_loops"):
+                print(f"{key}: {info[key]}")
+            print(f"lengths: {' '.join(map(str, info['lengths']))}")
+            if not args.no_pd:
+                print(f"pd: {json.dumps(info['pd'])}")
+        return
+    out = args.output
+    if out and out.lower().endswith(".png"):
+        if not 1 <= args.size <= MAX_PNG_SIZE:
+            raise UsageError(f"--size must be between 1 and {MAX_PNG_SIZE} pixels, got {args.size}")
+        data = render_design_png(design, args.size, knot)
+        Path(out).write_bytes(data)
+    elif out is None or out.lower().endswith(".svg"):
+        svg = render_design_svg(design, knot)
+        if out is None:
+            sys.stdout.write(svg)
+        else:
+            Path(out).write_text(svg)
+    else:
+        raise UsageError(f"-o wants a name ending in .svg or .png, got {out!r}")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``celtic`` console script; returns the exit status."""
+    try:
+        args = _parser().parse_args(argv)
+        _run(args)
+    except UsageError as exc:
+        print(f"celtic: {exc}", file=sys.stderr)
+        return 2
+    except ValidationError as exc:
+        print(f"celtic: invalid design: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except CelticError as exc:
+        print(f"celtic: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"celtic: {exc.strerror or exc}: {getattr(exc, 'filename', '') or ''}".rstrip(": "),
+              file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
