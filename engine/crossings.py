@@ -21,6 +21,7 @@ then names the intersections and curves involved.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -186,7 +187,7 @@ def _odd_cycle(
     common = next(v for v in up_a if v in set(up_b))
     path = up_a[: up_a.index(common) + 1] + up_b[: up_b.index(common)][::-1]
     ids = [int(edge_id[edge])]
-    for u, v in zip(path, path[1:], strict=False):
+    for u, v in itertools.pairwise(path):
         ok = ((c1 == u) & (c2 == v)) | ((c1 == v) & (c2 == u))
         ok &= (x[c1] ^ x[c2]) == need
         ids.append(int(edge_id[np.flatnonzero(ok)[0]]))

@@ -22,7 +22,9 @@ def grids(draw, max_size: int = 8, min_size: int = 1, mirror_kinds: bool = True)
     p = draw(st.integers(min_size, max_size))
     q = draw(st.integers(min_size, max_size))
     sites = internal_sites(p, q)
-    chosen = draw(st.lists(st.sampled_from(sites), unique=True, max_size=len(sites))) if sites else []
+    chosen = []
+    if sites:
+        chosen = draw(st.lists(st.sampled_from(sites), unique=True, max_size=len(sites)))
     breaks = []
     for x, y in chosen:
         if mirror_kinds and draw(st.booleans()):

@@ -1,0 +1,42 @@
+"""Guide curves: the sampled-curve convention, curvature dynamics and standard segments."""
+
+from engine.curves.anchors import anchor_classes
+from engine.curves.assemble import CordCurve, cord_curve, cord_curves, cord_segments
+from engine.curves.dynamics import Pose, Segment, fit_segment, wrap_angle
+from engine.curves.sampled import SampledCurve, rotate_left
+from engine.curves.segments import (
+    CHAIN,
+    CROSS,
+    END,
+    SINGLE,
+    TIP,
+    CanonicalSamples,
+    SegmentStyle,
+    canonical_samples,
+    canonical_segment,
+    corner_curvatures,
+)
+
+__all__ = [
+    "CHAIN",
+    "CROSS",
+    "END",
+    "SINGLE",
+    "TIP",
+    "CanonicalSamples",
+    "CordCurve",
+    "Pose",
+    "SampledCurve",
+    "Segment",
+    "SegmentStyle",
+    "anchor_classes",
+    "canonical_samples",
+    "canonical_segment",
+    "cord_curve",
+    "cord_curves",
+    "cord_segments",
+    "corner_curvatures",
+    "fit_segment",
+    "rotate_left",
+    "wrap_angle",
+]

@@ -1,0 +1,269 @@
+"""Standard curve segments of a grid cord (seed §2, DESIGN.md §4).
+
+A traced cord is cut at one *anchor* per site visit; one standard segment joins
+the anchors of consecutive sites. Anchors:
+
+* **crossing** (class ``CROSS``): the site itself, heading along the step, κ = 0;
+* **rounded mirror** (``SINGLE``, ``END``, ``CHAIN``): the *apex* at distance
+  ``h`` from the mirror line, on the cord's side of it, on the perpendicular
+  through the site; heading parallel to the mirror; κ = sign(turn)·K(class).
+  The class counts the neighbouring visits that are mirrors turning the same
+  way (0 → ``SINGLE``, 1 → ``END``, 2 → ``CHAIN``);
+* **pointed tip** (``TIP``, pointed style, bounces between two crossings): the point at
+  distance ``h_p = (w/2 + ow/2)/cos β + gap/2`` from the mirror line, κ = 0,
+  arriving and leaving at angle β to the mirror line (a tangent kink).
+
+Segments are fitted once in a *canonical frame* — start site at the origin,
+step direction (1, 1) (chain code 1), end site at (½, ½) — and cached; every
+step of every cord is a rotation and translation of one of them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property, lru_cache
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from engine.curves.dynamics import Pose, Segment, fit_segment, wrap_angle
+from engine.errors import GeometryError
+
+__all__ = [
+    "CHAIN",
+    "CROSS",
+    "END",
+    "SINGLE",
+    "TIP",
+    "CanonicalSamples",
+    "SegmentStyle",
+    "canonical_samples",
+    "canonical_segment",
+    "corner_curvatures",
+]
+
+#: Anchor classes.
+CROSS, SINGLE, END, CHAIN, TIP = 0, 1, 2, 3, 4
+_STEP = math.pi / 4  # 45°: the unit of chain codes and turns
+#: Relative slack on the minimum-radius constraint (rounding of the fits).
+_KAPPA_SLACK = 1e-9
+
+
+def _kappa_limit(cord_width: float) -> float:
+    return 2.0 / cord_width
+
+
+def _apex_clearance(cord_width: float, outline_width: float, gap: float) -> float:
+    """h: the bands on either side of a mirror are exactly ``gap`` apart."""
+    return 0.5 * (cord_width + outline_width + gap)
+
+
+def _check_style(cord_width: float, h: float) -> None:
+    if cord_width <= 0.0:
+        raise GeometryError(f"cord width must be positive, got {cord_width}")
+    if h < cord_width / 2:
+        raise GeometryError(
+            f"apex clearance {h:.4f} < half the cord width {cord_width / 2:.4f}: "
+            "outline width and gap must not be negative"
+        )
+    if 0.5 - h < cord_width / 2:
+        raise GeometryError(
+            f"cord too wide for a cell: corner radius 0.5 − h = {0.5 - h:.4f} is below "
+            f"half the cord width {cord_width / 2:.4f} "
+            f"(h = (cord_width + outline_width + gap)/2 = {h:.4f}); "
+            "use cord_width + outline_width + gap ≤ 1 − cord_width"
+        )
+
+
+def _cross_to_apex(h: float, k: float) -> Segment:
+    """Canonical crossing → left-turning apex of a vertical mirror at (½, ½)."""
+    return fit_segment(Pose(0.0, 0.0, _STEP, 0.0), Pose(0.5 - h, 0.5, 2 * _STEP, k))
+
+
+def _corner(h: float, k0: float, k1: float) -> Segment:
+    """Canonical apex of an 'h' mirror at 0 → apex of a 'v' mirror at (½, ½), both left."""
+    return fit_segment(Pose(0.0, h, 0.0, k0), Pose(0.5 - h, 0.5, 2 * _STEP, k1))
+
+
+def _cost(segments: list[Segment], kmax: float) -> float:
+    over = sum(max(0.0, s.max_abs_kappa() - kmax) ** 2 for s in segments)
+    return sum(s.smoothness() for s in segments) + 1e6 * over
+
+
+@lru_cache(maxsize=64)
+def corner_curvatures(cord_width: float, h: float) -> tuple[float, float, float]:
+    """(K_single, K_end, K_chain) for apex clearance ``h`` and cord width ``w``.
+
+    * K_chain = 1/(½ − h): the circle through the four apexes of a 1 × 1 free
+      loop, so corner-to-corner pieces are exact arcs;
+    * K_single minimises ∫κ'² ds of the crossing → apex piece;
+    * K_end minimises ∫κ'² ds of crossing → apex(K) plus the symmetric corner
+      apex(K) → apex(K);
+
+    both bounded by |κ| ≤ 2/w everywhere on those pieces.
+
+    Raises:
+        GeometryError: when the style admits no such curvatures.
+    """
+    _check_style(cord_width, h)
+    kmax = _kappa_limit(cord_width)
+    k_chain = 1.0 / (0.5 - h)
+    opts = {"xatol": 1e-10, "maxiter": 200}
+
+    def single(k: float) -> float:
+        return _cost([_cross_to_apex(h, k)], kmax)
+
+    def end(k: float) -> float:
+        return _cost([_cross_to_apex(h, k), _corner(h, k, k)], kmax)
+
+    try:
+        r1 = minimize_scalar(single, bounds=(0.0, kmax), method="bounded", options=opts)
+        r2 = minimize_scalar(end, bounds=(0.0, kmax), method="bounded", options=opts)
+    except GeometryError as e:  # a fit failed inside the search
+        raise GeometryError(f"no corner curvature fits this style (h = {h:.4f}): {e}") from e
+    k_single, k_end = float(r1.x), float(r2.x)
+    pieces = [_cross_to_apex(h, k_single), _cross_to_apex(h, k_end), _corner(h, k_end, k_end)]
+    worst = max(s.max_abs_kappa() for s in pieces)
+    if worst > kmax * (1 + _KAPPA_SLACK):
+        raise GeometryError(
+            f"cord width {cord_width} too large: the smoothest corners need radius "
+            f"{1 / worst:.4f} < w/2 = {cord_width / 2:.4f}"
+        )
+    return k_single, k_end, k_chain
+
+
+@dataclass(frozen=True)
+class SegmentStyle:
+    """The style parameters that shape the standard segments (hashable: a cache key).
+
+    Attributes:
+        cord_width: w, the band width.
+        outline_width: ow, the width of the band's outline.
+        gap: the crossing gap; also the gap between two bands at a mirror.
+        corner: ``"rounded"`` or ``"pointed"``.
+        tip_angle: β in degrees, the angle between the arriving tangent and the
+            mirror line at a pointed tip (45° keeps the diagonal's angle).
+    """
+
+    cord_width: float = 0.36
+    outline_width: float = 0.04
+    gap: float = 0.08
+    corner: str = "rounded"
+    tip_angle: float = 45.0
+
+    def __post_init__(self) -> None:
+        if self.corner not in ("rounded", "pointed"):
+            raise GeometryError(f"unknown corner style {self.corner!r}: use 'rounded' or 'pointed'")
+        if not 0.0 < self.tip_angle < 90.0:
+            raise GeometryError(f"tip angle must lie in (0°, 90°), got {self.tip_angle}")
+        _check_style(self.cord_width, self.h)
+
+    @property
+    def h(self) -> float:
+        """Apex clearance from the mirror line."""
+        return _apex_clearance(self.cord_width, self.outline_width, self.gap)
+
+    @property
+    def beta(self) -> float:
+        return math.radians(self.tip_angle)
+
+    @property
+    def h_tip(self) -> float:
+        """Distance of a pointed tip from its mirror line."""
+        w, ow = self.cord_width, self.outline_width
+        return (w / 2 + ow / 2) / math.cos(self.beta) + self.gap / 2
+
+    @cached_property
+    def curvatures(self) -> tuple[float, float, float]:
+        """(K_single, K_end, K_chain)."""
+        return corner_curvatures(self.cord_width, self.h)
+
+    @property
+    def kappa_limit(self) -> float:
+        return _kappa_limit(self.cord_width)
+
+
+def anchor_pose(
+    site: np.ndarray, phi_in: float, turn: int, cls: int, style: SegmentStyle, *, leaving: bool
+) -> Pose:
+    """The anchor of a site visit.
+
+    Args:
+        site: the site in cell units (not doubled).
+        phi_in: heading of the arriving step (radians).
+        turn: turn at the site in units of 45° (0 at a crossing).
+        cls: anchor class (``CROSS`` … ``TIP``).
+        leaving: the pose of the segment leaving the anchor (True) or arriving.
+    """
+    x, y = float(site[0]), float(site[1])
+    if cls == CROSS:
+        if turn != 0:
+            raise ValueError("a crossing goes straight through")
+        return Pose(x, y, phi_in, 0.0)
+    sgn = 1.0 if turn > 0 else -1.0
+    psi = phi_in + turn * _STEP / 2  # bisector = the mirror line's direction
+    nx, ny = -math.sin(psi), math.cos(psi)
+    if cls == TIP:
+        d = sgn * style.h_tip
+        heading = psi + sgn * style.beta if leaving else psi - sgn * style.beta
+        return Pose(x + d * nx, y + d * ny, heading, 0.0)
+    d = sgn * style.h
+    return Pose(x + d * nx, y + d * ny, psi, sgn * style.curvatures[cls - 1])
+
+
+@lru_cache(maxsize=1024)
+def canonical_segment(turn0: int, cls0: int, turn1: int, cls1: int, style: SegmentStyle) -> Segment:
+    """The standard segment of a step with chain code 1 from site (0, 0) to (½, ½).
+
+    Args:
+        turn0, cls0: turn (45° units) and anchor class at the start site.
+        turn1, cls1: the same at the end site.
+        style: the segment style.
+
+    Raises:
+        GeometryError: if the segment cannot be fitted or breaks |κ| ≤ 2/w.
+    """
+    phi = _STEP  # chain code 1
+    start = anchor_pose(np.zeros(2), phi - turn0 * _STEP, turn0, cls0, style, leaving=True)
+    end = anchor_pose(np.array([0.5, 0.5]), phi, turn1, cls1, style, leaving=False)
+    if cls0 == CROSS and cls1 == CROSS:
+        return Segment(0.0, 0.0, phi, 0.0, 0.0, 0.0, 0.0, math.sqrt(0.5))
+    seg = fit_segment(start, end, turn=wrap_angle(end.heading - start.heading))
+    kmax = style.kappa_limit
+    if seg.max_abs_kappa() > kmax * (1 + _KAPPA_SLACK):
+        raise GeometryError(
+            f"standard segment (turn {turn0}, class {cls0}) → (turn {turn1}, class {cls1}) "
+            f"needs radius {1 / seg.max_abs_kappa():.4f} < w/2 = {style.cord_width / 2:.4f}: "
+            "reduce the cord width, outline or gap"
+        )
+    return seg
+
+
+@dataclass(frozen=True, eq=False)
+class CanonicalSamples:
+    """A canonical segment sampled at ``m + 1`` uniform arc lengths (both ends)."""
+
+    segment: Segment
+    s: np.ndarray
+    xy: np.ndarray
+    tangent: np.ndarray
+    kappa: np.ndarray
+
+    @property
+    def m(self) -> int:
+        return int(self.s.shape[0]) - 1
+
+
+@lru_cache(maxsize=1024)
+def canonical_samples(
+    turn0: int, cls0: int, turn1: int, cls1: int, style: SegmentStyle, spacing: float
+) -> CanonicalSamples:
+    """:func:`canonical_segment` sampled at spacing ≤ ``spacing`` (read-only arrays)."""
+    seg = canonical_segment(turn0, cls0, turn1, cls1, style)
+    m = max(2, math.ceil(seg.length / spacing - 1e-9))
+    smp = seg.sample(m)
+    arrays = [smp["s"], smp["xy"], smp["tangent"], smp["kappa"]]
+    for a in arrays:
+        a.setflags(write=False)
+    return CanonicalSamples(seg, *arrays)

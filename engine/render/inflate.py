@@ -1,0 +1,213 @@
+"""Inflation: a centre line becomes a band (DESIGN.md §4, "Inflation").
+
+The band's edges are the parallel curves ``c(s) ± ½·w(s)·N(s)``. Between
+samples the curve is smooth and the offset of every sample is kept; at a kink
+(a pointed tip, stored as two samples at one point with different tangents,
+see :mod:`engine.curves.sampled`) each edge is joined by intersecting the two
+offset tangent lines:
+
+* on the **outer** side of the turn the intersection is the miter point and is
+  inserted between the two offset samples;
+* on the **inner** side the offset samples that fall beyond the kink's bisector
+  are dropped and replaced by the intersection, so the inner edge has a clean
+  corner and never crosses itself.
+
+An :class:`Edge` keeps, for every point, the centre-line arc length ``u`` it
+belongs to, so a band can be cut at any arc length (:meth:`Band.slice`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from engine.curves.sampled import SampledCurve
+from engine.errors import GeometryError
+
+__all__ = ["MITER_LIMIT", "Band", "Edge", "inflate"]
+
+#: Longest miter, in half-widths, before the outer corner is bevelled instead
+#: (a 90° tip needs √2; only near-cusps exceed this).
+MITER_LIMIT = 4.0
+
+_SAME_POINT = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class Edge:
+    """One side of a band: points ``xy`` (K, 2) with centre-line arc lengths ``u`` (K,).
+
+    ``u`` is non-decreasing; K differs from the centre line's sample count by
+    the miter points inserted and the inner-corner samples dropped at kinks.
+    """
+
+    u: np.ndarray
+    xy: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Band:
+    """An inflated cord: its ``left`` and ``right`` edges (left of the direction of travel)."""
+
+    left: Edge
+    right: Edge
+    closed: bool
+    length: float
+    _unrolled: dict = field(default_factory=dict, init=False, repr=False)
+
+    def slice(
+        self, a: float, b: float, right: tuple[float, float] | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The two edges between centre-line arc lengths ``a < b``.
+
+        For a closed band the arc lengths may lie outside ``[0, length]`` (the
+        band is unrolled periodically) as long as ``b - a <= 2·length``; for an
+        open band they are clipped to ``[0, length]``.
+
+        Args:
+            a, b: the interval of the left edge (and of the right edge unless
+                ``right`` is given).
+            right: a different ``(a, b)`` for the right edge (slanted cut ends).
+
+        Returns:
+            ``(left, right)``, each (K, 2), running forward, with the end points
+            interpolated exactly at the interval's ends.
+        """
+        ra, rb = right if right is not None else (a, b)
+        return self._slice_edge("left", a, b), self._slice_edge("right", ra, rb)
+
+    def window(self, side: str, a: float, b: float) -> tuple[np.ndarray, np.ndarray]:
+        """The points of edge ``side`` ("left" or "right") with ``a <= u <= b``: ``(u, xy)``.
+
+        ``u`` is returned in the caller's (possibly unrolled) arc lengths.
+        """
+        u, xy, shift = self._located(side, a)
+        lo = np.searchsorted(u, a - shift, side="left")
+        hi = np.searchsorted(u, b - shift, side="right")
+        return u[lo:hi] + shift, xy[lo:hi]
+
+    def _slice_edge(self, side: str, a: float, b: float) -> np.ndarray:
+        u, xy, shift = self._located(side, a)
+        if not self.closed:
+            a, b = max(a, 0.0), min(b, self.length)
+        a, b = a - shift, b - shift
+        lo = np.searchsorted(u, a, side="right")
+        hi = np.searchsorted(u, b, side="left")
+        ends = np.array([a, b])
+        end_xy = np.stack([np.interp(ends, u, xy[:, 0]), np.interp(ends, u, xy[:, 1])], axis=-1)
+        return np.vstack([end_xy[:1], xy[lo:hi], end_xy[1:]])
+
+    def _located(self, side: str, a: float) -> tuple[np.ndarray, np.ndarray, float]:
+        """The edge's arrays and the whole number of turns to subtract from ``a``."""
+        u, xy = self._periodic(side)
+        shift = float(np.floor(a / self.length) * self.length) if self.closed else 0.0
+        return u, xy, shift
+
+    def _periodic(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+        """The edge's arrays, repeated over [-length, 3·length) for a closed band (cached)."""
+        if side not in self._unrolled:
+            edge: Edge = getattr(self, side)
+            if self.closed:
+                # Close the loop with its first point at u = length, then repeat.
+                u1 = np.append(edge.u, edge.u[0] + self.length)
+                xy1 = np.vstack([edge.xy, edge.xy[:1]])
+                u = np.concatenate([u1 + k * self.length for k in range(-1, 3)])
+                xy = np.vstack([xy1] * 4)
+            else:
+                u, xy = edge.u, edge.xy
+            self._unrolled[side] = (u, xy)
+        return self._unrolled[side]
+
+
+def inflate(curve: SampledCurve, width: float | np.ndarray) -> Band:
+    """Inflate ``curve`` into a band of (possibly varying) ``width``.
+
+    Args:
+        curve: the centre line, y up, cell units.
+        width: band width w, a float or one value per sample (N,), > 0.
+
+    Returns:
+        The :class:`Band`. Edge samples lie at exactly w/2 from their centre-line
+        sample along ±N, except the corner points at kinks.
+
+    Raises:
+        GeometryError: if a width is not positive or a listed kink is not a
+            pair of samples at one point.
+    """
+    n = len(curve)
+    half = np.broadcast_to(np.asarray(width, dtype=np.float64) / 2, (n,))
+    if n < 2 or not np.all(half > 0):
+        raise GeometryError("inflate needs at least two samples and a positive width")
+    offset = half[:, None] * curve.normal
+    sides = {}
+    for name, sign in (("left", 1.0), ("right", -1.0)):
+        sides[name] = _edge(curve, curve.xy + sign * offset, sign, half)
+    return Band(sides["left"], sides["right"], curve.closed, float(curve.length))
+
+
+def _kink_pairs(curve: SampledCurve) -> list[tuple[int, int]]:
+    """Normalise ``curve.kinks`` to (first, second) sample index pairs."""
+    n = len(curve)
+    pairs = []
+    for k in sorted(set(curve.kinks)):
+        for a in (k, k - 1):
+            b = a + 1
+            if curve.closed:
+                a, b = a % n, b % n
+            elif a < 0 or b >= n:
+                continue
+            if np.linalg.norm(curve.xy[a] - curve.xy[b]) <= _SAME_POINT:
+                pairs.append((a, b))
+                break
+        else:
+            raise GeometryError(f"kink at sample {k} is not two samples at one point")
+    return sorted(set(pairs))
+
+
+def _cross(p: np.ndarray, q: np.ndarray) -> float:
+    return float(p[0] * q[1] - p[1] * q[0])
+
+
+def _edge(curve: SampledCurve, pts: np.ndarray, sign: float, half: np.ndarray) -> Edge:
+    """Join one offset side at the kinks of ``curve``; see the module docstring."""
+    n = len(curve)
+    keep = np.ones(n, dtype=bool)
+    inserts: list[tuple[int, float, np.ndarray]] = []
+    tangent, xy = curve.tangent, curve.xy
+    for a, b in _kink_pairs(curve):
+        ta, tb, centre = tangent[a], tangent[b], xy[a]
+        turn = _cross(ta, tb)  # > 0: the curve turns left at the tip
+        if abs(turn) < 1e-9:
+            continue  # straight on (nothing to join) or a cusp (left as it is)
+        pa, pb = pts[a], pts[b]
+        corner = pa + (_cross(pb - pa, tb) / turn) * ta
+        if sign * turn < 0:  # outer side: miter point between the two offsets
+            if np.linalg.norm(corner - centre) <= MITER_LIMIT * half[a]:
+                inserts.append((b if b > a else n, float(curve.s[a]), corner))
+            continue
+        # Inner side: f < 0 on the incoming arm's side of the bisector, > 0 beyond.
+        bisector_normal = ta + tb
+        i, steps = a, 0
+        while steps < n and keep[i] and (pts[i] - centre) @ bisector_normal > 0:
+            keep[i] = False
+            i, steps = (i - 1) % n, steps + 1
+            if not curve.closed and i == n - 1:
+                break
+        j, steps = b, 0
+        while steps < n and keep[j] and (pts[j] - centre) @ bisector_normal < 0:
+            keep[j] = False
+            j, steps = (j + 1) % n, steps + 1
+            if not curve.closed and j == 0:
+                break
+        inserts.append((b if b > a else n, float(curve.s[a]), corner))
+    if not inserts:
+        return Edge(curve.s.copy(), pts)
+    positions = [p for p, _, _ in inserts]
+    u = np.insert(curve.s, positions, [s for _, s, _ in inserts])
+    out = np.insert(pts, positions, np.array([c for _, _, c in inserts]), axis=0)
+    kept = np.insert(keep, positions, True)
+    u, out = u[kept], out[kept]
+    # Offsets that land exactly on a corner point duplicate it: keep one.
+    moved = np.concatenate([[True], np.linalg.norm(np.diff(out, axis=0), axis=1) > _SAME_POINT])
+    return Edge(u[moved], out[moved])

@@ -1,0 +1,1 @@
+"""Golden-picture harness and the synthetic scenes it is tried on."""

@@ -1,0 +1,110 @@
+"""The celtic command line, run as a real subprocess."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+def celtic(*args: str, stdin: str | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "service.cli", *args],
+        capture_output=True,
+        text=True,
+        input=stdin,
+        timeout=120,
+    )
+
+
+def test_info_json_reports_the_knot() -> None:
+    run = celtic("info", "--grid", "2x3", "--json")
+    assert run.returncode == 0, run.stderr
+    info = json.loads(run.stdout)
+    assert info["width"] == 2 and info["height"] == 3
+    assert info["cords"] == 1 and info["crossings"] == 7 and info["free_loops"] == 0
+    assert info["open"] == 0 and info["lengths"] == [24]
+    assert len(info["pd"]) == 7 and all(len(x) == 4 for x in info["pd"])
+
+
+def test_info_with_breaks_and_no_pd() -> None:
+    run = celtic("info", "--grid", "2x1", "--break", "2,1", "--json", "--no-pd")
+    info = json.loads(run.stdout)
+    assert info["cords"] == 2 and info["free_loops"] == 2 and info["crossings"] == 0
+    assert info["pd"] == []
+
+
+def test_options_extend_a_design_file(tmp_path: Path) -> None:
+    design = tmp_path / "d.json"
+    design.write_text(json.dumps({"grid": {"width": 3, "height": 3, "breaks": [{"at": [3, 2]}]}}))
+    info = json.loads(celtic("info", str(design), "--break", "2,3", "--json").stdout)
+    assert info["breaks"] == 2 and info["crossings"] == 12 - 2
+
+
+def test_design_from_stdin() -> None:
+    run = celtic("info", "-", "--json", stdin=json.dumps({"grid": {"width": 4, "height": 4}}))
+    assert json.loads(run.stdout)["cords"] == 4
+
+
+def test_flip_changes_the_pd_code_not_the_counts() -> None:
+    a = json.loads(celtic("info", "--grid", "3x2", "--json").stdout)
+    b = json.loads(celtic("info", "--grid", "3x2", "--flip", "--json").stdout)
+    assert a["crossings"] == b["crossings"] and a["pd"] != b["pd"]
+
+
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        (["info"], "give a DESIGN.json or --grid"),
+        (["info", "--grid", "0x3"], "grid.width"),
+        (["info", "--grid", "axb"], "--grid wants PxQ"),
+        (["info", "--grid", "3x3", "--break", "2,2"], "not a site"),
+        (["info", "--grid", "3x3", "--break", "3,2,q"], "mirror"),
+        (["info", "--grid", "3x3", "--break", "0,1"], "on the border"),
+        (["info", "/no/such/design.json"], "cannot read /no/such/design.json"),
+        (["render", "--grid", "2x2", "-o", "out.gif"], "-o wants a name ending in .svg or .png"),
+        (["render", "--grid", "2x2", "-o", "out.png", "--size", "5000"], "--size must be"),
+        (["frobnicate"], "invalid choice"),
+    ],
+)
+def test_bad_input_is_one_line_and_status_2(args: list[str], expected: str, tmp_path: Path) -> None:
+    run = subprocess.run(
+        [sys.executable, "-m", "service.cli", *args],
+        capture_output=True, text=True, timeout=60, cwd=tmp_path,
+    )
+    assert run.returncode == 2
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1, run.stderr
+    assert expected in lines[0]
+    assert "Traceback" not in run.stderr
+
+
+def test_bad_json_file_is_one_line(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    run = celtic("info", str(bad))
+    assert run.returncode == 2 and "is not JSON" in run.stderr
+    assert len(run.stderr.strip().splitlines()) == 1
+
+
+def test_render_svg_and_png(tmp_path: Path) -> None:
+    svg = tmp_path / "k.svg"
+    png = tmp_path / "k.png"
+    assert celtic("render", "--grid", "3x2", "-o", str(svg)).returncode == 0
+    assert svg.read_text().lstrip().startswith("<")
+    run = celtic("render", "--grid", "3x2", "--break", "3,2", "-o", str(png), "--size", "300")
+    assert run.returncode == 0, run.stderr
+    data = png.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    assert int.from_bytes(data[16:20], "big") == 300  # IHDR width
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in EXAMPLES.glob("*.json")))
+def test_examples_render(name: str, tmp_path: Path) -> None:
+    run = celtic("render", str(EXAMPLES / name), "-o", str(tmp_path / "x.png"), "--size", "200")
+    assert run.returncode == 0, run.stderr
