@@ -60,6 +60,7 @@ class Knotwork:
                     curve=curve.curve,
                     crossing_s=curve.site_s[at],
                     above=self.solution.curve_states(cord.index).copy(),
+                    tips=curve.tips,
                 )
             )
         return out

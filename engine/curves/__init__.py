@@ -16,6 +16,7 @@ from engine.curves.segments import (
     canonical_segment,
     corner_curvatures,
 )
+from engine.curves.tips import Tips, tip_point
 
 __all__ = [
     "CHAIN",
@@ -29,6 +30,7 @@ __all__ = [
     "SampledCurve",
     "Segment",
     "SegmentStyle",
+    "Tips",
     "anchor_classes",
     "canonical_samples",
     "canonical_segment",
@@ -38,5 +40,6 @@ __all__ = [
     "corner_curvatures",
     "fit_segment",
     "rotate_left",
+    "tip_point",
     "wrap_angle",
 ]

@@ -9,11 +9,8 @@ are fitted (once per style, cached).
 
 Samples: each segment contributes its canonical samples without its end point
 (the next segment's start), so a closed curve does not repeat its first sample.
-A segment that *arrives* at a pointed tip keeps its end point: the tip is then
-stored twice (same position and arc length, arriving and leaving tangents) and
-the index of the first copy is listed in ``SampledCurve.kinks``. When the tip
-is the anchor of ``sites[0]``, the copy is the curve's last sample (at ``s =
-length``) and its twin is sample 0.
+Grid cords are G2 everywhere, so their ``kinks`` are empty; the pointed style
+reports its tips in :attr:`CordCurve.tips` for the renderer to sharpen.
 """
 
 from __future__ import annotations
@@ -26,7 +23,13 @@ import numpy as np
 from engine.curves.anchors import anchor_classes, blocked_tips, cyclic_neighbours
 from engine.curves.dynamics import Segment
 from engine.curves.sampled import SampledCurve
-from engine.curves.segments import TIP, SegmentStyle, canonical_samples, canonical_segment
+from engine.curves.segments import (
+    TIP,
+    SegmentStyle,
+    canonical_samples,
+    canonical_segment,
+)
+from engine.curves.tips import Tips, tip_point
 from engine.errors import GeometryError
 from engine.grid import Grid
 from engine.tracer import Cord, Trace
@@ -48,11 +51,13 @@ class CordCurve:
         site_s: (n,) arc length of the anchor of each site visit ``sites[k]``.
         segment_bounds: (n + 1,) arc lengths where the standard segments start
             and end: ``site_s`` followed by the total length.
+        tips: the pointed tips (pointed style only), see :class:`engine.curves.tips.Tips`.
     """
 
     curve: SampledCurve
     site_s: np.ndarray
     segment_bounds: np.ndarray
+    tips: Tips
 
 
 def _rotate(v: np.ndarray, c: float, s: float) -> np.ndarray:
@@ -81,7 +86,7 @@ def _classify(
     # Segment type of every step: (turn, class) at both of its sites.
     key = (((turns + 4) * _N_CLS + cls) * _N_TURN + turns[nxt] + 4) * _N_CLS + cls[nxt]
     ukeys, inv = np.unique(key, return_inverse=True)
-    return sizes, starts, sites, chain, ukeys, inv
+    return sizes, starts, sites, chain, ukeys, inv, cls, turns, prv
 
 
 def _decode(k: int) -> tuple[int, int, int, int]:
@@ -98,11 +103,10 @@ def _assemble(
         raise GeometryError(f"sample spacing must be positive, got {spacing}")
     if not cords:
         return []
-    sizes, starts, sites, chain, ukeys, inv = _classify(cords, style, grid)
+    sizes, starts, sites, chain, ukeys, inv, cls, turns, prv = _classify(cords, style, grid)
     tables = [canonical_samples(*_decode(k), style, float(spacing)) for k in ukeys.tolist()]
     m_u = np.array([t.m for t in tables], dtype=np.int64)
     len_u = np.array([t.segment.length for t in tables])
-    keep_end_u = np.array([k % _N_CLS == TIP for k in ukeys.tolist()])
     base_u = np.concatenate([[0], np.cumsum(m_u + 1)[:-1]])
     tab_s = np.concatenate([t.s for t in tables])
     tab_xy = np.concatenate([t.xy for t in tables])
@@ -121,7 +125,7 @@ def _assemble(
         cord_len[c] = cum[-1]
 
     # Gather the samples of every segment.
-    count = m_u[inv] + keep_end_u[inv]
+    count = m_u[inv]
     total = int(count.sum())
     seg_first = np.concatenate([[0], np.cumsum(count)[:-1]])
     seg_of = np.repeat(np.arange(count.shape[0]), count)
@@ -142,12 +146,12 @@ def _assemble(
     # Per cord views.
     sample_start = seg_first[starts]
     sample_stop = np.append(sample_start[1:], total)
-    tip_end = np.flatnonzero(keep_end_u[inv])
-    kink_at = seg_first[tip_end] + count[tip_end] - 1
-    kink_cord = np.searchsorted(starts, tip_end, side="right") - 1
-    kinks_by_cord: list[list[int]] = [[] for _ in cords]
-    for c, i in zip(kink_cord.tolist(), (kink_at - sample_start[kink_cord]).tolist(), strict=True):
-        kinks_by_cord[c].append(i)
+    # Pointed tips: the mirror's normal towards the cord is sign(turn) times the
+    # left normal of the mirror line's direction, the bisector of the turn.
+    is_tip = cls == TIP
+    psi = chain[prv] * (math.pi / 4) + turns * (math.pi / 8)
+    normal = np.sign(turns)[:, None] * np.stack([-np.sin(psi), np.cos(psi)], axis=1)
+    points = tip_point(sites, normal, style.gap)
 
     out = []
     for c, cord in enumerate(cords):
@@ -160,10 +164,11 @@ def _assemble(
             kappa=kappa[a:b],
             closed=bool(cord.closed),
             length=float(cord_len[c]),
-            kinks=tuple(kinks_by_cord[c]),
         )
         site_s = seg_s0[i0:i1]
-        out.append(CordCurve(curve, site_s, np.append(site_s, cord_len[c])))
+        here = np.flatnonzero(is_tip[i0:i1])
+        tips = Tips(site_s[here], points[i0 + here], normal[i0 + here])
+        out.append(CordCurve(curve, site_s, np.append(site_s, cord_len[c]), tips))
     return out
 
 
@@ -176,7 +181,7 @@ def cord_curve(
     gap: float = 0.08,
     corner: str = "rounded",
     spacing: float = 0.02,
-    tip_angle: float = 45.0,
+    tip_length: float = 0.12,
 ) -> CordCurve:
     """The smooth G2 guide curve of one traced cord.
 
@@ -189,14 +194,14 @@ def cord_curve(
             apexes keep ``h = (cord_width + outline_width + gap)/2`` from mirrors.
         corner: ``"rounded"`` or ``"pointed"`` (sharp tips at isolated bounces).
         spacing: largest arc-length spacing of the samples.
-        tip_angle: angle (degrees) between a pointed tip's tangents and its mirror.
+        tip_length: how far a pointed tip stands out beyond the rounded outline.
 
     Raises:
         GeometryError: if the style makes the curvature or clearance constraints impossible.
     """
     if not cord.closed:
         raise GeometryError("standard segments assemble closed grid cords only")
-    style = SegmentStyle(cord_width, outline_width, gap, corner, tip_angle)
+    style = SegmentStyle(cord_width, outline_width, gap, corner, tip_length)
     return _assemble([cord], style, spacing, grid)[0]
 
 
@@ -208,12 +213,12 @@ def cord_curves(
     gap: float = 0.08,
     corner: str = "rounded",
     spacing: float = 0.02,
-    tip_angle: float = 45.0,
+    tip_length: float = 0.12,
 ) -> list[CordCurve]:
     """The guide curves of every cord of ``trace``, in cord order (see :func:`cord_curve`)."""
     if any(not c.closed for c in trace.cords):
         raise GeometryError("standard segments assemble closed grid cords only")
-    style = SegmentStyle(cord_width, outline_width, gap, corner, tip_angle)
+    style = SegmentStyle(cord_width, outline_width, gap, corner, tip_length)
     return _assemble(list(trace.cords), style, spacing, trace.grid)
 
 
@@ -225,15 +230,15 @@ def cord_segments(
     outline_width: float = 0.04,
     gap: float = 0.08,
     corner: str = "rounded",
-    tip_angle: float = 45.0,
+    tip_length: float = 0.12,
 ) -> list[Segment]:
     """The standard segments of ``cord`` placed in the plane, one per step.
 
     Segment k runs from the anchor of ``sites[k]`` to that of ``sites[k + 1]``;
     these are the exact curves that :func:`cord_curve` samples.
     """
-    style = SegmentStyle(cord_width, outline_width, gap, corner, tip_angle)
-    _, _, sites, chain, ukeys, inv = _classify([cord], style, grid)
+    style = SegmentStyle(cord_width, outline_width, gap, corner, tip_length)
+    _, _, sites, chain, ukeys, inv, *_ = _classify([cord], style, grid)
     canon = [canonical_segment(*_decode(k), style) for k in ukeys.tolist()]
     out = []
     for k, u in enumerate(inv.tolist()):

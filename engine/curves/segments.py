@@ -9,9 +9,13 @@ the anchors of consecutive sites. Anchors:
   through the site; heading parallel to the mirror; κ = sign(turn)·K(class).
   The class counts the neighbouring visits that are mirrors turning the same
   way (0 → ``SINGLE``, 1 → ``END``, 2 → ``CHAIN``);
-* **pointed tip** (``TIP``, pointed style, bounces between two crossings): the point at
-  distance ``h_p = (w/2 + ow/2)/cos β + gap/2`` from the mirror line, κ = 0,
-  arriving and leaving at angle β to the mirror line (a tangent kink).
+* **pointed tip** (``TIP``, pointed style, bounces between two crossings): a
+  rounded apex like the others, but ``tip_length`` further from the mirror
+  (``h_tip = h + tip_length``) with its own curvature K_tip. The centre line
+  stays G2 with 45° crossings; the renderer draws the sharp point on the
+  band's outer edge, reaching back to the rounded apex's clearance (Bain's
+  pointed knotwork: the outer line comes to a point, the inner line stays
+  round). :func:`engine.curves.tips.tip_point` gives where that point goes.
 
 Segments are fitted once in a *canonical frame* — start site at the origin,
 step direction (1, 1) (chain code 1), end site at (½, ½) — and cached; every
@@ -41,6 +45,7 @@ __all__ = [
     "canonical_samples",
     "canonical_segment",
     "corner_curvatures",
+    "tip_curvature",
 ]
 
 #: Anchor classes.
@@ -133,6 +138,32 @@ def corner_curvatures(cord_width: float, h: float) -> tuple[float, float, float]
     return k_single, k_end, k_chain
 
 
+@lru_cache(maxsize=64)
+def tip_curvature(cord_width: float, h_tip: float) -> float:
+    """K_tip minimising ∫κ'² ds of the crossing → tip piece, with |κ| ≤ 2/w.
+
+    Raises:
+        GeometryError: when no tip of this height fits.
+    """
+    kmax = _kappa_limit(cord_width)
+    try:
+        best = minimize_scalar(
+            lambda k: _cost([_cross_to_apex(h_tip, k)], kmax),
+            bounds=(0.0, kmax),
+            method="bounded",
+            options={"xatol": 1e-10, "maxiter": 200},
+        )
+    except GeometryError as e:
+        raise GeometryError(f"no pointed tip fits this style (h_tip = {h_tip:.4f}): {e}") from e
+    k = float(best.x)
+    if _cross_to_apex(h_tip, k).max_abs_kappa() > kmax * (1 + _KAPPA_SLACK):
+        raise GeometryError(
+            f"pointed tips {h_tip:.4f} from their mirror need a radius below w/2: "
+            "reduce the cord width or the tip length"
+        )
+    return k
+
+
 @dataclass(frozen=True)
 class SegmentStyle:
     """The style parameters that shape the standard segments (hashable: a cache key).
@@ -142,21 +173,21 @@ class SegmentStyle:
         outline_width: ow, the width of the band's outline.
         gap: the crossing gap; also the gap between two bands at a mirror.
         corner: ``"rounded"`` or ``"pointed"``.
-        tip_angle: β in degrees, the angle between the arriving tangent and the
-            mirror line at a pointed tip (45° keeps the diagonal's angle).
+        tip_length: how far a pointed tip stands out beyond the rounded outline
+            (cell units): the tip's apex keeps ``h + tip_length`` from its mirror.
     """
 
     cord_width: float = 0.36
     outline_width: float = 0.04
     gap: float = 0.08
     corner: str = "rounded"
-    tip_angle: float = 45.0
+    tip_length: float = 0.12
 
     def __post_init__(self) -> None:
         if self.corner not in ("rounded", "pointed"):
             raise GeometryError(f"unknown corner style {self.corner!r}: use 'rounded' or 'pointed'")
-        if not 0.0 < self.tip_angle < 90.0:
-            raise GeometryError(f"tip angle must lie in (0°, 90°), got {self.tip_angle}")
+        if not 0.0 < self.tip_length <= 0.2:
+            raise GeometryError(f"tip length must lie in (0, 0.2] cells, got {self.tip_length}")
         _check_style(self.cord_width, self.h)
 
     @property
@@ -165,14 +196,14 @@ class SegmentStyle:
         return _apex_clearance(self.cord_width, self.outline_width, self.gap)
 
     @property
-    def beta(self) -> float:
-        return math.radians(self.tip_angle)
-
-    @property
     def h_tip(self) -> float:
-        """Distance of a pointed tip from its mirror line."""
-        w, ow = self.cord_width, self.outline_width
-        return (w / 2 + ow / 2) / math.cos(self.beta) + self.gap / 2
+        """Distance of a pointed tip's (rounded) apex from its mirror line."""
+        return self.h + self.tip_length
+
+    @cached_property
+    def tip_curvature(self) -> float:
+        """K_tip: the smoothest apex curvature of the crossing → tip piece."""
+        return tip_curvature(self.cord_width, self.h_tip)
 
     @cached_property
     def curvatures(self) -> tuple[float, float, float]:
@@ -206,8 +237,7 @@ def anchor_pose(
     nx, ny = -math.sin(psi), math.cos(psi)
     if cls == TIP:
         d = sgn * style.h_tip
-        heading = psi + sgn * style.beta if leaving else psi - sgn * style.beta
-        return Pose(x + d * nx, y + d * ny, heading, 0.0)
+        return Pose(x + d * nx, y + d * ny, psi, sgn * style.tip_curvature)
     d = sgn * style.h
     return Pose(x + d * nx, y + d * ny, psi, sgn * style.curvatures[cls - 1])
 

@@ -8,9 +8,12 @@ offset tangent lines:
 
 * on the **outer** side of the turn the intersection is the miter point and is
   inserted between the two offset samples;
-* on the **inner** side the offset samples that fall beyond the kink's bisector
-  are dropped and replaced by the intersection, so the inner edge has a clean
-  corner and never crosses itself.
+* on the **inner** side the two offset arms (which may bend near a tip) are
+  intersected as polylines: everything beyond their intersection point is
+  dropped and the point inserted, so the inner edge has a clean corner and
+  never crosses itself. Only where the arms do not meet within reach (a
+  near-cusp) is the intersection of the offset tangent lines used instead,
+  with the samples beyond the kink's bisector dropped.
 
 An :class:`Edge` keeps, for every point, the centre-line arc length ``u`` it
 belongs to, so a band can be cut at any arc length (:meth:`Band.slice`).
@@ -175,32 +178,27 @@ def _edge(curve: SampledCurve, pts: np.ndarray, sign: float, half: np.ndarray) -
     keep = np.ones(n, dtype=bool)
     inserts: list[tuple[int, float, np.ndarray]] = []
     tangent, xy = curve.tangent, curve.xy
-    for a, b in _kink_pairs(curve):
+    pairs = _kink_pairs(curve)
+    kinked = {i for pair in pairs for i in pair}
+    for a, b in pairs:
         ta, tb, centre = tangent[a], tangent[b], xy[a]
         turn = _cross(ta, tb)  # > 0: the curve turns left at the tip
         if abs(turn) < 1e-9:
             continue  # straight on (nothing to join) or a cusp (left as it is)
+        position = b if b > a else n
         pa, pb = pts[a], pts[b]
         corner = pa + (_cross(pb - pa, tb) / turn) * ta
         if sign * turn < 0:  # outer side: miter point between the two offsets
             if np.linalg.norm(corner - centre) <= MITER_LIMIT * half[a]:
-                inserts.append((b if b > a else n, float(curve.s[a]), corner))
+                inserts.append((position, float(curve.s[a]), corner))
             continue
-        # Inner side: f < 0 on the incoming arm's side of the bisector, > 0 beyond.
-        bisector_normal = ta + tb
-        i, steps = a, 0
-        while steps < n and keep[i] and (pts[i] - centre) @ bisector_normal > 0:
-            keep[i] = False
-            i, steps = (i - 1) % n, steps + 1
-            if not curve.closed and i == n - 1:
-                break
-        j, steps = b, 0
-        while steps < n and keep[j] and (pts[j] - centre) @ bisector_normal < 0:
-            keep[j] = False
-            j, steps = (j + 1) % n, steps + 1
-            if not curve.closed and j == 0:
-                break
-        inserts.append((b if b > a else n, float(curve.s[a]), corner))
+        met = _arms_meet(curve, pts, a, b, (MITER_LIMIT + 2) * half[a], kinked)
+        if met is not None:
+            dropped, corner = met
+            keep[dropped] = False
+        else:
+            _drop_beyond_bisector(curve, pts, keep, a, b, ta + tb)
+        inserts.append((position, float(curve.s[a]), corner))
     if not inserts:
         return Edge(curve.s.copy(), pts)
     positions = [p for p, _, _ in inserts]
@@ -211,3 +209,82 @@ def _edge(curve: SampledCurve, pts: np.ndarray, sign: float, half: np.ndarray) -
     # Offsets that land exactly on a corner point duplicate it: keep one.
     moved = np.concatenate([[True], np.linalg.norm(np.diff(out, axis=0), axis=1) > _SAME_POINT])
     return Edge(u[moved], out[moved])
+
+
+def _arm(curve: SampledCurve, start: int, step: int, reach: float, stop: set[int]) -> np.ndarray:
+    """Sample indices from ``start`` walking by ``step`` for about ``reach`` of arc length.
+
+    The walk wraps around a closed curve, ends at an open curve's end and
+    before any other kink sample (in ``stop``).
+    """
+    n, s = len(curve), curve.s
+    out = [start]
+    travelled = 0.0
+    i = start
+    while travelled < reach and len(out) < n // 2:
+        j = i + step
+        if curve.closed:
+            j %= n
+        elif not 0 <= j < n:
+            break
+        if j in stop:
+            break
+        ds = abs(s[j] - s[i])
+        travelled += ds if ds < curve.length / 2 else curve.length - ds
+        out.append(j)
+        i = j
+    return np.array(out)
+
+
+def _arms_meet(
+    curve: SampledCurve, pts: np.ndarray, a: int, b: int, reach: float, kinked: set[int]
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """Where the inner offset arms of the kink (a, b) cross, as polylines.
+
+    The incoming arm runs back from ``a``, the outgoing one forward from ``b``.
+    Of their crossings within ``reach`` the farthest from the kink is taken, so
+    no loop is left between the arms.
+
+    Returns:
+        ``(dropped, point)``: the sample indices between the crossing and the
+        kink, and the crossing point; None if the arms do not cross.
+    """
+    arm_a = _arm(curve, a, -1, reach, kinked - {a})
+    arm_b = _arm(curve, b, +1, reach, kinked - {b})
+    if len(arm_a) < 2 or len(arm_b) < 2:
+        return None
+    pa, pb = pts[arm_a], pts[arm_b]
+    p, r = pa[:-1, None], (pa[1:] - pa[:-1])[:, None]  # (i, 1, 2)
+    q, t = pb[None, :-1], (pb[1:] - pb[:-1])[None]  # (1, j, 2)
+    den = r[..., 0] * t[..., 1] - r[..., 1] * t[..., 0]
+    w = q - p
+    with np.errstate(divide="ignore", invalid="ignore"):
+        f = (w[..., 0] * t[..., 1] - w[..., 1] * t[..., 0]) / den
+        g = (w[..., 0] * r[..., 1] - w[..., 1] * r[..., 0]) / den
+    hit = (np.abs(den) > 1e-15) & (f >= 0) & (f <= 1) & (g >= 0) & (g <= 1)
+    if not hit.any():
+        return None
+    ii, jj = np.nonzero(hit)
+    best = int(np.argmax(ii + jj))
+    i, j = int(ii[best]), int(jj[best])
+    point = pa[i] + f[i, j] * (pa[i + 1] - pa[i])
+    return np.concatenate([arm_a[: i + 1], arm_b[: j + 1]]), point
+
+
+def _drop_beyond_bisector(
+    curve: SampledCurve, pts: np.ndarray, keep: np.ndarray, a: int, b: int, bisector: np.ndarray
+) -> None:
+    """Fallback inner join: drop offset samples beyond the kink's bisector (in ``keep``)."""
+    n, centre = len(curve), curve.xy[a]
+    i, steps = a, 0
+    while steps < n and keep[i] and (pts[i] - centre) @ bisector > 0:
+        keep[i] = False
+        i, steps = (i - 1) % n, steps + 1
+        if not curve.closed and i == n - 1:
+            break
+    j, steps = b, 0
+    while steps < n and keep[j] and (pts[j] - centre) @ bisector < 0:
+        keep[j] = False
+        j, steps = (j + 1) % n, steps + 1
+        if not curve.closed and j == 0:
+            break

@@ -4,8 +4,9 @@ A cord's crossing state changes halfway (in arc length) between consecutive
 crossings, so the cord is split there: each piece holds one crossing and its
 state. Where the cord is *below*, a stretch around the crossing is removed — a
 real cut, not a painter's halo — so the picture does not depend on the order
-in which cords are painted. Adjacent pieces overlap by :data:`PIECE_OVERLAP`
-so that antialiasing leaves no seam between them.
+in which cords are painted. Adjacent pieces overlap by :data:`PIECE_OVERLAP`.
+The SVG writer does not draw pieces one by one: it draws whole runs from cut
+to cut (:mod:`engine.render.runs`), classed by the piece at their middle.
 
 How much is cut: each edge of the under-cord stops where it comes within
 ``RenderStyle.cut_half_length`` = (w + outline)/2 + gap of the over-cord's
@@ -19,12 +20,13 @@ when the over-strand cannot be found.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from engine.curves.sampled import SampledCurve
+from engine.curves.tips import Tips
 from engine.errors import GeometryError
 
 from .inflate import Band
@@ -35,6 +37,7 @@ __all__ = [
     "Piece",
     "Span",
     "occlusion_cuts",
+    "over_strands",
     "split_pieces",
     "symmetric_cuts",
 ]
@@ -58,6 +61,7 @@ class CordInput:
             increasing, within ``[0, curve.length]``. A cord crossing itself
             lists that crossing twice, once for each pass.
         above: (m,) bool, True where this cord is above at that crossing.
+        tips: where the band comes to a point (pointed corner style).
 
     Raises:
         GeometryError: if the arrays disagree in shape or order.
@@ -66,6 +70,7 @@ class CordInput:
     curve: SampledCurve
     crossing_s: np.ndarray
     above: np.ndarray
+    tips: Tips = field(default_factory=Tips.none)
 
     def __post_init__(self) -> None:
         s = np.asarray(self.crossing_s, dtype=np.float64).reshape(-1)
@@ -127,42 +132,67 @@ def symmetric_cuts(cord: CordInput, cut_half_length: float) -> np.ndarray:
     return np.full((cord.crossing_s.size, 2, 2), float(cut_half_length))
 
 
+def over_strands(cords: Sequence[CordInput], width: float) -> list[list[tuple[int, float] | None]]:
+    """The over-strand of every below crossing: ``(cord index, arc length)`` of it.
+
+    The over-strand of a below crossing is the above crossing (of any cord,
+    itself included) nearest to it, within ``width / 2``.
+
+    Returns:
+        Per cord, per crossing: the over-strand, or None for an above crossing
+        and for a below crossing without one.
+    """
+    out: list[list[tuple[int, float] | None]] = [[None] * c.crossing_s.size for c in cords]
+    over = [(j, k) for j, c in enumerate(cords) for k in np.flatnonzero(c.above)]
+    if not over:
+        return out
+    tree = cKDTree(np.array([cords[j].curve.point_at(cords[j].crossing_s[k]) for j, k in over]))
+    for i, cord in enumerate(cords):
+        for k in np.flatnonzero(~cord.above):
+            dist, idx = tree.query(cord.curve.point_at(float(cord.crossing_s[k])))
+            if dist <= width / 2:
+                j, kk = over[idx]
+                out[i][k] = (j, float(cords[j].crossing_s[kk]))
+    return out
+
+
 def occlusion_cuts(
-    cords: Sequence[CordInput], bands: Sequence[Band], clearance: float, width: float
+    cords: Sequence[CordInput],
+    bands: Sequence[Band],
+    clearance: float,
+    width: float,
+    overs: list[list[tuple[int, float] | None]] | None = None,
 ) -> list[np.ndarray]:
     """Cuts where each under-cord's edges come within ``clearance`` of the over-cord.
 
-    The over-strand of a below crossing is the above crossing (of any cord,
-    itself included) nearest to it, within ``width / 2``; where there is none
-    the symmetric cut is kept.
+    The over-strand of a below crossing is found by :func:`over_strands`;
+    where there is none the symmetric cut is kept.
 
     Args:
         cords: all cords of the picture.
-        bands: their inflated bands, same order.
+        bands: their inflated bands, same order (any half-width up to about
+            ``width / 2``: each band's own edges are cut).
         clearance: distance from the over-cord's centre line at which an
             under-cord's edge may show again: ``RenderStyle.cut_half_length``.
         width: the cord width w.
+        overs: the result of :func:`over_strands`, if already known.
 
     Returns:
         Per cord, the (m, 2, 2) offsets of :func:`symmetric_cuts`.
     """
     cuts = [symmetric_cuts(c, clearance) for c in cords]
-    over = [(j, k) for j, c in enumerate(cords) for k in np.flatnonzero(c.above)]
-    if not over:
-        return cuts
-    tree = cKDTree(np.array([cords[j].curve.point_at(cords[j].crossing_s[k]) for j, k in over]))
+    if overs is None:
+        overs = over_strands(cords, width)
     # Longest cut looked for along the under-strand: a 90° crossing needs
     # ``clearance``; shallower ones need more (first try a short window, cheaper).
     reaches = (1.5 * clearance + width / 2, 2 * (clearance + width))
     spacing = width / 64  # over-line sampling: distance error ≤ spacing²/(8·clearance)
     for i, cord in enumerate(cords):
-        for k in np.flatnonzero(~cord.above):
-            s_c = float(cord.crossing_s[k])
-            dist, idx = tree.query(cord.curve.point_at(s_c))
-            if dist > width / 2:
+        for k, found_over in enumerate(overs[i]):
+            if found_over is None or cord.above[k]:
                 continue
-            j, kk = over[idx]
-            s_o = float(cords[j].crossing_s[kk])
+            s_c = float(cord.crossing_s[k])
+            j, s_o = found_over
             todo = {(side, direction) for side in (0, 1) for direction in (0, 1)}
             for reach in reaches:
                 span = reach + width

@@ -31,7 +31,8 @@ class RenderStyle:
 
     Attributes:
         cord_width: band width w in cell units (edge to edge, centre of the outlines).
-        outline_width: stroke width of the dark edges, cell units.
+        outline_width: width of the dark rim along each edge, centred on the
+            edge, cell units.
         gap: clear gap between an under-cord's cut end and the outer side of the
             over-cord's outline, cell units.
         corner: ``"rounded"`` or ``"pointed"``; used by the curve builder, the

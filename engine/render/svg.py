@@ -1,13 +1,17 @@
 """SVG, the canonical phenotype (DESIGN.md §3 step 5).
 
 The document is plain SVG 1.1: a background ``rect`` and one
-``<g class="cord" id="cord-{i}">`` per cord. Each band is a fill polygon (left
-edge forward, right edge backward) without stroke, followed by its two edges
-as separate open stroked paths, so the cut ends of an under-cord stay open as
-in traditional drawings. Inside a group the fills come first, the below pieces
-before the above pieces (the seed's two passes), then the edges, each one
-stroke from cut to cut. The gaps are real cuts, so the order of the groups
-does not change the picture.
+``<g class="cord" id="cord-{i}">`` per cord. Nothing is stroked: every visible
+run of a cord (see :mod:`engine.render.runs`) is two nested filled polygons,
+first the outline band of half-width (w + outline)/2 in the outline colour
+(``class="outline …"``), then the fill band of half-width (w − outline)/2 in
+the cord's colour on top of it (``class="band …"``). The dark rim left at each
+side is the outline; at a cut both polygons end on the gap boundary, so the
+cut end stays open as in traditional drawings and nothing pokes into the gap.
+Inside a group the runs below at their middle come before the runs above (the
+seed's two passes), each as its outline then its fill. A closed cord that is
+never below is one run drawn as two annuli (``fill-rule="evenodd"``). The
+gaps are real cuts, so the order of the groups does not change the picture.
 
 Coordinates are cell units. Engine y points up; the writer negates y, and the
 ``viewBox`` is ``x0 - margin, -(y1 + margin), width, height`` in cell units.
@@ -24,8 +28,8 @@ import numpy as np
 
 from engine.errors import CelticError
 
-from .inflate import Band, inflate
-from .pieces import CordInput, Span, occlusion_cuts, split_pieces
+from .pieces import CordInput
+from .runs import RunPolygon, run_polygons
 from .style import RenderStyle
 
 __all__ = ["DECIMALS", "PX_PER_CELL", "SIMPLIFY_TOLERANCE", "render_svg"]
@@ -73,84 +77,29 @@ def render_svg(
         f'<rect class="background" x="{_fixed(view[0])}" y="{_fixed(view[1])}"'
         f' width="{_fixed(view[2])}" height="{_fixed(view[3])}" fill="{style.background}"/>',
     ]
-    bands = [inflate(cord.curve, style.cord_width) for cord in cords]
-    cuts = occlusion_cuts(cords, bands, style.cut_half_length, style.cord_width)
-    for i, cord in enumerate(cords):
-        out.append(
-            f'<g class="cord" id="cord-{i}" fill="{style.colour_of(i)}" stroke="{style.outline}"'
-            f' stroke-width="{_fixed(style.outline_width)}"'
-            ' stroke-linejoin="round" stroke-linecap="butt">'
-        )
-        out.extend(_cord_paths(cord, bands[i], cuts[i], style))
+    for i, polygons in enumerate(run_polygons(cords, style)):
+        out.append(f'<g class="cord" id="cord-{i}" fill="{style.colour_of(i)}">')
+        for poly in polygons:
+            attrs = f' fill="{style.outline}"' if poly.layer == "outline" else ""
+            if poly.state == "loop":
+                attrs += ' fill-rule="evenodd"'
+            out.append(f'<path class="{poly.layer} {poly.state}"{attrs} d="{_path(poly)}"/>')
         out.append("</g>")
     out.append("</svg>")
     return "\n".join(out) + "\n"
 
 
-def _cord_paths(cord: CordInput, band: Band, cuts: np.ndarray, style: RenderStyle) -> list[str]:
-    """The fills of all pieces (below pieces first, then above), then the edges.
+def _path(poly: RunPolygon) -> str:
+    """The ``d`` of a run polygon: one closed ring, or two for an annulus.
 
-    Fills of adjacent pieces overlap by ``PIECE_OVERLAP`` so their antialiased
-    ends leave no seam. Edges are not split at piece boundaries: each edge is
-    one open stroke from cut to cut (a closed one when the cord is never
-    below), so no stroke ends, overlaps or is painted over where pieces meet.
-    All edges come after all fills, so no fill covers an edge.
+    Each part is thinned on its own, so the corners where a cut end meets an
+    edge are kept exactly.
     """
-    pieces = split_pieces(cord, style.cut_half_length, cuts=cuts)
-    if pieces[0].loop:
-        lpath = _polyline(_points(band.left.xy)) + " Z"
-        rpath = _polyline(_points(band.right.xy)) + " Z"
-        return [
-            f'<path class="band loop" stroke="none" fill-rule="evenodd" d="{lpath} {rpath}"/>',
-            _edge_path(lpath),
-            _edge_path(rpath),
-        ]
-    paths: list[str] = []
-    # Two passes: below pieces first, then above (stable: arc-length order within).
-    for piece in sorted(pieces, key=lambda p: p.above):
-        state = "above" if piece.above else "below"
-        for span in piece.spans:
-            left, right = band.slice(*span.left, right=span.right)
-            lpts, rpts = _points(left), _points(right)
-            fill = "M " + lpts[0] + " L " + " ".join(lpts[1:] + rpts[::-1]) + " Z"
-            paths.append(f'<path class="band {state}" stroke="none" d="{fill}"/>')
-    runs = _edge_runs([span for piece in pieces for span in piece.spans], band)
-    if runs is None:  # closed and never cut: the edges are closed curves
-        paths += [_edge_path(_polyline(_points(e.xy)) + " Z") for e in (band.left, band.right)]
-        return paths
-    for run in runs:
-        left, right = band.slice(*run.left, right=run.right)
-        paths += [_edge_path(_polyline(_points(left))), _edge_path(_polyline(_points(right)))]
-    return paths
-
-
-def _edge_runs(spans: list[Span], band: Band) -> list[Span] | None:
-    """Chain spans that overlap (meet at a piece boundary) into runs from cut to cut.
-
-    ``spans`` are in arc-length order. Returns None when a closed band has no
-    cut at all.
-    """
-    runs: list[Span] = []
-    for sp in spans:
-        if runs and sp.left[0] < runs[-1].left[1] and sp.right[0] < runs[-1].right[1]:
-            last = runs[-1]
-            runs[-1] = Span((last.left[0], sp.left[1]), (last.right[0], sp.right[1]))
-        else:
-            runs.append(sp)
-    if band.closed and runs:
-        first, last, turn = runs[0], runs[-1], band.length
-        if first.left[0] + turn < last.left[1] and first.right[0] + turn < last.right[1]:
-            if len(runs) == 1:
-                return None
-            runs[-1] = Span(
-                (last.left[0], first.left[1] + turn), (last.right[0], first.right[1] + turn)
-            )
-            runs.pop(0)
-    return runs
-
-
-def _edge_path(d: str) -> str:
-    return f'<path class="edge" fill="none" d="{d}"/>'
+    if poly.state == "loop":
+        return " ".join(_polyline(_points(ring)) + " Z" for ring in poly.parts)
+    left, stop, right, start = (_simplify(part) for part in poly.parts)
+    ring = np.vstack([left, stop[1:-1], right, start[1:-1]])
+    return _polyline(_format(ring)) + " Z"
 
 
 def _polyline(pts: list[str]) -> str:
@@ -159,7 +108,12 @@ def _polyline(pts: list[str]) -> str:
 
 def _points(xy: np.ndarray) -> list[str]:
     """Formatted ``"x y"`` pairs of the simplified polyline, y negated, repeats dropped."""
-    flipped = np.round(_simplify(xy) * np.array([1.0, -1.0]), DECIMALS) + 0.0  # + 0.0: no -0
+    return _format(_simplify(xy))
+
+
+def _format(xy: np.ndarray) -> list[str]:
+    """Formatted ``"x y"`` pairs of the polyline, y negated, repeats dropped."""
+    flipped = np.round(xy * np.array([1.0, -1.0]), DECIMALS) + 0.0  # + 0.0: no -0
     if len(flipped) > 1:
         moved = np.any(flipped[1:] != flipped[:-1], axis=1)
         flipped = flipped[np.concatenate([[True], moved])]

@@ -189,22 +189,18 @@ def check_cord_curves(grid: Grid, corner: str) -> dict[str, float]:
         assert c.closed and len(cc.site_s) == n and len(cc.segment_bounds) == n + 1
         assert cc.segment_bounds[0] == 0 and cc.segment_bounds[-1] == pytest.approx(c.length)
         assert np.all(np.diff(cc.segment_bounds) > 0)
-        # sampling: increasing s, spacing ≤ 0.02, kinks duplicated
+        # sampling: increasing s, spacing ≤ 0.02; G2 everywhere, so no kinks
         ds = np.diff(c.s)
-        kinks = set(c.kinks)
-        assert np.all(ds[[i for i in range(len(ds)) if i not in kinks]] > 0)
+        assert c.kinks == ()
+        assert np.all(ds > 0)
         assert np.all(ds <= 0.02 + 1e-12)
         assert c.length - c.s[-1] <= 0.02 + 1e-12
         assert np.allclose(np.hypot(*c.tangent.T), 1)
-        for i in kinks:
-            j = (i + 1) % len(c)
-            assert np.allclose(c.xy[i], c.xy[j], atol=1e-12)
-            assert angle_jump(*np.arctan2(c.tangent[[i, j], 1], c.tangent[[i, j], 0])) > 0.1
-        # G2 at every joint (pointed kinks excepted)
+        # G2 at every joint, pointed style included (its points are the renderer's)
         segs = cord_segments(cord, corner=corner, grid=grid)
         tips = _tip_visits(grid, cord) if corner == "pointed" else set()
-        assert len(tips) == len(kinks)
-        dp, dth, dk = joint_jumps(segs, skip_heading=tips)
+        assert np.allclose(cc.tips.s, cc.site_s[sorted(tips)])
+        dp, dth, dk = joint_jumps(segs, skip_heading=set())
         figures["dp"] = max(figures["dp"], dp)
         figures["dth"] = max(figures["dth"], dth)
         figures["dk"] = max(figures["dk"], dk)
@@ -286,17 +282,19 @@ def test_pointed_tip_geometry() -> None:
     found = 0
     for cc in ccs:
         c = cc.curve
-        for i in c.kinks:
-            j = (i + 1) % len(c)
-            y = c.xy[i, 1]
-            x = c.xy[i, 0]
+        for s, point, normal in zip(cc.tips.s, cc.tips.point, cc.tips.normal, strict=True):
+            i = sample_at(cc, s)
+            x, y = c.xy[i]
+            # the apex keeps h + tip_length from its mirror, heading along it
             dist = min(y, grid.height - y, x, grid.width - x)
             assert dist == pytest.approx(style.h_tip, abs=1e-12)
-            # tangents at β = 45° to the mirror line, symmetric
-            for v in (c.tangent[i], c.tangent[j]):
-                along = max(abs(v[0]), abs(v[1]))
-                assert along == pytest.approx(math.cos(style.beta), abs=1e-12)
-            assert c.kappa[i] == 0 and c.kappa[j] == 0
+            assert abs(float(c.tangent[i] @ normal)) < 1e-12
+            # the normal is perpendicular to the mirror and points at the apex;
+            # the outline's point is gap/2 from the mirror line, on the same axis
+            assert np.isclose(abs(normal).max(), 1.0)
+            to_apex = c.xy[i] - point
+            assert float(to_apex @ normal) == pytest.approx(style.h_tip - style.gap / 2)
+            assert abs(float(to_apex[0] * normal[1] - to_apex[1] * normal[0])) < 1e-12
             found += 1
     assert found > 0
 

@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.spatial import cKDTree
 
+from engine.curves.sampled import SampledCurve
 from engine.errors import CelticError
 from engine.render import (
     MAX_PNG_WIDTH,
@@ -17,10 +19,13 @@ from engine.render import (
     RenderStyle,
     inflate,
     occlusion_cuts,
+    over_strands,
     render_png,
     render_svg,
+    run_polygons,
     split_pieces,
 )
+from engine.render.tips import sharpen_tips
 from tests.golden.compare import (
     assert_png_matches,
     assert_svg_matches,
@@ -118,14 +123,98 @@ def test_kink_gives_outer_miter_and_clean_inner_corner():
     assert np.all(centre_dist > h - 1e-9)
 
 
-def test_closed_polyline_square_has_square_edges():
-    band = inflate(polyline_curve([(0, 0), (2, 0), (2, 2), (0, 2)], 0.1, closed=True), 0.4)
-    for edge, lo, hi in ((band.left, 0.2, 1.8), (band.right, -0.2, 2.2)):
-        np.testing.assert_allclose(edge.xy.min(axis=0), [lo, lo], atol=1e-12)
-        np.testing.assert_allclose(edge.xy.max(axis=0), [hi, hi], atol=1e-12)
-        on_box = np.isclose(edge.xy, lo) | np.isclose(edge.xy, hi)
-        assert np.all(on_box.any(axis=1))
-        assert np.sum(on_box.all(axis=1)) == 4  # exactly one point per corner
+def _bent_tip(radius: float = 0.25, n: int = 40) -> SampledCurve:
+    """A pointed tip whose arms bend away from it, as the pointed corner style makes them.
+
+    Two arcs of ``radius`` (each turning left, κ > 0) meet at the origin, where
+    the curve turns right by 90°: tangent (-1, 1)/√2 in, (1, 1)/√2 out.
+    """
+    t_in, t_out = np.array([-1.0, 1.0]) / np.sqrt(2), np.array([1.0, 1.0]) / np.sqrt(2)
+    arms = []
+    for tangent, sweep in ((t_in, (-np.pi / 2, 0.0)), (t_out, (0.0, np.pi / 2))):
+        centre = radius * np.array([-tangent[1], tangent[0]])  # to the left of the tip
+        a0 = np.arctan2(-centre[1], -centre[0])  # angle of the tip seen from the centre
+        angle = a0 + np.linspace(*sweep, n)
+        xy = centre + radius * np.stack([np.cos(angle), np.sin(angle)], -1)
+        arms.append((xy, np.stack([-np.sin(angle), np.cos(angle)], -1)))
+    xy = np.vstack([arms[0][0], arms[1][0]])
+    tangent = np.vstack([arms[0][1], arms[1][1]])
+    s = np.concatenate([np.arange(n), np.arange(n) + n - 1]) * (radius * np.pi / 2 / (n - 1))
+    kappa = np.full(2 * n, 1 / radius)
+    return SampledCurve(s, xy, tangent, kappa, False, float(s[-1]), (n - 1,))
+
+
+def _centre_distance(curve: SampledCurve, pts: np.ndarray) -> np.ndarray:
+    dense = curve.point_at(np.linspace(0, curve.length, 20001))
+    return np.min(np.linalg.norm(pts[:, None] - dense[None], axis=-1), axis=1)
+
+
+@pytest.mark.parametrize("width", [0.32, 0.36, 0.40])
+def test_bent_tip_inner_corner_is_where_the_inner_arms_meet(width):
+    curve, h = _bent_tip(), width / 2
+    band = inflate(curve, width)
+    # The tip turns right: the right edge is inside, the left edge outside.
+    inner, outer = band.right.xy, band.left.xy
+    assert not _segments_intersect(inner) and not _segments_intersect(outer)
+    # Every inner point lies at h from the centre line (the tangent-line corner
+    # would lie farther out, poking into the band's other side).
+    np.testing.assert_allclose(_centre_distance(curve, inner), h, atol=2e-4)
+    assert np.all(np.diff(band.right.u) >= 0)
+    # Outside: the miter point of the two offset tangent lines (the tip points to -x).
+    assert np.min(np.linalg.norm(outer - [-h * np.sqrt(2), 0], axis=1)) < 1e-12
+
+
+def _pointed_design_cords(
+    grid: dict | None = None,
+) -> tuple[list[CordInput], RenderStyle]:
+    """The cords of a pointed-corner grid design (default: the 2×3 plait)."""
+    from engine.knotwork import _render_style, build
+    from schemas.design import DesignGenotype
+
+    design = DesignGenotype.model_validate(
+        {"grid": grid or {"width": 2, "height": 3}, "style": {"corner": "pointed"}}
+    )
+    return build(design).render_inputs(), _render_style(design)
+
+
+def _pointed_4x4_scene():
+    """Pointed 4×4 with a central break: crossings right beside tips, where the
+    over-cord bends tighter than the clearance (a swallowtail in the gap boundary)."""
+    breaks = [{"at": at} for at in ([4, 3], [4, 5], [3, 4], [5, 4])]
+    cords, style = _pointed_design_cords({"width": 4, "height": 4, "breaks": breaks})
+    assert style == RenderStyle(corner="pointed", palette=style.palette)  # STYLE's widths
+    return cords, (0, 0, 4, 4)
+
+
+def test_pointed_tips_sharpen_the_outline_and_keep_edges_simple():
+    """At each tip the outline's outer edge reaches the tip point and the fill's
+    point sits inside it; no edge crosses itself around a tip."""
+    cords, style = _pointed_design_cords()
+    w, ow = style.cord_width, style.outline_width
+    tips = [(c, k) for c in cords for k in range(len(c.tips))]
+    assert tips, "the pointed design has tips"
+    for cord, k in tips:
+        curve, s_k = cord.curve, cord.tips.s[k]
+        point, normal = cord.tips.point[k], cord.tips.normal[k]
+        bands = [inflate(curve, w + ow), inflate(curve, w - ow)]
+        outline, fill = sharpen_tips(curve, cord.tips, bands, [w + ow, w - ow])
+        reach = 0.5
+        runs = []
+        for band in (outline, fill):
+            for edge in (band.left, band.right):
+                lag = (edge.u - s_k + curve.length / 2) % curve.length - curve.length / 2
+                near = np.abs(lag) < reach
+                run = edge.xy[near][np.argsort(lag[near], kind="stable")]
+                assert len(run) > 10 and not _segments_intersect(run)
+                runs.append(run)
+        outer_outline = min(runs[:2], key=lambda r: np.min(np.linalg.norm(r - point, axis=1)))
+        assert np.min(np.linalg.norm(outer_outline - point, axis=1)) < 1e-12
+        # the fill's point lies on the same axis, at least an outline width further in
+        outer_fill = min(runs[2:], key=lambda r: np.min((r - point) @ normal))
+        depth = np.min((outer_fill - point) @ normal)
+        assert depth >= ow - 1e-9
+        # the outline's point is where the cord comes closest to its mirror
+        assert np.min((outer_outline - point) @ normal) > -1e-12
 
 
 # --- pieces and gaps -----------------------------------------------------------------------
@@ -185,34 +274,117 @@ def test_gap_is_absent_inside_and_present_outside_the_cut():
         assert np.abs(at(2.0, y) - over).max() <= 2
 
 
-def _drawn_edges(cord, band, cuts, crossing):
-    for piece in split_pieces(cord, STYLE.cut_half_length, cuts=cuts):
-        for span in piece.spans if piece.crossing == crossing else ():
-            yield from band.slice(*span.left, right=span.right)
+def _over_line(cords, j, s_over, reach=1.0, n=8001):
+    return cords[j].curve.point_at(np.linspace(s_over - reach, s_over + reach, n))
 
 
-@pytest.mark.parametrize("scene", [two_circles_scene, figure_eight_scene])
-def test_curved_crossings_keep_the_clear_gap(scene):
-    """Every drawn under-edge point near a crossing is ≥ cut_half_length from the over-cord."""
-    cords, _ = scene()
-    bands = [inflate(c.curve, STYLE.cord_width) for c in cords]
-    cuts = occlusion_cuts(cords, bands, STYLE.cut_half_length, STYLE.cord_width)
+def _line_distance(line: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Distance of points to a densely sampled polyline (to its segments)."""
+    a, d = line[:-1], np.diff(line, axis=0)
+    f = np.clip(np.einsum("pij,ij->pi", pts[:, None] - a, d) / np.sum(d * d, axis=1), 0, 1)
+    return np.min(np.linalg.norm(pts[:, None] - (a + f[..., None] * d), axis=-1), axis=1)
+
+
+CROSSING_SCENES = {
+    "straight": lambda: (_crossing_lines(), (0, 0, 4, 4)),
+    "two-circles": two_circles_scene,
+    "figure-eight": figure_eight_scene,
+    "pointed-2x3": lambda: (_pointed_design_cords()[0], (0, 0, 2, 3)),
+    "pointed-4x4": _pointed_4x4_scene,
+}
+
+
+@pytest.mark.parametrize("scene", sorted(CROSSING_SCENES))
+def test_band_ends_lie_on_the_gap_boundary(scene):
+    """Both nested polygons end on the parallel of the over-cord at cut_half_length."""
+    cords, _ = CROSSING_SCENES[scene]()
+    h = STYLE.cut_half_length
+    ends = 0
+    for polygons in run_polygons(cords, STYLE):
+        for poly in polygons:
+            if poly.state == "loop":
+                continue
+            left, stop, right, start = poly.parts
+            for end, over, (p, q) in (
+                (stop, poly.over[0], (left[-1], right[0])),
+                (start, poly.over[1], (right[-1], left[0])),
+            ):
+                np.testing.assert_array_equal(end[0], p)  # the end joins the two edges
+                np.testing.assert_array_equal(end[-1], q)
+                if over is None:
+                    continue
+                d = _line_distance(_over_line(cords, *over), end)
+                np.testing.assert_allclose(d, h, atol=1e-3)
+                ends += 1
+    below = sum(int(np.sum(~c.above)) for c in cords)
+    assert ends == 2 * 2 * below  # two ends per cut, for the outline and the fill
+
+
+def _tail(xy: np.ndarray, reach: float) -> np.ndarray:
+    """The first ``reach`` of arc length of a polyline."""
+    along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
+    return xy[along <= reach]
+
+
+@pytest.mark.parametrize("scene", sorted(CROSSING_SCENES))
+def test_no_polygon_point_enters_the_gap(scene):
+    """Near every cut, the under-cord's polygons keep cut_half_length from the over-cord."""
+    cords, _ = CROSSING_SCENES[scene]()
+    h = STYLE.cut_half_length
+    checked = 0
+    for polygons in run_polygons(cords, STYLE):
+        for poly in polygons:
+            if poly.state == "loop":
+                continue
+            left, stop, right, start = poly.parts
+            # The stop end meets the ends of left and of right (reversed): their tails.
+            for over, pts in (
+                (poly.over[0], [left[::-1], right, stop]),
+                (poly.over[1], [left, right[::-1], start]),
+            ):
+                if over is None:
+                    continue
+                # Within ~0.3 of the cut (crossings of a grid lie √2/2 apart along a cord).
+                near = np.vstack([_tail(xy, 0.3) for xy in pts])
+                line = _over_line(cords, *over, reach=0.6, n=4801)
+                assert _line_distance(line, near).min() >= h - 1e-3
+                checked += 1
+    assert checked
+
+
+@pytest.mark.parametrize("scene", ["straight", "two-circles"])
+def test_gap_pixels_are_background_and_cut_ends_have_no_line(scene):
+    """In the gap: vellum only (no outline pixel); just past the cut: the cord's fill."""
+    cords, bounds = CROSSING_SCENES[scene]()
+    x0, _, x1, y1 = bounds
+    m, px = STYLE.margin, 240  # pixels per cell
+    image = _pixels(render_png(render_svg(cords, STYLE, bounds), round((x1 - x0 + 2 * m) * px)))
+    rows, cols = np.mgrid[0 : image.shape[0], 0 : image.shape[1]]
+    xy = np.stack([x0 - m + (cols + 0.5) / px, y1 + m - (rows + 0.5) / px], -1).reshape(-1, 2)
+    colours = image.reshape(-1, 3)
+    bg = np.array([0xF4, 0xEC, 0xD8])
+    w, ow, h, one = STYLE.cord_width, STYLE.outline_width, STYLE.cut_half_length, 1.5 / px
+    overs = over_strands(cords, w)
+    checked = 0
     for i, cord in enumerate(cords):
+        fill = np.array([int(STYLE.colour_of(i)[k : k + 2], 16) for k in (1, 3, 5)])
         for k in np.flatnonzero(~cord.above):
             p = cord.curve.point_at(cord.crossing_s[k])
-            # The over strand: the pass through this point that is above (maybe this cord's own).
-            (j, s_over), *_ = [
-                (j, s)
-                for j, c in enumerate(cords)
-                for s in c.crossing_s[c.above]
-                if np.linalg.norm(c.curve.point_at(s) - p) < 1e-6
-            ]
-            line = cords[j].curve.point_at(np.linspace(s_over - 1.0, s_over + 1.0, 4001))
-            for edge in _drawn_edges(cord, bands[i], cuts[i], k):
-                close = edge[np.linalg.norm(edge - p, axis=1) < 0.6]
-                if close.size:
-                    d = np.min(np.linalg.norm(close[:, None] - line[None], axis=-1), axis=1)
-                    assert d.min() >= STYLE.cut_half_length - 2e-3
+            near = np.linalg.norm(xy - p, axis=1) < 0.45
+            pts, col = xy[near], colours[near]
+            # Dense samples: the distance to them is the distance to the line within 1e-6.
+            d_over, _ = cKDTree(_over_line(cords, *overs[i][k], reach=0.8, n=3201)).query(pts)
+            s_c = cord.crossing_s[k]
+            under = cord.curve.point_at(np.linspace(s_c - 0.8, s_c + 0.8, 3201))
+            d_under, _ = cKDTree(under).query(pts)
+            gap = (d_over > (w + ow) / 2 + one) & (d_over < h - one)
+            assert gap.sum() > 100
+            assert np.abs(col[gap] - bg).max() <= 2
+            beyond = (d_over > h + one) & (d_over < h + 4 * one) & (d_under < (w - ow) / 2 - one)
+            assert beyond.sum() > 20
+            assert np.abs(col[beyond] - fill).max() <= 2  # no line across the cut end
+            checked += 1
+    assert checked
 
 
 def test_piece_boundaries_leave_no_seam():
@@ -238,7 +410,12 @@ def test_picture_does_not_depend_on_cord_order():
 
 def test_svg_is_well_formed_with_cell_unit_viewbox_and_one_group_per_cord():
     cords, (x0, y0, x1, y1) = two_circles_scene()
-    cords = [*cords, CordInput(circle((1.0, 1.0), 0.5), *NONE)]
+    # A third cord that is a free loop, a fourth below three times in a row (no
+    # over-strand drawn: the symmetric cuts), so it has runs below and above.
+    alone = CordInput(
+        circle((1.0, 1.0), 1.0), np.array([0.5, 2.0, 3.5, 5.0]), np.array([0, 1, 0, 0], bool)
+    )
+    cords = [*cords, CordInput(circle((1.0, 1.0), 0.5), *NONE), alone]
     root = ET.fromstring(render_svg(cords, STYLE, (x0, y0, x1, y1)))
     assert root.tag == SVG_NS + "svg" and root.get("version") == "1.1"
     m = STYLE.margin
@@ -249,17 +426,36 @@ def test_svg_is_well_formed_with_cell_unit_viewbox_and_one_group_per_cord():
     ratio = float(root.get("width")) / view[2]
     assert ratio == pytest.approx(float(root.get("height")) / view[3], rel=1e-4)
     groups = root.findall(f"{SVG_NS}g")
-    assert [g.get("id") for g in groups] == ["cord-0", "cord-1", "cord-2"]
+    assert [g.get("id") for g in groups] == ["cord-0", "cord-1", "cord-2", "cord-3"]
     assert all(g.get("class") == "cord" for g in groups)
-    assert [g.get("fill") for g in groups] == list(STYLE.palette[:3])
+    assert [g.get("fill") for g in groups] == list(STYLE.palette[:4])
     for g in groups:
-        classes = [p.get("class") for p in g.findall(f"{SVG_NS}path")]
-        bands = [c for c in classes if c.startswith("band")]
-        # fills first, below pieces before above pieces; then the edges
-        assert classes == bands + ["edge"] * (len(classes) - len(bands))
-        assert bands == sorted(bands, key=lambda c: c != "band below")
-    loop = groups[2].find(f"{SVG_NS}path")
-    assert loop.get("fill-rule") == "evenodd" and loop.get("d").count("Z") == 2
+        paths = g.findall(f"{SVG_NS}path")
+        classes = [p.get("class").split() for p in paths]
+        # Per run: the outline, then the fill on top; runs below before runs above.
+        assert [c[0] for c in classes] == ["outline", "band"] * (len(classes) // 2)
+        assert all(a[1] == b[1] for a, b in zip(classes[::2], classes[1::2], strict=True))
+        states = [c[1] for c in classes]
+        assert states == sorted(states, key=lambda c: c != "below")
+        assert all(p.get("fill") == STYLE.outline for p in paths[::2])
+        assert all(p.get("fill") is None and p.get("stroke") is None for p in paths[1::2])
+        assert all(p.get("d").count("Z") == 1 for p in paths if "loop" not in p.get("class"))
+    # One below crossing: a single run, from the cut round to the cut, above at its middle.
+    assert [p.get("class") for p in groups[0].findall(f"{SVG_NS}path")] == [
+        "outline above",
+        "band above",
+    ]
+    assert [p.get("class") for p in groups[3].findall(f"{SVG_NS}path")] == [
+        "outline below",
+        "band below",
+        "outline below",
+        "band below",
+        "outline above",
+        "band above",
+    ]
+    loops = groups[2].findall(f"{SVG_NS}path")
+    assert [p.get("class") for p in loops] == ["outline loop", "band loop"]
+    assert all(p.get("fill-rule") == "evenodd" and p.get("d").count("Z") == 2 for p in loops)
 
 
 def test_svg_y_is_flipped():
@@ -270,7 +466,10 @@ def test_svg_y_is_flipped():
         float(v) for v in root.find(f"{SVG_NS}g/{SVG_NS}path").get("d").split() if v not in "MLZ"
     ]
     ys = np.array(numbers[1::2])
-    assert ys.min() == pytest.approx(-3.0 - 0.5 - STYLE.cord_width / 2, abs=1e-3)
+    # The first path is the outline annulus, reaching (w + outline)/2 out.
+    assert ys.min() == pytest.approx(
+        -3.0 - 0.5 - (STYLE.cord_width + STYLE.outline_width) / 2, abs=1e-3
+    )
 
 
 def test_svg_is_deterministic_in_pairs():
@@ -342,7 +541,7 @@ def test_comparator_fails_when_it_should(tmp_path):
     assert_svg_matches("scene", svg, **kw)
     assert_png_matches("scene", render_png(svg, 400), **kw)
     # Reformatting and sub-tolerance noise pass.
-    assert_svg_matches("scene", svg.replace("/>", " />").replace("0.6801 ", "0.68012 "), **kw)
+    assert_svg_matches("scene", svg.replace("/>", " />").replace("0.7000 ", "0.70002 "), **kw)
 
     shifted = render_svg(cords, STYLE, (x0 + 0.02, y0, x1 + 0.02, y1))  # ~1.5 px at 400 px
     with pytest.raises(AssertionError, match="RMS"):
@@ -357,7 +556,7 @@ def test_comparator_fails_when_it_should(tmp_path):
     with pytest.raises(AssertionError, match="sizes"):
         assert_png_matches("scene", render_png(svg, 401), **kw)
 
-    moved = svg.replace("0.6801 -1.5082", "0.6901 -1.5082", 1)
+    moved = svg.replace("0.7000 -1.5000", "0.7100 -1.5000", 1)
     assert moved != svg
     with pytest.raises(AssertionError, match=r"first at element \d+: <path"):
         assert_svg_matches("scene", moved, **kw)
@@ -379,10 +578,15 @@ def test_written_polylines_stay_within_tolerance_of_the_band():
     """The SVG thins polylines, but every written chord stays on the parallel curve."""
     from engine.render.svg import SIMPLIFY_TOLERANCE
 
-    radius, w = 1.0, STYLE.cord_width
+    radius, w, ow = 1.0, STYLE.cord_width, STYLE.outline_width
     svg = render_svg([CordInput(circle((1.5, 1.5), radius, n=4000), *NONE)], STYLE, (0, 0, 3, 3))
-    d = ET.fromstring(svg).find(f"{SVG_NS}g/{SVG_NS}path").get("d")
-    for sub, r in zip(d.split("Z")[:2], (radius - w / 2, radius + w / 2), strict=True):
+    outline, fill = ET.fromstring(svg).findall(f"{SVG_NS}g/{SVG_NS}path")
+    subpaths = [
+        (sub, radius + sign * half)
+        for path, half in ((outline, (w + ow) / 2), (fill, (w - ow) / 2))
+        for sub, sign in zip(path.get("d").split("Z")[:2], (-1, 1), strict=True)
+    ]
+    for sub, r in subpaths:
         xy = np.array([float(v) for v in sub.split() if v not in "ML"]).reshape(-1, 2)
         xy[:, 1] = -xy[:, 1]
         assert 20 < len(xy) < 400  # thinned from 4000 samples
