@@ -74,6 +74,11 @@ def _parser() -> argparse.ArgumentParser:
     _add_design_options(info)
     info.add_argument("--json", action="store_true", help="one JSON object on stdout")
     info.add_argument("--no-pd", action="store_true", help="skip the PD code")
+    serve = sub.add_parser("serve", help="run the web service (embedded SQLite by default)")
+    serve.add_argument("--host", default="127.0.0.1", help="address to listen on")
+    serve.add_argument("--port", type=int, default=8000, help="port to listen on")
+    serve.add_argument("--db", metavar="PATH-or-URL",
+                       help="SQLite file or SQLAlchemy URL (default: data/celtic.db)")
     return parser
 
 
@@ -110,7 +115,22 @@ def _one_line(exc: ValidationError) -> str:
     return f"{where}: {first['msg']}{more}"
 
 
+def _serve(args: argparse.Namespace) -> None:
+    import uvicorn
+
+    from service.app import create_app
+    from service.settings import Settings, sqlite_url
+
+    overrides: dict[str, Any] = {}
+    if args.db:
+        overrides["database_url"] = args.db if "://" in args.db else sqlite_url(args.db)
+    uvicorn.run(create_app(Settings(**overrides)), host=args.host, port=args.port)
+
+
 def _run(args: argparse.Namespace) -> None:
+    if args.command == "serve":
+        _serve(args)
+        return
     from engine.knotwork import build, render_design_png, render_design_svg
 
     design = _load_design(args)

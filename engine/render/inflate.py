@@ -28,6 +28,8 @@ import numpy as np
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 
+from .lookup import ranges
+
 __all__ = ["MITER_LIMIT", "Band", "Edge", "inflate"]
 
 #: Longest miter, in half-widths, before the outer corner is bevelled instead
@@ -89,6 +91,44 @@ class Band:
         lo = np.searchsorted(u, a - shift, side="left")
         hi = np.searchsorted(u, b - shift, side="right")
         return u[lo:hi] + shift, xy[lo:hi]
+
+    def points_at(self, side: str, u: np.ndarray) -> np.ndarray:
+        """Points of edge ``side`` at centre-line arc lengths ``u`` (N,) in ``[0, length]``."""
+        uu, xy = self._periodic(side)
+        return np.stack([np.interp(u, uu, xy[:, 0]), np.interp(u, uu, xy[:, 1])], axis=-1)
+
+    def slices(
+        self, side: str, a: np.ndarray, b: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Many slices of edge ``side`` at once, each exactly as :meth:`slice` cuts it.
+
+        Args:
+            a, b: (n,) the intervals.
+
+        Returns:
+            ``(xy, offsets)``: the slices' points concatenated, (K, 2), and
+            (n + 1,) offsets, slice i being ``xy[offsets[i]:offsets[i + 1]]``.
+        """
+        u, xy = self._periodic(side)
+        a = np.asarray(a, dtype=np.float64)
+        b = np.asarray(b, dtype=np.float64)
+        if self.closed:
+            shift = np.floor(a / self.length) * self.length
+        else:
+            shift = np.zeros_like(a)
+            a, b = np.maximum(a, 0.0), np.minimum(b, self.length)
+        a, b = a - shift, b - shift
+        lo = np.searchsorted(u, a, side="right")
+        hi = np.searchsorted(u, b, side="left")
+        inner = np.maximum(hi - lo, 0)
+        count = inner + 2
+        offsets = np.concatenate([[0], np.cumsum(count)])
+        out = np.empty((int(offsets[-1]), 2))
+        first, last = offsets[:-1], offsets[1:] - 1
+        out[first, 0], out[first, 1] = np.interp(a, u, xy[:, 0]), np.interp(a, u, xy[:, 1])
+        out[last, 0], out[last, 1] = np.interp(b, u, xy[:, 0]), np.interp(b, u, xy[:, 1])
+        out[ranges(first + 1, inner)] = xy[ranges(lo, inner)]
+        return out, offsets
 
     def _slice_edge(self, side: str, a: float, b: float) -> np.ndarray:
         u, xy, shift = self._located(side, a)

@@ -27,6 +27,7 @@ import numpy as np
 from engine.curves.sampled import SampledCurve
 
 from .inflate import Band, inflate
+from .lookup import CurveIndex, index_curves
 from .pieces import CordInput, Span, occlusion_cuts, over_strands
 from .style import RenderStyle
 from .tips import sharpen_tips
@@ -99,7 +100,8 @@ def run_polygons(cords: Sequence[CordInput], style: RenderStyle) -> list[list[Ru
         layers.append(("outline", w + ow))
     if w - ow > 0:
         layers.append(("band", w - ow))
-    overs = over_strands(cords, w)
+    index = index_curves([c.curve for c in cords])
+    overs = over_strands(cords, w, index)
     per_cord = [
         sharpen_tips(
             cord.curve,
@@ -110,45 +112,222 @@ def run_polygons(cords: Sequence[CordInput], style: RenderStyle) -> list[list[Ru
         for cord in cords
     ]
     bands = [[pc[n] for pc in per_cord] for n in range(len(layers))]
-    cuts = [occlusion_cuts(cords, b, clearance, w, overs) for b in bands]
-    out = []
+    cuts = [occlusion_cuts(cords, b, clearance, w, overs, index) for b in bands]
+    # Every cord's runs and every layer's edges first, then all cut ends at once.
+    pending = []
     for i, cord in enumerate(cords):
-        polygons = []
-        for run in sorted(visible_runs(cord, cuts[0][i], cuts[-1][i]), key=lambda r: r.above):
-            state = "loop" if run.loop else "above" if run.above else "below"
-            for n, (name, _) in enumerate(layers):
-                span = run.outer if n == 0 else run.inner
-                polygons.append(
-                    _polygon(name, state, run, span, bands[n][i], cords, overs[i], clearance)
-                )
-        out.append(polygons)
+        runs = sorted(visible_runs(cord, cuts[0][i], cuts[-1][i]), key=lambda r: r.above)
+        for n, (name, _) in enumerate(layers):
+            pending.append((i, _layer_edges(name, runs, bands[n][i], n == 0, overs[i])))
+    ends = np.concatenate([e.ends for _, e in pending]) if pending else np.zeros((0, 2, 2))
+    over_of = [o for _, e in pending for o in e.overs]
+    traced = trace_ends(ends, over_of, index, clearance)
+    out: list[list[RunPolygon]] = [[] for _ in cords]
+    at = 0
+    per_cord_layers: list[list[list[RunPolygon]]] = [[] for _ in cords]
+    for i, edges in pending:
+        per_cord_layers[i].append(edges.polygons(traced[at : at + len(edges.ends)]))
+        at += len(edges.ends)
+    for i, per_layer in enumerate(per_cord_layers):
+        out[i] = [p for polys in zip(*per_layer, strict=True) for p in polys]
     return out
 
 
-def _polygon(
+@dataclass(eq=False)
+class _LayerEdges:
+    """One layer of one cord's runs: edges sliced, cut ends still to trace."""
+
+    layer: str
+    runs: list[Run]
+    band: Band
+    arcs: list[int]
+    left: np.ndarray
+    left_at: list[int]
+    right: np.ndarray
+    right_at: list[int]
+    ends: np.ndarray  # (2·len(arcs), 2, 2): per run its stop end, then its start end
+    overs: list[tuple[int, float] | None]
+
+    def polygons(self, traced: Sequence[np.ndarray]) -> list[RunPolygon]:
+        out: list[RunPolygon] = []
+        lo, ro, arc = self.left_at, self.right_at, 0
+        for run in self.runs:
+            if run.loop:
+                out.append(RunPolygon(self.layer, "loop", (self.band.left.xy, self.band.right.xy)))
+                continue
+            n = arc
+            arc += 1
+            parts = (
+                self.left[lo[n] : lo[n + 1]],
+                traced[2 * n],
+                self.right[ro[n] : ro[n + 1]][::-1],
+                traced[2 * n + 1],
+            )
+            state = "above" if run.above else "below"
+            out.append(
+                RunPolygon(self.layer, state, parts, (self.overs[2 * n], self.overs[2 * n + 1]))
+            )
+        return out
+
+
+def _layer_edges(
     layer: str,
-    state: str,
-    run: Run,
-    span: Span,
+    runs: list[Run],
     band: Band,
-    cords: Sequence[CordInput],
+    outer: bool,
     overs: list[tuple[int, float] | None],
+) -> _LayerEdges:
+    """Slice the edges of one layer of one cord's runs, all at once."""
+    arcs = [r for r, run in enumerate(runs) if not run.loop]
+    spans = [runs[r].outer if outer else runs[r].inner for r in arcs]
+    if not arcs:
+        empty = np.zeros((0, 2))
+        return _LayerEdges(layer, runs, band, arcs, empty, [0], empty, [0], np.zeros((0, 2, 2)), [])
+    left, lo = band.slices("left", [sp.left[0] for sp in spans], [sp.left[1] for sp in spans])
+    right, ro = band.slices(
+        "right", [sp.right[0] for sp in spans], [sp.right[1] for sp in spans]
+    )
+    # Per run: the stop end from left[-1] to right[-1], the start end from right[0] to left[0].
+    ends = np.stack(
+        [left[lo[1:] - 1], right[ro[1:] - 1], right[ro[:-1]], left[lo[:-1]]], axis=1
+    ).reshape(-1, 2, 2)
+    over_of = [
+        overs[k] if k is not None else None
+        for r in arcs
+        for k in (runs[r].stop_cut, runs[r].start_cut)
+    ]
+    return _LayerEdges(
+        layer, runs, band, arcs, left, lo.tolist(), right, ro.tolist(), ends, over_of
+    )
+
+
+def trace_ends(
+    ends: np.ndarray,
+    overs: Sequence[tuple[int, float] | None],
+    index: Sequence[CurveIndex],
     clearance: float,
-) -> RunPolygon:
-    if run.loop:
-        return RunPolygon(layer, state, (band.left.xy, band.right.xy))
-    left, right = band.slice(*span.left, right=span.right)
+) -> list[np.ndarray]:
+    """:func:`cut_boundary` of many cut ends ``ends[n] = (p, q)`` at once.
 
-    def across(k: int | None, p: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, tuple | None]:
-        over = overs[k] if k is not None else None
-        if over is None:
-            return np.stack([p, q]), None
-        j, s_over = over
-        return cut_boundary(p, q, cords[j].curve, s_over, clearance), over
+    Where there is no over-strand, or the over-cord is straight (κ = 0) over
+    the whole reach :func:`cut_boundary` searches, the end is the straight
+    segment ``[p, q]``: the gap boundary is a straight line through both, and
+    the points traced along it are collinear (the writer keeps only p and q).
+    Elsewhere the boundary is traced as :func:`cut_boundary` does, for all
+    ends on one over-cord together.
 
-    stop, stop_over = across(run.stop_cut, left[-1], right[-1])
-    start, start_over = across(run.start_cut, right[0], left[0])
-    return RunPolygon(layer, state, (left, stop, right[::-1], start), (stop_over, start_over))
+    Args:
+        ends: (n, 2, 2) the end points of each cut end.
+        overs: per end, the over-strand ``(cord, arc length)`` or None.
+        index: the cords' :class:`engine.render.lookup.CurveIndex`.
+        clearance: ``RenderStyle.cut_half_length``.
+    """
+    out = list(ends)
+    with_over = [n for n, o in enumerate(overs) if o is not None]
+    if not with_over:
+        return out
+    cn = np.array(with_over)
+    js = np.array([overs[n][0] for n in with_over])  # type: ignore[index]
+    s_o = np.array([overs[n][1] for n in with_over])  # type: ignore[index]
+    reach = 2 * clearance + np.linalg.norm(ends[cn, 1] - ends[cn, 0], axis=1)
+    for j in np.unique(js).tolist():
+        at = js == j
+        straight = index[j].straight(s_o[at] - reach[at], s_o[at] + reach[at])
+        bent = np.flatnonzero(at)[~straight]
+        if bent.size:
+            arcs = _trace_on(index[j], ends[cn[bent]], s_o[bent], reach[bent], clearance)
+            for n, arc in zip(cn[bent].tolist(), arcs, strict=True):
+                out[n] = arc
+    return out
+
+
+def _trace_on(
+    over: CurveIndex, ends: np.ndarray, s_over: np.ndarray, reach: np.ndarray, clearance: float
+) -> list[np.ndarray]:
+    """:func:`cut_boundary` of the ends ``(p, q)`` on one over-cord, the same arithmetic batched."""
+    curve = over.curve
+    # The search windows: [a, the samples strictly inside, b] as _window makes them.
+    a, b = s_over - reach, s_over + reach
+    if curve.closed:
+        turns = np.arange(np.floor(a.min() / curve.length), np.floor(b.max() / curve.length) + 1)
+        s = (curve.s[None, :] + curve.length * turns[:, None]).ravel()
+        kappa = np.tile(curve.kappa, turns.size)
+    else:
+        s, kappa = curve.s, curve.kappa
+        a, b = np.maximum(a, 0.0), np.minimum(b, curve.length)
+    lo = np.searchsorted(s, a, side="right")
+    hi = np.searchsorted(s, b, side="left")
+    inner = np.maximum(hi - lo, 0)
+    width = int(inner.max()) + 2
+    col = np.arange(width)[None, :]
+    t = s[np.clip(lo[:, None] + col - 1, 0, len(s) - 1)]
+    t[:, 0] = a
+    real = inner + 2  # points of each window
+    t = np.where(col < real[:, None] - 1, t, b[:, None])  # b at the end, then padded with b
+    line = over.point_at(t)  # (n, width, 2)
+    feet = [_feet(line, t, real, ends[:, e]) for e in (0, 1)]
+    (tp, dp, sp, okp), (tq, dq, sq, okq) = feet
+    good = (b > a) & okp & okq & (sp == sq)
+    good &= (np.abs(dp - clearance) <= 1e-2) & (np.abs(dq - clearance) <= 1e-2)
+    out = [np.stack([p, q]) for p, q in ends]
+    rows = np.flatnonzero(good)
+    if rows.size == 0:
+        return out
+    tp, tq, sp = tp[rows], tq[rows], sp[rows]
+    k = np.maximum(2, np.ceil(np.abs(tq - tp) / BOUNDARY_STEP).astype(np.int64) + 1)
+    # np.linspace(tp, tq, k), row by row: arange(k)·step + tp, the last set to tq.
+    step = (tq - tp) / (k - 1)
+    owner = np.repeat(np.arange(rows.size), k)
+    offsets = np.concatenate([[0], np.cumsum(k)])
+    idx = np.arange(int(offsets[-1])) - offsets[owner]
+    tt = idx * step[owner] + tp[owner]
+    tt[offsets[1:] - 1] = tq
+    h = BOUNDARY_STEP / 8
+    at, ahead, behind = np.split(over.point_at(np.concatenate([tt, tt + h, tt - h])), 3)
+    tangent = ahead - behind
+    tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
+    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=-1)
+    arc = at + (sp[owner] * clearance)[:, None] * normal
+    arc[offsets[:-1]] = ends[rows, 0]
+    arc[offsets[1:] - 1] = ends[rows, 1]
+    # The parallel at ``clearance`` can only cross itself (a swallowtail) where
+    # the over-cord bends towards its side at about 1/clearance: elsewhere the
+    # loop search finds nothing (a third of it leaves room for the end points).
+    cols = np.arange(width + 2)[None, :]
+    near = np.clip(lo[rows, None] - 2 + cols, 0, len(s) - 1)
+    bend = sp[:, None] * kappa[near] * clearance
+    bends = np.any((bend > 1 / 3) & (cols < real[rows, None] + 2), axis=1)
+    for m, r in enumerate(rows.tolist()):
+        piece = arc[offsets[m] : offsets[m + 1]]
+        out[r] = _without_loops(piece) if bends[m] else piece
+    return out
+
+
+def _feet(
+    line: np.ndarray, t: np.ndarray, real: np.ndarray, x: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_foot` of each point ``x[n]`` on its padded polyline ``line[n]`` (``real[n]`` points).
+
+    Returns:
+        ``(parameter, distance, side, found)`` per row; found is False where
+        the nearest point is an end of the polyline.
+    """
+    a, d = line[:, :-1], np.diff(line, axis=1)
+    dd = np.einsum("nij,nij->ni", d, d)
+    rel = x[:, None, :] - a
+    f = np.clip(np.einsum("nij,nij->ni", rel, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    foot = a + f[..., None] * d
+    dist = np.linalg.norm(x[:, None, :] - foot, axis=-1)
+    segs = real - 1
+    dist = np.where(np.arange(d.shape[1])[None, :] < segs[:, None], dist, np.inf)
+    i = np.argmin(dist, axis=1)
+    rows = np.arange(len(x))
+    fi = f[rows, i]
+    found = ~(((i == 0) & (fi == 0.0)) | ((i == segs - 1) & (fi == 1.0)))
+    di, ri = d[rows, i], rel[rows, i]
+    side = np.where(di[:, 0] * ri[:, 1] - di[:, 1] * ri[:, 0] > 0, 1.0, -1.0)
+    param = t[rows, i] + fi * (t[rows, i + 1] - t[rows, i])
+    return param, dist[rows, i], side, found
 
 
 def visible_runs(cord: CordInput, outer_cuts: np.ndarray, inner_cuts: np.ndarray) -> list[Run]:
@@ -207,7 +386,12 @@ def _state_at(cord: CordInput, u: float) -> bool:
 
 
 def cut_boundary(
-    p: np.ndarray, q: np.ndarray, over: SampledCurve, s_over: float, clearance: float
+    p: np.ndarray,
+    q: np.ndarray,
+    over: SampledCurve,
+    s_over: float,
+    clearance: float,
+    index: CurveIndex | None = None,
 ) -> np.ndarray:
     """Points from ``p`` to ``q`` along the gap boundary of a crossing.
 
@@ -220,6 +404,8 @@ def cut_boundary(
         over: the over-cord's centre line.
         s_over: arc length of the crossing on ``over``.
         clearance: ``RenderStyle.cut_half_length``.
+        index: a :class:`engine.render.lookup.CurveIndex` of ``over`` (cached
+            interpolation), if there is one.
 
     Returns:
         (K, 2) points, ``p`` first and ``q`` last, every one at ``clearance``
@@ -228,11 +414,12 @@ def cut_boundary(
         follow).
     """
     chord = np.stack([p, q])
+    point_at = over.point_at if index is None else index.point_at
     reach = 2 * clearance + float(np.linalg.norm(q - p))
     t = _window(over, s_over - reach, s_over + reach)
     if t.size < 2:
         return chord
-    line = over.point_at(t)  # the centre line's own vertices: exactly its polyline
+    line = point_at(t)  # the centre line's own vertices: exactly its polyline
     feet = [_foot(line, t, x) for x in (p, q)]
     if any(f is None for f in feet):
         return chord
@@ -242,7 +429,7 @@ def cut_boundary(
     k = max(2, int(np.ceil(abs(tq - tp) / BOUNDARY_STEP)) + 1)
     tt = np.linspace(tp, tq, k)
     h = BOUNDARY_STEP / 8
-    at, ahead, behind = np.split(over.point_at(np.concatenate([tt, tt + h, tt - h])), 3)
+    at, ahead, behind = np.split(point_at(np.concatenate([tt, tt + h, tt - h])), 3)
     tangent = ahead - behind
     tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
     normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=-1)

@@ -28,6 +28,7 @@ import numpy as np
 
 from engine.errors import CelticError
 
+from .lookup import ranges
 from .pieces import CordInput
 from .runs import RunPolygon, run_polygons
 from .style import RenderStyle
@@ -77,13 +78,15 @@ def render_svg(
         f'<rect class="background" x="{_fixed(view[0])}" y="{_fixed(view[1])}"'
         f' width="{_fixed(view[2])}" height="{_fixed(view[3])}" fill="{style.background}"/>',
     ]
-    for i, polygons in enumerate(run_polygons(cords, style)):
+    per_cord = run_polygons(cords, style)
+    paths = iter(_paths([poly for polygons in per_cord for poly in polygons]))
+    for i, polygons in enumerate(per_cord):
         out.append(f'<g class="cord" id="cord-{i}" fill="{style.colour_of(i)}">')
         for poly in polygons:
             attrs = f' fill="{style.outline}"' if poly.layer == "outline" else ""
             if poly.state == "loop":
                 attrs += ' fill-rule="evenodd"'
-            out.append(f'<path class="{poly.layer} {poly.state}"{attrs} d="{_path(poly)}"/>')
+            out.append(f'<path class="{poly.layer} {poly.state}"{attrs} d="{next(paths)}"/>')
         out.append("</g>")
     out.append("</svg>")
     return "\n".join(out) + "\n"
@@ -95,11 +98,56 @@ def _path(poly: RunPolygon) -> str:
     Each part is thinned on its own, so the corners where a cut end meets an
     edge are kept exactly.
     """
-    if poly.state == "loop":
-        return " ".join(_polyline(_points(ring)) + " Z" for ring in poly.parts)
-    left, stop, right, start = (_simplify(part) for part in poly.parts)
-    ring = np.vstack([left, stop[1:-1], right, start[1:-1]])
-    return _polyline(_format(ring)) + " Z"
+    return _paths([poly])[0]
+
+
+def _paths(polys: Sequence[RunPolygon]) -> list[str]:
+    """The ``d`` of every polygon (see :func:`_path`), all parts thinned and written at once.
+
+    The same arithmetic as thinning each part with :func:`_simplify` and
+    writing each ring with :func:`_format`, on all of them together.
+    """
+    parts = [part for poly in polys for part in poly.parts]
+    if not parts:
+        return []
+    xy, offsets = _simplify_many(parts)
+    # Rings: a loop's parts each; else left, stop[1:-1], right, start[1:-1].
+    starts, counts, ring_of_poly = [], [], []
+    lo, hi = offsets[:-1].tolist(), offsets[1:].tolist()
+    n = 0
+    for poly in polys:
+        k = len(poly.parts)
+        if poly.state == "loop":
+            ring_of_poly.append(k)
+            for m in range(n, n + k):
+                starts.append([lo[m]])
+                counts.append([hi[m] - lo[m]])
+        else:
+            ring_of_poly.append(1)
+            starts.append([lo[n], lo[n + 1] + 1, lo[n + 2], lo[n + 3] + 1])
+            counts.append(
+                [
+                    hi[n] - lo[n],
+                    max(hi[n + 1] - lo[n + 1] - 2, 0),
+                    hi[n + 2] - lo[n + 2],
+                    max(hi[n + 3] - lo[n + 3] - 2, 0),
+                ]
+            )
+        n += k
+    ring_len = np.array([sum(c) for c in counts])
+    flat_start = np.array([s for row in starts for s in row], dtype=np.int64)
+    flat_count = np.array([c for row in counts for c in row], dtype=np.int64)
+    rings = xy[ranges(flat_start, flat_count)]
+    pts, ring_offsets = _format_many(rings, ring_len)
+    strings = []
+    r = 0
+    for k in ring_of_poly:
+        subpaths = []
+        for m in range(r, r + k):
+            subpaths.append(_polyline(pts[ring_offsets[m] : ring_offsets[m + 1]]) + " Z")
+        strings.append(" ".join(subpaths))
+        r += k
+    return strings
 
 
 def _polyline(pts: list[str]) -> str:
@@ -119,6 +167,27 @@ def _format(xy: np.ndarray) -> list[str]:
         flipped = flipped[np.concatenate([[True], moved])]
     fmt = f"%.{DECIMALS}f %.{DECIMALS}f"
     return [fmt % (x, y) for x, y in flipped.tolist()]
+
+
+def _format_many(xy: np.ndarray, lengths: np.ndarray) -> tuple[list[str], list[int]]:
+    """:func:`_format` of many polylines, concatenated in ``xy`` with ``lengths``.
+
+    Returns:
+        All formatted pairs in one list and the (n + 1,) offsets of each polyline's.
+    """
+    flipped = np.round(xy * np.array([1.0, -1.0]), DECIMALS) + 0.0  # + 0.0: no -0
+    first = np.zeros(len(flipped), dtype=bool)
+    first[np.cumsum(lengths)[:-1][lengths[1:] > 0]] = True
+    first[:1] = True
+    moved = np.ones(len(flipped), dtype=bool)
+    moved[1:] = np.any(flipped[1:] != flipped[:-1], axis=1)
+    keep = moved | first
+    flipped = flipped[keep]
+    owner = np.repeat(np.arange(len(lengths)), lengths)[keep]
+    offsets = np.concatenate([[0], np.cumsum(np.bincount(owner, minlength=len(lengths)))])
+    fmt = f"%.{DECIMALS}f %.{DECIMALS}f\x00"
+    text = (fmt * len(flipped)) % tuple(flipped.ravel().tolist())
+    return text.split("\x00")[:-1], offsets.tolist()
 
 
 def _simplify(xy: np.ndarray, tol: float = SIMPLIFY_TOLERANCE) -> np.ndarray:
@@ -143,6 +212,57 @@ def _simplify(xy: np.ndarray, tol: float = SIMPLIFY_TOLERANCE) -> np.ndarray:
     keep = np.ones(len(xy), dtype=bool)
     keep[1:-1] = (np.diff(np.concatenate([[0.0], bucket])) > 0) | (turn > _SHARP)
     return xy[keep]
+
+
+def _simplify_many(
+    parts: Sequence[np.ndarray], tol: float = SIMPLIFY_TOLERANCE
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_simplify` of every polyline in ``parts``, computed on all at once.
+
+    Elementwise the same arithmetic; each polyline's running measure is summed
+    on its own, in order (rows of equal length accumulated together), so the
+    kept vertices are those :func:`_simplify` keeps.
+
+    Returns:
+        ``(xy, offsets)``: the thinned polylines concatenated and their (n + 1,) offsets.
+    """
+    lengths = np.array([len(p) for p in parts], dtype=np.int64)
+    xy = np.concatenate(parts, axis=0) if len(parts) else np.zeros((0, 2))
+    owner = np.repeat(np.arange(lengths.size), lengths)
+    starts = np.cumsum(lengths) - lengths
+    first = np.zeros(len(xy), dtype=bool)
+    first[starts[lengths > 0]] = True
+    # Zero-length segments dropped (in polylines of more than two points).
+    same = np.zeros(len(xy), dtype=bool)
+    same[1:] = ~np.any(xy[1:] != xy[:-1], axis=1)
+    kept = ~(same & ~first & (lengths > 2)[owner])
+    xy, owner = xy[kept], owner[kept]
+    lengths = np.bincount(owner, minlength=lengths.size)
+    starts = np.cumsum(lengths) - lengths
+    keep = np.ones(len(xy), dtype=bool)
+    thin = np.flatnonzero(lengths > 2)
+    if thin.size:
+        sel = ranges(starts[thin], lengths[thin])
+        sub = xy[sel]
+        seg = np.diff(sub, axis=0)  # segments across polylines are never used
+        length = np.linalg.norm(seg, axis=1)
+        heading = np.arctan2(seg[:, 1], seg[:, 0])
+        turn = np.abs(np.angle(np.exp(1j * np.diff(heading))))  # turn[g - 1]: at vertex g
+        inc = np.sqrt(turn * (length[:-1] + length[1:]) / 2)
+        step = np.sqrt(8 * tol)
+        sub_starts = np.cumsum(lengths[thin]) - lengths[thin]
+        interior = lengths[thin] - 2
+        vertex_keep = np.ones(len(sub), dtype=bool)
+        for m in np.unique(interior).tolist():
+            rows = sub_starts[interior == m]
+            at = rows[:, None] + np.arange(1, m + 1)[None, :]  # interior vertices g
+            measure = np.cumsum(inc[at - 1], axis=1)
+            bucket = np.floor(measure / step)
+            grows = np.diff(np.concatenate([np.zeros((len(rows), 1)), bucket], axis=1), axis=1) > 0
+            vertex_keep[at] = grows | (turn[at - 1] > _SHARP)
+        keep[sel] = vertex_keep
+    offsets = np.concatenate([[0], np.cumsum(np.bincount(owner[keep], minlength=lengths.size))])
+    return xy[keep], offsets
 
 
 def _fixed(v: float) -> str:

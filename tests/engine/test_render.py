@@ -594,3 +594,65 @@ def test_written_polylines_stay_within_tolerance_of_the_band():
         mids = (closed[1:] + closed[:-1]) / 2
         for p in (closed, mids):
             assert np.all(np.abs(np.linalg.norm(p - 1.5, axis=1) - r) <= 2 * SIMPLIFY_TOLERANCE)
+
+
+# --- batch paths ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("scene", sorted(CROSSING_SCENES))
+def test_batch_thinning_keeps_the_vertices_of_thinning_each_part(scene):
+    from engine.render.svg import _simplify, _simplify_many
+
+    cords, _ = CROSSING_SCENES[scene]()
+    parts = [part for polys in run_polygons(cords, STYLE) for p in polys for part in p.parts]
+    parts += [np.zeros((1, 2)), np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0]])]
+    xy, offsets = _simplify_many(parts)
+    for n, part in enumerate(parts):
+        np.testing.assert_array_equal(xy[offsets[n] : offsets[n + 1]], _simplify(part))
+
+
+@pytest.mark.parametrize("scene", ["two-circles", "figure-eight", "pointed-4x4"])
+def test_batch_cut_ends_are_the_traced_gap_boundary(scene):
+    from engine.render.lookup import index_curves
+    from engine.render.runs import cut_boundary, trace_ends
+
+    cords, _ = CROSSING_SCENES[scene]()
+    index = index_curves([c.curve for c in cords])
+    h = STYLE.cut_half_length
+    polys = [p for polygons in run_polygons(cords, STYLE) for p in polygons if p.state != "loop"]
+    ends = np.array([[p.parts[0][-1], p.parts[2][0]] for p in polys])
+    overs = [p.over[0] for p in polys]
+    for end, traced, over in zip(ends, trace_ends(ends, overs, index, h), overs, strict=True):
+        if over is None:
+            continue
+        want = cut_boundary(end[0], end[1], cords[over[0]].curve, over[1], h)
+        np.testing.assert_allclose(traced, want, atol=1e-12)
+
+
+@pytest.mark.parametrize("angle", [90.0, 70.0, 50.0])
+def test_straight_crossing_closed_form_matches_the_search(angle):
+    """At a crossing of straight strands the closed-form cut is what the search finds."""
+    from engine.render.lookup import index_curves
+    from engine.render.pieces import _searched_cuts, _straight_cuts
+
+    def straight(direction: np.ndarray) -> SampledCurve:  # through (2, 2), κ = 0 exactly
+        s = np.linspace(0.0, 4.0, 401)
+        xy = 2.0 + (s - 2.0)[:, None] * direction
+        return SampledCurve(s, xy, np.tile(direction, (401, 1)), np.zeros(401), False, 4.0)
+
+    a = np.radians(angle)
+    horizontal, slanted = straight(np.array([1.0, 0.0])), straight(np.array([np.cos(a), np.sin(a)]))
+    s_over = 2.0
+    cords = [
+        CordInput(horizontal, np.array([2.0]), np.array([False])),
+        CordInput(slanted, np.array([s_over]), np.array([True])),
+    ]
+    bands = [inflate(c.curve, STYLE.cord_width) for c in cords]
+    index = index_curves([c.curve for c in cords])
+    rows = (np.array([0]), np.array([0]), np.array([1]), np.array([s_over]))
+    args = (cords, bands, index, STYLE.cut_half_length, STYLE.cord_width)
+    exact, searched = _straight_cuts(*rows, *args), _searched_cuts(*rows, *args)
+    assert not np.isnan(exact).any()
+    np.testing.assert_allclose(exact, searched, atol=5e-5)
+    if angle == 90.0:
+        np.testing.assert_allclose(exact, STYLE.cut_half_length, atol=1e-9)

@@ -1,0 +1,194 @@
+"""The API payloads: one generic family of resource documents, specialised per kind.
+
+Every stored kind (designs today; guide curves, sleeves, forms, compositions
+later) has the same five shapes, after the full-stack-fastapi-template habit:
+
+* ``<Kind>Create`` — the body of ``POST`` and ``PUT``: ``{name, tags, genotype}``;
+* ``<Kind>Patch`` — the body of ``PATCH``, a JSON merge patch (RFC 7396) of it;
+* ``<Kind>Public`` — the stored document: the above plus ``id``, ``kind``,
+  ``created_at``, ``updated_at`` and ``version``;
+* ``<Kind>sPublic`` — a page ``{data, count, next}``;
+* ``<Kind>Render`` — the body of ``POST /v1/render``: ``{kind, genotype}``.
+
+A new kind subclasses the generic bases with its genotype model; nothing else
+is copied. Limits live on the fields, so bad input is a 422 naming the field.
+"""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Annotated, Any, Generic, Literal, TypeVar
+from uuid import UUID
+
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, StringConstraints
+
+from schemas.design import DesignGenotype
+
+__all__ = [
+    "MAX_NAME_LENGTH",
+    "MAX_PAGE_SIZE",
+    "MAX_TAGS",
+    "MAX_TAG_LENGTH",
+    "DesignCreate",
+    "DesignInfo",
+    "DesignPatch",
+    "DesignPublic",
+    "DesignRender",
+    "DesignsPublic",
+    "FieldProblem",
+    "Health",
+    "Name",
+    "Problem",
+    "ResourceCreate",
+    "ResourcePage",
+    "ResourcePatch",
+    "ResourcePublic",
+    "Tag",
+]
+
+MAX_NAME_LENGTH = 200
+MAX_TAG_LENGTH = 64
+MAX_TAGS = 32
+MAX_PAGE_SIZE = 100
+
+G = TypeVar("G", bound=BaseModel)
+P = TypeVar("P", bound=BaseModel)
+
+# No control characters (NUL cannot be stored by PostgreSQL, the rest have no place in a label).
+_PRINTABLE = r"^[^\x00-\x1f\x7f]*$"
+
+Name = Annotated[
+    str,
+    StringConstraints(min_length=1, max_length=MAX_NAME_LENGTH, pattern=_PRINTABLE),
+    Field(description=f"a label, 1 to {MAX_NAME_LENGTH} characters",
+          examples=["Lindisfarne panel"]),
+]
+Tag = Annotated[
+    str,
+    StringConstraints(min_length=1, max_length=MAX_TAG_LENGTH, pattern=_PRINTABLE),
+    Field(description=f"1 to {MAX_TAG_LENGTH} characters", examples=["panel"]),
+]
+Tags = Annotated[
+    list[Tag],
+    AfterValidator(lambda tags: sorted(set(tags))),
+    Field(
+        max_length=MAX_TAGS,
+        description=f"at most {MAX_TAGS} tags; a set: duplicates are dropped, stored sorted",
+    ),
+]
+
+
+class ResourceCreate(BaseModel, Generic[G]):
+    """A genotype with its label and tags, as sent by a client."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    name: Name
+    tags: Tags = Field(default_factory=list)
+    genotype: G
+
+
+class ResourcePatch(BaseModel):
+    """A JSON merge patch (RFC 7396) of ``{name, tags, genotype}``.
+
+    Members left out are kept; ``null`` removes one (so a ``null`` name is refused
+    and ``null`` tags clear them); ``genotype`` is merged member by member into the
+    stored genotype and the result is validated again as a whole.
+    """
+
+    model_config = ConfigDict(extra="forbid")
+
+    name: Name | None = None
+    tags: Tags | None = None
+    genotype: dict[str, Any] | None = Field(
+        default=None, description="merged into the stored genotype (RFC 7396)"
+    )
+
+
+class ResourcePublic(ResourceCreate[G], Generic[G]):
+    """A stored document; ``version`` is its ETag (``"<version>"``)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    id: UUID
+    kind: str
+    created_at: datetime
+    updated_at: datetime
+    version: int = Field(ge=1, description="starts at 1, +1 on every update; the ETag")
+
+
+class ResourcePage(BaseModel, Generic[P]):
+    """One page of a listing, newest first."""
+
+    data: list[P]
+    count: int = Field(ge=0, description="how many documents match the filter in all")
+    next: str | None = Field(description="cursor of the next page, null on the last")
+
+
+class FieldProblem(BaseModel):
+    """One invalid field: its dotted path, what is wrong, and the limit it broke."""
+
+    field: str = Field(examples=["genotype.grid.width"])
+    message: str
+    limit: int | float | str | None = None
+
+
+class Problem(BaseModel):
+    """An RFC 9457 problem-details document (``application/problem+json``)."""
+
+    type: str = Field(description="a URI reference naming the kind of problem")
+    title: str
+    status: int = Field(ge=400, le=599)
+    detail: str
+    instance: str | None = None
+    errors: list[FieldProblem] | None = None
+
+
+class Health(BaseModel):
+    """``GET /healthz``."""
+
+    status: Literal["ok"]
+    database: Literal["ok"]
+
+
+# ---- designs -----------------------------------------------------------------------
+
+
+class DesignCreate(ResourceCreate[DesignGenotype]):
+    """A knotwork design to store (grid up to 200 × 200, unknown fields refused)."""
+
+
+class DesignPatch(ResourcePatch):
+    """A JSON merge patch of a stored design."""
+
+
+class DesignPublic(ResourcePublic[DesignGenotype]):
+    """A stored knotwork design."""
+
+
+class DesignsPublic(ResourcePage[DesignPublic]):
+    """A page of stored designs."""
+
+
+class DesignRender(BaseModel):
+    """A design to render without storing it."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    kind: Literal["designs"]
+    genotype: DesignGenotype
+
+
+class DesignInfo(BaseModel):
+    """The knot of a design, as ``celtic info --json`` prints it."""
+
+    width: int
+    height: int
+    breaks: int
+    cords: int
+    open: int = Field(description="cords that do not close")
+    crossings: int
+    free_loops: int
+    lengths: list[int] = Field(description="length of every cord in lattice steps")
+    flip: bool
+    pd: list[list[int]] = Field(description="PD code: one 4-tuple per crossing")

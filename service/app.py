@@ -1,0 +1,123 @@
+"""The FastAPI application: :func:`create_app` wires settings, store, renderer and routes.
+
+On start-up the data directory is created, the database migrated to the
+latest revision (Alembic), and the renderer and render cache built; on
+shut-down they are released.
+"""
+
+from __future__ import annotations
+
+import inspect
+import logging
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from typing import Any
+
+import anyio.to_thread
+from fastapi import FastAPI
+from fastapi.openapi.utils import get_openapi
+
+from schemas.api import Health
+from service import migrations
+from service.db import Database
+from service.kinds import KINDS
+from service.problems import PROBLEM_JSON, BodyLimit, install_handlers
+from service.rendering import make_cache, make_renderer
+from service.resources import problems, render_router, resource_router
+from service.settings import Settings, get_settings
+from service.store import Store
+
+__all__ = ["create_app"]
+
+log = logging.getLogger("service")
+
+DESCRIPTION = """\
+A store of genotypes (knotwork designs today) that renders their phenotypes.
+
+**Limits.** Request bodies at most {body} bytes (413). Names 1–200 characters,
+at most 32 tags of 1–64 characters, grids at most 200 × 200, unknown fields
+refused (422). PNG sizes {min_px}–{max_px} pixels. A render has {timeout:g} s
+(504 past it, 503 when every render slot is busy).
+
+**Errors** are RFC 9457 problem details (`application/problem+json`) naming
+the field and the limit. **Concurrency:** documents carry an ETag; `PUT` and
+`PATCH` need `If-Match` (428 without it, 412 when it is stale).
+"""
+
+
+def _problem_openapi(app: FastAPI) -> dict[str, Any]:
+    """The OpenAPI document with every error answer as ``application/problem+json``."""
+    if app.openapi_schema:
+        return app.openapi_schema
+    schema = get_openapi(title=app.title, version=app.version, description=app.description,
+                         routes=app.routes)
+    ref = {"$ref": "#/components/schemas/Problem"}
+    for path in schema.get("paths", {}).values():
+        for op in path.values():
+            responses = op.get("responses", {})
+            if "422" in responses:  # FastAPI's own validation answer is ours, a problem
+                responses["422"]["content"] = {}
+            for code, resp in responses.items():
+                if code.isdigit() and int(code) >= 400:
+                    resp["content"] = {PROBLEM_JSON: {"schema": ref}}
+                elif code == "304":
+                    resp.pop("content", None)
+    components = schema.get("components", {}).get("schemas", {})
+    for unused in ("HTTPValidationError", "ValidationError"):
+        components.pop(unused, None)
+    app.openapi_schema = schema
+    return schema
+
+
+async def _maybe_await(method: Any) -> None:
+    """Call a renderer's optional ``start``/``close``, sync or async."""
+    if method is not None:
+        result = method()
+        if inspect.isawaitable(result):
+            await result
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    """The application for ``settings`` (default: the environment's)."""
+    settings = settings or get_settings()
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        settings.data_dir.mkdir(parents=True, exist_ok=True)
+        database = Database(settings.database_url)
+        await anyio.to_thread.run_sync(migrations.upgrade, database)
+        app.state.database = database
+        app.state.store = Store(database)
+        app.state.renderer = make_renderer(settings)
+        app.state.render_cache = make_cache(settings)
+        await _maybe_await(getattr(app.state.renderer, "start", None))
+        try:
+            yield
+        finally:
+            await _maybe_await(getattr(app.state.renderer, "close", None))
+            database.dispose()
+
+    app = FastAPI(
+        title="Celtic Canvas",
+        version="0.1.0",
+        description=DESCRIPTION.format(
+            body=settings.max_body_bytes, min_px=16, max_px=settings.max_render_px,
+            timeout=settings.render_timeout_s,
+        ),
+        lifespan=lifespan,
+    )
+    app.state.settings = settings
+    install_handlers(app)
+    app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
+
+    @app.get("/healthz", response_model=Health, tags=["health"],
+             summary="Liveness and database reachability", responses=problems(503))
+    async def healthz() -> dict[str, str]:
+        await anyio.to_thread.run_sync(app.state.database.ping)
+        return {"status": "ok", "database": "ok"}
+
+    for kind in KINDS.values():
+        app.include_router(resource_router(kind, settings))
+    app.include_router(render_router(list(KINDS.values()), settings))
+    app.openapi = lambda: _problem_openapi(app)  # type: ignore[method-assign]
+    return app

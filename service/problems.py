@@ -1,0 +1,276 @@
+"""Every error as an RFC 9457 problem-details response, mapped in one place.
+
+``{type, title, status, detail, instance, errors: [{field, message, limit}]}``
+with ``Content-Type: application/problem+json``. Validation errors name the
+field as a dotted path (``genotype.grid.width``, ``genotype.grid.breaks[3].at``)
+and the limit it broke (``200``) when the error carries one.
+
+Also here: :class:`BodyLimit`, the middleware that refuses bodies over the limit
+(413) from ``Content-Length`` before reading, and while reading for chunked
+bodies or lying headers.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from collections.abc import Sequence
+from http import HTTPStatus
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from pydantic import ValidationError
+from sqlalchemy.exc import OperationalError
+from starlette.exceptions import HTTPException
+from starlette.responses import Response
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+from engine.errors import CelticError, CrossingConflict
+from service.render_pool import RenderInputError
+from service.rendering import RenderBusy, RenderTimeout, RenderWorkerError
+from service.store import InvalidCursor, NotFound, VersionMismatch
+
+__all__ = [
+    "PROBLEM_JSON",
+    "BodyLimit",
+    "BodyTooLarge",
+    "ProblemException",
+    "install_handlers",
+    "problem_response",
+    "validation_problems",
+]
+
+PROBLEM_JSON = "application/problem+json"
+log = logging.getLogger("service")
+
+_LIMIT_KEYS = ("le", "ge", "lt", "gt", "max_length", "min_length", "pattern", "expected")
+
+
+def _clean(text: str) -> str:
+    # A lone surrogate in a client's JSON would make the response unencodable.
+    return text.encode("utf-8", "replace").decode("utf-8")
+
+
+def problem_response(
+    status: int,
+    detail: str,
+    *,
+    slug: str | None = None,
+    title: str | None = None,
+    errors: Sequence[dict[str, Any]] | None = None,
+    instance: str | None = None,
+    headers: dict[str, str] | None = None,
+) -> Response:
+    """A problem-details response; ``slug`` names the type ``/problems/<slug>``."""
+    phrase = HTTPStatus(status).phrase
+    body: dict[str, Any] = {
+        "type": f"/problems/{slug}" if slug else "about:blank",
+        "title": title or phrase,
+        "status": status,
+        "detail": _clean(detail),
+    }
+    if instance is not None:
+        body["instance"] = _clean(instance)
+    if errors:
+        body["errors"] = [
+            {k: _clean(v) if isinstance(v, str) else v for k, v in e.items()} for e in errors
+        ]
+    content = json.dumps(body, ensure_ascii=False).encode()
+    return Response(content, status_code=status, media_type=PROBLEM_JSON, headers=headers)
+
+
+class ProblemException(Exception):
+    """Raise anywhere in a request to answer with a problem document."""
+
+    def __init__(
+        self,
+        status: int,
+        detail: str,
+        *,
+        slug: str | None = None,
+        errors: Sequence[dict[str, Any]] | None = None,
+        headers: dict[str, str] | None = None,
+    ) -> None:
+        super().__init__(detail)
+        self.status, self.detail, self.slug = status, detail, slug
+        self.errors, self.headers = errors, headers
+
+
+class BodyTooLarge(HTTPException):
+    """The request body is over the limit (raised while it is read)."""
+
+    def __init__(self, limit: int) -> None:
+        super().__init__(413, f"the request body is larger than {limit} bytes")
+        self.limit = limit
+
+
+def _field(loc: Sequence[Any]) -> str:
+    parts = list(loc)
+    if parts and parts[0] in ("body", "query", "path", "header"):
+        where, parts = parts[0], parts[1:]
+        if where == "header" and parts:
+            return "-".join(p.capitalize() for p in str(parts[0]).split("-"))
+    out = ""
+    for p in parts:
+        if isinstance(p, int):
+            out += f"[{p}]"
+        elif p:
+            out += f".{p}" if out else str(p)
+    return out or "body"
+
+
+def validation_problems(
+    errors: Sequence[Any], prefix: Sequence[Any] = ()
+) -> list[dict[str, Any]]:
+    """Pydantic errors as ``[{field, message, limit?}]``."""
+    out = []
+    for e in errors:
+        item: dict[str, Any] = {"field": _field([*prefix, *e.get("loc", ())]), "message": e["msg"]}
+        ctx = e.get("ctx") or {}
+        for key in _LIMIT_KEYS:
+            if key in ctx and isinstance(ctx[key], int | float | str):
+                item["limit"] = ctx[key]
+                break
+        out.append(item)
+    return out
+
+
+def _invalid(errors: list[dict[str, Any]]) -> Response:
+    first = errors[0]
+    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+    return problem_response(
+        422, f"{first['field']}: {first['message']}{more}", slug="validation", errors=errors
+    )
+
+
+def install_handlers(app: FastAPI) -> None:
+    """Register the one mapping of exceptions to problem responses."""
+
+    @app.exception_handler(RequestValidationError)
+    async def _request_invalid(request: Request, exc: RequestValidationError) -> Response:
+        errs = list(exc.errors())
+        bad_json = [e for e in errs if e.get("type") == "json_invalid"]
+        if bad_json:
+            e = bad_json[0]
+            pos = e["loc"][-1] if e.get("loc") else "?"
+            reason = (e.get("ctx") or {}).get("error", "invalid")
+            return problem_response(
+                400, f"the body is not valid JSON: {reason} at character {pos}",
+                slug="malformed-json",
+            )
+        return _invalid(validation_problems(errs))
+
+    @app.exception_handler(ValidationError)
+    async def _model_invalid(request: Request, exc: ValidationError) -> Response:
+        # Raised when the service validates a document itself, e.g. after a merge patch.
+        return _invalid(validation_problems(exc.errors(include_input=False)))
+
+    @app.exception_handler(ProblemException)
+    async def _problem(request: Request, exc: ProblemException) -> Response:
+        return problem_response(exc.status, exc.detail, slug=exc.slug, errors=exc.errors,
+                                headers=exc.headers)
+
+    @app.exception_handler(HTTPException)
+    async def _http(request: Request, exc: HTTPException) -> Response:
+        errors = None
+        if isinstance(exc, BodyTooLarge):
+            errors = [{"field": "body", "message": "too large", "limit": exc.limit}]
+        slug = {404: "not-found", 405: "method-not-allowed", 413: "body-too-large"}.get(
+            exc.status_code
+        )
+        return problem_response(exc.status_code, str(exc.detail), slug=slug, errors=errors,
+                                headers=exc.headers)
+
+    @app.exception_handler(NotFound)
+    async def _not_found(request: Request, exc: NotFound) -> Response:
+        return problem_response(404, f"no document with id {exc}", slug="not-found",
+                                instance=request.url.path)
+
+    @app.exception_handler(VersionMismatch)
+    async def _stale(request: Request, exc: VersionMismatch) -> Response:
+        return problem_response(
+            412, f"If-Match names another version: the document is at \"{exc.current}\"",
+            slug="precondition-failed",
+            errors=[{"field": "If-Match", "message": "stale entity tag",
+                     "limit": f'"{exc.current}"'}],
+            headers={"ETag": f'"{exc.current}"'},
+        )
+
+    @app.exception_handler(InvalidCursor)
+    async def _cursor(request: Request, exc: InvalidCursor) -> Response:
+        return _invalid([{"field": "cursor", "message": str(exc)}])
+
+    @app.exception_handler(CelticError)
+    async def _engine(request: Request, exc: CelticError) -> Response:
+        errors = None
+        if isinstance(exc, RenderInputError) and exc.errors:
+            errors = [
+                {"field": ".".join(str(p) for p in e.get("loc", ())) or "genotype",
+                 "message": e.get("msg", "")}
+                for e in exc.errors
+            ]
+        if isinstance(exc, CrossingConflict):
+            errors = [{"field": "genotype", "message":
+                       f"intersections {list(exc.intersections)} on curves {list(exc.curves)}"}]
+        return problem_response(422, str(exc), slug=type(exc).__name__.lower(), errors=errors)
+
+    @app.exception_handler(RenderTimeout)
+    @app.exception_handler(TimeoutError)  # whichever renderer raised it
+    async def _timeout(request: Request, exc: TimeoutError) -> Response:
+        return problem_response(504, str(exc) or "the render ran out of time",
+                                slug="render-timeout")
+
+    @app.exception_handler(RenderBusy)
+    async def _busy(request: Request, exc: RenderBusy) -> Response:
+        return problem_response(503, str(exc), slug="render-busy", headers={"Retry-After": "5"})
+
+    @app.exception_handler(RenderWorkerError)
+    async def _worker(request: Request, exc: RenderWorkerError) -> Response:
+        return problem_response(503, str(exc), slug="render-worker", headers={"Retry-After": "5"})
+
+    @app.exception_handler(OperationalError)
+    async def _db_down(request: Request, exc: OperationalError) -> Response:
+        log.error("database error on %s %s: %s", request.method, request.url.path, exc.orig)
+        return problem_response(503, "the database is unavailable", slug="database",
+                                headers={"Retry-After": "5"})
+
+    @app.exception_handler(Exception)
+    async def _bug(request: Request, exc: Exception) -> Response:
+        log.exception("unhandled error on %s %s", request.method, request.url.path)
+        return problem_response(500, "an internal error; it has been logged", slug="internal")
+
+
+class BodyLimit:
+    """ASGI middleware: refuse request bodies over ``max_bytes`` with a 413 problem."""
+
+    def __init__(self, app: ASGIApp, max_bytes: int) -> None:
+        self.app = app
+        self.max_bytes = max_bytes
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        length = dict(scope["headers"]).get(b"content-length")
+        if length is not None and length.isdigit() and int(length) > self.max_bytes:
+            response = problem_response(
+                413, f"the request body is larger than {self.max_bytes} bytes",
+                slug="body-too-large",
+                errors=[{"field": "body", "message": "too large", "limit": self.max_bytes}],
+                headers={"Connection": "close"},
+            )
+            await response(scope, receive, send)
+            return
+        received = 0
+
+        async def limited() -> Message:
+            nonlocal received
+            message = await receive()
+            if message["type"] == "http.request":
+                received += len(message.get("body", b""))
+                if received > self.max_bytes:
+                    raise BodyTooLarge(self.max_bytes)
+            return message
+
+        await self.app(scope, limited, send)

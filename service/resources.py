@@ -1,0 +1,373 @@
+"""The HTTP resources: one router factory for every stored kind, and ``POST /v1/render``.
+
+``resource_router(kind, settings)`` builds ``/v1/<kind>`` — create, list, get,
+replace, patch, delete, info and the renders — from the kind's models and
+engine calls; nothing here knows what a design is.
+
+Concurrency control: a document's ETag is ``"<version>"``. ``PUT`` and
+``PATCH`` need ``If-Match`` (428 without it, 412 when stale), and the version
+is checked again inside the ``UPDATE`` so a race between two matching requests
+still lets only one through.
+
+No ``from __future__ import annotations`` here: the endpoints are closures over
+the kind's models and FastAPI must see those classes, not strings.
+"""
+
+import functools
+from collections.abc import Callable
+from typing import Annotated, Any, TypeVar, Union
+from uuid import UUID
+
+import anyio.to_thread
+from fastapi import APIRouter, Depends, Header, Query, Request, Response
+from fastapi.responses import JSONResponse
+from pydantic import BaseModel, Field
+
+from schemas.api import MAX_PAGE_SIZE, MAX_TAGS, Problem, Tag
+from service.kinds import Kind
+from service.problems import ProblemException
+from service.rendering import Format, render_bytes, run_engine
+from service.settings import MIN_RENDER_PX, Settings
+from service.store import Document, Store, VersionMismatch
+
+__all__ = ["merge_patch", "render_router", "resource_router"]
+
+T = TypeVar("T")
+
+#: Renders of a stored document may change when it does; revalidate after a minute.
+ID_CACHE = "public, max-age=60"
+#: Renders addressed by their content never change.
+HASH_CACHE = "public, max-age=31536000, immutable"
+
+_DESCRIPTIONS = {
+    304: "Not Modified: the If-None-Match tag is current",
+    400: "Bad Request: the body is not valid JSON",
+    404: "Not Found",
+    412: "Precondition Failed: If-Match names a version that is no longer current",
+    413: "Content Too Large: the body is over the limit",
+    415: "Unsupported Media Type: the body must be application/json",
+    422: "Unprocessable Content: a field is invalid; the problem names it and its limit",
+    428: "Precondition Required: send If-Match with the ETag you last read",
+    503: "Service Unavailable: every render slot is busy",
+    504: "Gateway Timeout: the render ran past its time limit",
+}
+
+
+def problems(*codes: int) -> dict[int | str, dict[str, Any]]:
+    """OpenAPI ``responses`` for problem-details answers (moved to problem+json later)."""
+    out: dict[int | str, dict[str, Any]] = {}
+    for code in codes:
+        entry: dict[str, Any] = {"description": _DESCRIPTIONS[code]}
+        if code != 304:
+            entry["model"] = Problem
+        out[code] = entry
+    return out
+
+
+def _image(media_type: str, what: str) -> dict[int | str, dict[str, Any]]:
+    return {200: {"description": what, "content": {media_type: {}}}}
+
+
+async def _db(fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
+    """Run a blocking store call in the thread pool."""
+    return await anyio.to_thread.run_sync(functools.partial(fn, *args, **kwargs))
+
+
+def get_store(request: Request) -> Store:
+    """The app's store."""
+    return request.app.state.store
+
+
+StoreDep = Annotated[Store, Depends(get_store)]
+
+
+def require_json(request: Request) -> None:
+    """415 unless a request that carries a body says it is JSON."""
+    has_body = request.headers.get("content-length", "0") != "0" or (
+        "transfer-encoding" in request.headers
+    )
+    media = request.headers.get("content-type", "").split(";")[0].strip().lower()
+    if not has_body and not media:
+        return
+    maintype, _, subtype = media.partition("/")
+    if maintype != "application" or not (subtype == "json" or subtype.endswith("+json")):
+        raise ProblemException(
+            415, f"the body must be application/json, not {media or 'untyped'}",
+            slug="unsupported-media-type",
+            errors=[{"field": "Content-Type", "message": "not JSON", "limit": "application/json"}],
+        )
+
+
+def _tags_in(header: str | None) -> list[str]:
+    return [t.strip() for t in (header or "").split(",") if t.strip()]
+
+
+def _none_match(header: str | None, etag: str) -> bool:
+    """Whether If-None-Match matches ``etag`` (weak comparison, RFC 9110 §13.1.2)."""
+    tags = _tags_in(header)
+    return "*" in tags or any(t.removeprefix("W/") == etag for t in tags)
+
+
+def _if_match_versions(header: str | None) -> set[int] | None:
+    """The versions If-Match accepts; ``None`` for ``*``. Raises 428 when absent."""
+    tags = _tags_in(header)
+    if not tags:
+        raise ProblemException(
+            428, "this request needs If-Match with the ETag of the version it replaces",
+            slug="precondition-required",
+            errors=[{"field": "If-Match", "message": "missing"}],
+        )
+    if "*" in tags:
+        return None
+    versions = set()
+    for t in tags:  # strong comparison: weak tags never match
+        if t.startswith('"') and t.endswith('"') and t[1:-1].isdigit() and len(t) < 20:
+            versions.add(int(t[1:-1]))
+    return versions
+
+
+def _expected(versions: set[int] | None, current: Document) -> int | None:
+    if versions is not None and current.version not in versions:
+        raise VersionMismatch(current.version)
+    return None if versions is None else current.version
+
+
+IfMatch = Annotated[
+    str | None,
+    Header(description="the ETag this request replaces; required for PUT and PATCH"),
+]
+IfNoneMatch = Annotated[str | None, Header(description="answer 304 if the ETag is current")]
+
+
+def merge_patch(target: Any, patch: Any) -> Any:
+    """RFC 7396 JSON merge patch of ``target`` by ``patch``.
+
+    Recursion follows ``target``, whose depth the schemas bound, not the patch.
+    """
+    if not isinstance(patch, dict):
+        return patch
+    out = dict(target) if isinstance(target, dict) else {}
+    for key, value in patch.items():
+        if value is None:
+            out.pop(key, None)
+        elif isinstance(out.get(key), dict):
+            out[key] = merge_patch(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def _image_response(
+    request: Request, data: bytes, etag: str, media_type: str, cache: str
+) -> Response:
+    headers = {"ETag": etag, "Cache-Control": cache}
+    if _none_match(request.headers.get("if-none-match"), etag):
+        return Response(status_code=304, headers=headers)
+    return Response(data, media_type=media_type, headers=headers)
+
+
+def resource_router(kind: Kind, settings: Settings) -> APIRouter:
+    """``/v1/<kind.name>``: the document endpoints and renders of one kind."""
+    router = APIRouter(prefix=f"/v1/{kind.name}", tags=[kind.name])
+    Create, Patch, Public, Page = kind.create, kind.patch, kind.public, kind.page
+    title = kind.title
+    timeout = settings.render_timeout_s
+    max_px = settings.max_render_px
+    json_only = [Depends(require_json)]
+
+    def public(doc: Document) -> dict[str, Any]:
+        return Public.model_validate(doc.__dict__).model_dump(mode="json")
+
+    def doc_response(doc: Document, status: int = 200, **headers: str) -> JSONResponse:
+        return JSONResponse(public(doc), status_code=status,
+                            headers={"ETag": doc.etag, **headers})
+
+    async def checked(body: BaseModel) -> dict[str, Any]:
+        """The validated genotype as JSON, once the engine agrees it can be built."""
+        genotype = body.genotype  # type: ignore[attr-defined]
+        await run_engine(timeout, kind.check, genotype)
+        return genotype.model_dump(mode="json")
+
+    async def load(store: Store, id_: UUID) -> Document:
+        return await _db(store.get, kind.name, str(id_))
+
+    @router.post(
+        "", status_code=201, response_model=Public, dependencies=json_only,
+        summary=f"Store a {title}",
+        description=f"Store a new {title}. Body at most {settings.max_body_bytes} bytes; "
+        "name 1–200 characters, at most 32 tags of 1–64 characters, grid at most "
+        "200 × 200, unknown fields refused. Answers 201 with Location and ETag.",
+        responses=problems(400, 413, 415, 422),
+    )
+    async def create(body: Create, store: StoreDep) -> JSONResponse:  # type: ignore[valid-type]
+        genotype = await checked(body)
+        doc = await _db(store.create, kind.name, body.name, body.tags, genotype)
+        return doc_response(doc, 201, Location=f"/v1/{kind.name}/{doc.id}")
+
+    @router.get(
+        "", response_model=Page, summary=f"List {kind.name}",
+        description=f"Newest first. `limit` 1–{MAX_PAGE_SIZE}; pass `next` back as `cursor` "
+        "for the following page; every `tag` given must be on a document.",
+        responses=problems(422),
+    )
+    async def list_(
+        store: StoreDep,
+        limit: Annotated[int, Query(ge=1, le=MAX_PAGE_SIZE)] = 20,
+        cursor: Annotated[str | None, Query(max_length=512, description="opaque")] = None,
+        tag: Annotated[list[Tag], Query(max_length=MAX_TAGS)] = [],  # noqa: B006
+    ) -> JSONResponse:
+        docs, count, nxt = await _db(store.list, kind.name, limit=limit, cursor=cursor,
+                                     tags=tag)
+        return JSONResponse({"data": [public(d) for d in docs], "count": count, "next": nxt})
+
+    @router.get(
+        "/{id}", response_model=Public, summary=f"Get a {title}",
+        description="With an ETag; If-None-Match answers 304 when it is current.",
+        responses=problems(304, 404, 422),
+    )
+    async def get(id: UUID, store: StoreDep, if_none_match: IfNoneMatch = None) -> Response:
+        doc = await load(store, id)
+        if _none_match(if_none_match, doc.etag):
+            return Response(status_code=304, headers={"ETag": doc.etag})
+        return doc_response(doc)
+
+    @router.put(
+        "/{id}", response_model=Public, dependencies=json_only,
+        summary=f"Replace a {title}",
+        description="Full replacement; needs If-Match with the current ETag "
+        "(428 without, 412 when stale). Limits as for POST.",
+        responses=problems(400, 404, 412, 413, 415, 422, 428),
+    )
+    async def replace(
+        id: UUID, body: Create, store: StoreDep, if_match: IfMatch = None  # type: ignore[valid-type]
+    ) -> JSONResponse:
+        versions = _if_match_versions(if_match)
+        if versions is not None and len(versions) != 1:
+            expected = _expected(versions, await load(store, id))
+        else:
+            expected = next(iter(versions)) if versions else None
+        genotype = await checked(body)
+        doc = await _db(store.replace, kind.name, str(id), expected, body.name, body.tags,
+                        genotype)
+        return doc_response(doc)
+
+    @router.patch(
+        "/{id}", response_model=Public, dependencies=json_only,
+        summary=f"Patch a {title}",
+        description="A JSON merge patch (RFC 7396; application/json or "
+        "application/merge-patch+json) of name, tags and genotype, validated again as a "
+        "whole; needs If-Match (428 without, 412 when stale).",
+        responses=problems(400, 404, 412, 413, 415, 422, 428),
+    )
+    async def patch(
+        id: UUID, body: Patch, store: StoreDep, if_match: IfMatch = None  # type: ignore[valid-type]
+    ) -> JSONResponse:
+        versions = _if_match_versions(if_match)
+        current = await load(store, id)
+        expected = _expected(versions, current)
+        merged = merge_patch(
+            {"name": current.name, "tags": current.tags, "genotype": current.genotype},
+            body.model_dump(exclude_unset=True),
+        )
+        new = Create.model_validate(merged)
+        genotype = await checked(new)
+        doc = await _db(store.replace, kind.name, str(id), expected, new.name, new.tags,
+                        genotype)
+        return doc_response(doc)
+
+    @router.delete(
+        "/{id}", status_code=204, summary=f"Delete a {title}",
+        description="If-Match is optional; when given it must be current (412).",
+        responses=problems(404, 412, 422),
+    )
+    async def delete(id: UUID, store: StoreDep, if_match: IfMatch = None) -> Response:
+        expected = None
+        if _tags_in(if_match):
+            expected = _expected(_if_match_versions(if_match), await load(store, id))
+        await _db(store.delete, kind.name, str(id), expected)
+        return Response(status_code=204)
+
+    @router.get(
+        "/{id}/info", response_model=kind.info_model, summary=f"Describe a {title}'s knot",
+        description="The same JSON as `celtic info --json`.",
+        responses=problems(404, 422, 504),
+    )
+    async def info(id: UUID, store: StoreDep) -> JSONResponse:
+        doc = await load(store, id)
+        genotype = kind.schema.model_validate(doc.genotype)
+        return JSONResponse(await run_engine(timeout, kind.info, genotype))
+
+    async def render(request: Request, store: Store, id_: UUID, fmt: Format,
+                     size: int | None) -> Response:
+        doc = await load(store, id_)
+        genotype = kind.schema.model_validate(doc.genotype)
+        data, etag = await render_bytes(request.app.state, kind.name, genotype, fmt, size)
+        media = "image/png" if fmt == "png" else "image/svg+xml"
+        return _image_response(request, data, etag, media, ID_CACHE)
+
+    render_errors = problems(304, 404, 422, 503, 504)
+
+    @router.get(
+        "/{id}/render.svg", response_class=Response, summary=f"Render a {title} as SVG",
+        description="ETag is the content hash; Cache-Control public, max-age=60.",
+        responses={**_image("image/svg+xml", "the SVG document"), **render_errors},
+    )
+    async def render_svg(request: Request, id: UUID, store: StoreDep) -> Response:
+        return await render(request, store, id, "svg", None)
+
+    @router.get(
+        "/{id}/render.png", response_class=Response, summary=f"Render a {title} as PNG",
+        description=f"`size` is the width in pixels, {MIN_RENDER_PX}–{max_px}.",
+        responses={**_image("image/png", "the PNG image"), **render_errors},
+    )
+    async def render_png(
+        request: Request, id: UUID, store: StoreDep,
+        size: Annotated[int, Query(ge=MIN_RENDER_PX, le=max_px)] = min(1024, max_px),
+    ) -> Response:
+        return await render(request, store, id, "png", size)
+
+    @router.get(
+        "/{id}/thumbnail.png", response_class=Response, summary=f"A {title}'s thumbnail",
+        description=f"A PNG {settings.thumbnail_px} pixels wide, for galleries.",
+        responses={**_image("image/png", "the thumbnail"), **render_errors},
+    )
+    async def thumbnail(request: Request, id: UUID, store: StoreDep) -> Response:
+        return await render(request, store, id, "png", settings.thumbnail_px)
+
+    return router
+
+
+def render_router(kinds: list[Kind], settings: Settings) -> APIRouter:
+    """``POST /v1/render``: render a genotype of any kind without storing it."""
+    router = APIRouter(prefix="/v1", tags=["render"])
+    models = tuple(k.render_request for k in kinds)
+    Body: Any = (
+        models[0] if len(models) == 1
+        else Annotated[Union[models], Field(discriminator="kind")]  # noqa: UP007
+    )
+    max_px = settings.max_render_px
+
+    @router.post(
+        "/render", response_class=Response, dependencies=[Depends(require_json)],
+        summary="Render a genotype that is not stored",
+        description=f"`format` svg or png; `size` the PNG width, {MIN_RENDER_PX}–{max_px}. "
+        "The ETag is the content hash and the answer is cacheable forever. "
+        f"Body at most {settings.max_body_bytes} bytes.",
+        responses={
+            200: {"description": "the picture",
+                  "content": {"image/svg+xml": {}, "image/png": {}}},
+            **problems(304, 400, 413, 415, 422, 503, 504),
+        },
+    )
+    async def render(
+        request: Request,
+        body: Body,
+        format: Format = "svg",
+        size: Annotated[int, Query(ge=MIN_RENDER_PX, le=max_px)] = min(1024, max_px),
+    ) -> Response:
+        data, etag = await render_bytes(request.app.state, body.kind, body.genotype, format,
+                                        size)
+        media = "image/png" if format == "png" else "image/svg+xml"
+        return _image_response(request, data, etag, media, HASH_CACHE)
+
+    return router

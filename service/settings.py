@@ -1,0 +1,61 @@
+"""The service's settings: one object, read from ``CELTIC_*`` environment variables.
+
+Tests and ``celtic serve`` build a :class:`Settings` and hand it to
+``create_app``; nothing reads the environment at import time.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from pydantic import Field, model_validator
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+__all__ = ["MIN_RENDER_PX", "Settings", "get_settings", "sqlite_url"]
+
+#: Smallest PNG the API renders.
+MIN_RENDER_PX = 16
+
+
+def sqlite_url(path: str | Path) -> str:
+    """The SQLAlchemy URL of an SQLite database file."""
+    return f"sqlite:///{Path(path).expanduser().resolve()}"
+
+
+class Settings(BaseSettings):
+    """Everything the service can be told; each field also reads ``CELTIC_<NAME>``."""
+
+    model_config = SettingsConfigDict(env_prefix="CELTIC_", extra="ignore")
+
+    data_dir: Path = Field(Path("./data"), description="home of the default SQLite database")
+    database_url: str = Field(
+        "", description="SQLAlchemy URL; default sqlite:///<data_dir>/celtic.db"
+    )
+    render_timeout_s: float = Field(10.0, gt=0, description="time limit of one render")
+    render_cache_bytes: int = Field(64 * 2**20, ge=0, description="bound of the render cache")
+    render_cache_dir: Path | None = Field(
+        None, description="disk tier of the render cache; default <data_dir>/render-cache"
+    )
+    render_workers: int = Field(0, ge=0, description="render processes; 0 = one per core")
+    render_queue: int = Field(
+        16, ge=0, description="renders that may wait for a busy worker before a 503"
+    )
+    max_body_bytes: int = Field(2**20, ge=1, description="largest request body")
+    max_render_px: int = Field(4096, ge=MIN_RENDER_PX, description="largest PNG width")
+    thumbnail_px: int = Field(256, ge=MIN_RENDER_PX, description="width of thumbnail.png")
+
+    @model_validator(mode="after")
+    def _default_database(self) -> Settings:
+        if not self.database_url:
+            self.database_url = sqlite_url(self.data_dir / "celtic.db")
+        self.thumbnail_px = min(self.thumbnail_px, self.max_render_px)
+        if self.render_cache_dir is None:
+            self.render_cache_dir = self.data_dir / "render-cache"
+        return self
+
+
+@lru_cache
+def get_settings() -> Settings:
+    """The settings of the environment, read once."""
+    return Settings()

@@ -1,0 +1,232 @@
+"""The store: documents of every kind in one table, with optimistic concurrency.
+
+A document is ``{id, kind, name, tags, genotype, created_at, updated_at,
+version}``. Genotypes arrive here already validated (as JSON-able dicts); the
+store knows nothing of their shape. Updates name the version they replace and
+the check is part of the ``UPDATE … WHERE id = ? AND version = ?`` itself, so two
+clients updating one document can never both win.
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import json
+import uuid
+from collections.abc import Sequence
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Any
+
+from sqlalchemy import delete, func, insert, select, update
+from sqlalchemy.orm import Session
+
+from service.db import Database
+from service.models import GenotypeRow, TagRow
+
+__all__ = ["Document", "InvalidCursor", "NotFound", "Store", "VersionMismatch"]
+
+
+class NotFound(LookupError):
+    """No document of that kind with that id."""
+
+
+class VersionMismatch(Exception):
+    """The document exists but its version is not the one the client named."""
+
+    def __init__(self, current: int) -> None:
+        super().__init__(f"the document is at version {current}")
+        self.current = current
+
+
+class InvalidCursor(ValueError):
+    """A paging cursor this store did not hand out."""
+
+
+@dataclass(frozen=True)
+class Document:
+    """A stored document; ``genotype`` is JSON-able, times are aware UTC."""
+
+    id: str
+    kind: str
+    name: str
+    tags: list[str]
+    genotype: dict[str, Any]
+    created_at: datetime
+    updated_at: datetime
+    version: int
+
+    @property
+    def etag(self) -> str:
+        """The strong entity tag of this version: ``"<version>"``."""
+        return f'"{self.version}"'
+
+
+def _now() -> datetime:
+    return datetime.now(UTC).replace(tzinfo=None)  # stored naive UTC, see models
+
+
+def _aware(t: datetime) -> datetime:
+    return t if t.tzinfo else t.replace(tzinfo=UTC)
+
+
+def encode_cursor(created_at: datetime, id_: str) -> str:
+    """An opaque cursor: the keyset position after (created_at, id)."""
+    raw = json.dumps([created_at.replace(tzinfo=None).isoformat(), id_]).encode()
+    return base64.urlsafe_b64encode(raw).decode().rstrip("=")
+
+
+def decode_cursor(cursor: str) -> tuple[datetime, str]:
+    """The keyset position of a cursor; :class:`InvalidCursor` if it is not ours."""
+    try:
+        raw = base64.urlsafe_b64decode(cursor + "=" * (-len(cursor) % 4))
+        created, id_ = json.loads(raw)
+        return datetime.fromisoformat(created).replace(tzinfo=None), str(uuid.UUID(id_))
+    except (binascii.Error, ValueError, TypeError, UnicodeDecodeError):
+        raise InvalidCursor("not a cursor of this listing") from None
+
+
+class Store:
+    """Create, read, list, replace and delete documents of any kind."""
+
+    def __init__(self, database: Database) -> None:
+        self.db = database
+
+    # -- reading ----------------------------------------------------------------------
+
+    def get(self, kind: str, id_: str) -> Document:
+        """The document, or :class:`NotFound`."""
+        with self.db.read() as s:
+            return self._get(s, kind, id_)
+
+    def list(
+        self, kind: str, *, limit: int, cursor: str | None = None, tags: Sequence[str] = ()
+    ) -> tuple[list[Document], int, str | None]:
+        """One page, newest first: ``(documents, count of all matches, next cursor)``.
+
+        Every tag in ``tags`` must be on a document for it to match.
+        """
+        where = [GenotypeRow.kind == kind]
+        for tag in tags:
+            where.append(GenotypeRow.id.in_(select(TagRow.genotype_id).where(TagRow.tag == tag)))
+        page_where = list(where)
+        if cursor is not None:
+            at, after_id = decode_cursor(cursor)
+            page_where.append(
+                (GenotypeRow.created_at < at)
+                | ((GenotypeRow.created_at == at) & (GenotypeRow.id < after_id))
+            )
+        with self.db.read() as s:
+            count = s.scalar(select(func.count()).select_from(GenotypeRow).where(*where)) or 0
+            rows = s.scalars(
+                select(GenotypeRow)
+                .where(*page_where)
+                .order_by(GenotypeRow.created_at.desc(), GenotypeRow.id.desc())
+                .limit(limit + 1)
+            ).all()
+            more = len(rows) > limit
+            rows = rows[:limit]
+            docs = self._documents(s, rows)
+        nxt = encode_cursor(rows[-1].created_at, rows[-1].id) if more else None
+        return docs, count, nxt
+
+    # -- writing ----------------------------------------------------------------------
+
+    def create(
+        self, kind: str, name: str, tags: Sequence[str], genotype: dict[str, Any]
+    ) -> Document:
+        """Store a new document at version 1 under a random UUID."""
+        now = _now()
+        id_ = str(uuid.uuid4())
+        with self.db.write() as s:
+            s.execute(
+                insert(GenotypeRow).values(
+                    id=id_, kind=kind, name=name, genotype=genotype,
+                    created_at=now, updated_at=now, version=1, builtin=False,
+                )
+            )
+            self._set_tags(s, id_, tags)
+        return Document(id_, kind, name, sorted(set(tags)), genotype, _aware(now), _aware(now), 1)
+
+    def replace(
+        self,
+        kind: str,
+        id_: str,
+        expected_version: int | None,
+        name: str,
+        tags: Sequence[str],
+        genotype: dict[str, Any],
+    ) -> Document:
+        """Replace a document's content if it is still at ``expected_version``.
+
+        ``None`` replaces whatever version is stored (``If-Match: *``). Raises
+        :class:`NotFound` or :class:`VersionMismatch`.
+        """
+        now = _now()
+        cond = [GenotypeRow.id == id_, GenotypeRow.kind == kind]
+        if expected_version is not None:
+            cond.append(GenotypeRow.version == expected_version)
+        with self.db.write() as s:
+            done = s.execute(
+                update(GenotypeRow)
+                .where(*cond)
+                .values(name=name, genotype=genotype, updated_at=now,
+                        version=GenotypeRow.version + 1)
+                .execution_options(synchronize_session=False)
+            )
+            if done.rowcount != 1:
+                self._raise_missing_or_stale(s, kind, id_)
+            self._set_tags(s, id_, tags)
+            return self._get(s, kind, id_)
+
+    def delete(self, kind: str, id_: str, expected_version: int | None = None) -> None:
+        """Delete a document (only at ``expected_version`` unless ``None``)."""
+        cond = [GenotypeRow.id == id_, GenotypeRow.kind == kind]
+        if expected_version is not None:
+            cond.append(GenotypeRow.version == expected_version)
+        with self.db.write() as s:
+            # Tags first: portable without relying on ON DELETE CASCADE being enforced.
+            ids = select(GenotypeRow.id).where(*cond).scalar_subquery()
+            s.execute(delete(TagRow).where(TagRow.genotype_id == ids))
+            done = s.execute(delete(GenotypeRow).where(*cond))
+            if done.rowcount != 1:
+                self._raise_missing_or_stale(s, kind, id_)
+
+    # -- helpers ----------------------------------------------------------------------
+
+    @staticmethod
+    def _raise_missing_or_stale(s: Session, kind: str, id_: str) -> None:
+        current = s.scalar(
+            select(GenotypeRow.version).where(GenotypeRow.id == id_, GenotypeRow.kind == kind)
+        )
+        if current is None:
+            raise NotFound(id_)
+        raise VersionMismatch(current)
+
+    @staticmethod
+    def _set_tags(s: Session, id_: str, tags: Sequence[str]) -> None:
+        s.execute(delete(TagRow).where(TagRow.genotype_id == id_))
+        if tags:
+            s.execute(insert(TagRow), [{"genotype_id": id_, "tag": t} for t in sorted(set(tags))])
+
+    def _get(self, s: Session, kind: str, id_: str) -> Document:
+        row = s.get(GenotypeRow, id_)
+        if row is None or row.kind != kind:
+            raise NotFound(id_)
+        return self._documents(s, [row])[0]
+
+    @staticmethod
+    def _documents(s: Session, rows: Sequence[GenotypeRow]) -> list[Document]:
+        tags: dict[str, list[str]] = {r.id: [] for r in rows}
+        if rows:
+            for gid, tag in s.execute(
+                select(TagRow.genotype_id, TagRow.tag)
+                .where(TagRow.genotype_id.in_(list(tags)))
+                .order_by(TagRow.tag)
+            ):
+                tags[gid].append(tag)
+        return [
+            Document(r.id, r.kind, r.name, tags[r.id], r.genotype, _aware(r.created_at),
+                     _aware(r.updated_at), r.version)
+            for r in rows
+        ]

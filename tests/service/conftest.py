@@ -1,0 +1,102 @@
+"""Fixtures for the service: a real ``celtic serve`` subprocess on a free port."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import httpx
+import pytest
+
+GRID = {"grid": {"width": 3, "height": 2}}
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Server:
+    """``python -m service.cli serve`` on a free port, its output kept in a log file."""
+
+    def __init__(self, workdir: Path, db: Path | str, env: dict[str, str] | None = None) -> None:
+        self.workdir = workdir
+        self.db = db
+        self.env = {**os.environ, "CELTIC_DATA_DIR": str(workdir / "data"), **(env or {})}
+        self.log = workdir / "server.log"
+        self.proc: subprocess.Popen[bytes] | None = None
+        self.url = ""
+
+    def start(self, timeout: float = 60.0) -> Server:
+        port = free_port()
+        self.url = f"http://127.0.0.1:{port}"
+        with self.log.open("ab") as log:
+            self.proc = subprocess.Popen(
+                [sys.executable, "-m", "service.cli", "serve", "--port", str(port),
+                 "--db", str(self.db)],
+                cwd=self.workdir, env=self.env, stdout=log, stderr=subprocess.STDOUT,
+            )
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if self.proc.poll() is not None:
+                raise RuntimeError(f"celtic serve exited {self.proc.returncode}:\n{self.output()}")
+            try:
+                if httpx.get(f"{self.url}/healthz", timeout=1).status_code == 200:
+                    return self
+            except httpx.TransportError:
+                pass
+            time.sleep(0.1)
+        self.stop()
+        raise RuntimeError(f"celtic serve did not answer /healthz:\n{self.output()}")
+
+    def kill(self) -> None:
+        """SIGKILL: no shutdown, no flushing."""
+        assert self.proc is not None
+        self.proc.send_signal(signal.SIGKILL)
+        self.proc.wait(timeout=10)
+
+    def stop(self) -> None:
+        if self.proc is None or self.proc.poll() is not None:
+            return
+        self.proc.terminate()
+        try:
+            self.proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self.kill()
+
+    def output(self) -> str:
+        return self.log.read_text(errors="replace") if self.log.exists() else ""
+
+
+@pytest.fixture(scope="session")
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
+    """One server for the HTTP tests that do not need their own."""
+    workdir = tmp_path_factory.mktemp("serve")
+    srv = Server(workdir, workdir / "celtic.db").start()
+    try:
+        yield srv
+    finally:
+        srv.stop()
+    assert "database is locked" not in srv.output()
+    assert "Traceback" not in srv.output(), srv.output()
+
+
+@pytest.fixture
+def client(server: Server) -> Iterator[httpx.Client]:
+    with httpx.Client(base_url=server.url, timeout=30) as c:
+        yield c
+
+
+def create(client: httpx.Client, name: str = "knot", tags: list[str] | None = None,
+           genotype: dict | None = None) -> httpx.Response:
+    r = client.post("/v1/designs", json={"name": name, "tags": tags or [],
+                                         "genotype": genotype or GRID})
+    assert r.status_code == 201, r.text
+    return r

@@ -1,0 +1,88 @@
+"""In-process checks of the pieces: settings, merge patch, time limits, the catch-all."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import anyio
+import httpx
+import pytest
+
+from service.app import create_app
+from service.cli import _parser
+from service.resources import merge_patch
+from service.settings import Settings
+from service.store import InvalidCursor, decode_cursor, encode_cursor
+
+
+def test_settings_from_environment_and_defaults(monkeypatch: pytest.MonkeyPatch,
+                                                tmp_path: Path) -> None:
+    s = Settings(data_dir=tmp_path)
+    assert s.database_url == f"sqlite:///{tmp_path.resolve()}/celtic.db"
+    assert (s.render_timeout_s, s.max_body_bytes, s.max_render_px, s.thumbnail_px) == (
+        10, 2**20, 4096, 256)
+    monkeypatch.setenv("CELTIC_DATABASE_URL", "sqlite:////x/y.db")
+    monkeypatch.setenv("CELTIC_MAX_BODY_BYTES", "1234")
+    s = Settings()
+    assert s.database_url == "sqlite:////x/y.db" and s.max_body_bytes == 1234
+
+
+def test_serve_options() -> None:
+    args = _parser().parse_args(["serve", "--port", "9", "--db", "x.db"])
+    assert (args.host, args.port, args.db) == ("127.0.0.1", 9, "x.db")
+
+
+@pytest.mark.parametrize(
+    ("target", "patch", "result"),  # RFC 7396, appendix A
+    [
+        ({"a": "b"}, {"a": "c"}, {"a": "c"}),
+        ({"a": "b"}, {"b": "c"}, {"a": "b", "b": "c"}),
+        ({"a": "b"}, {"a": None}, {}),
+        ({"a": "b", "b": "c"}, {"a": None}, {"b": "c"}),
+        ({"a": ["b"]}, {"a": "c"}, {"a": "c"}),
+        ({"a": {"b": "c"}}, {"a": {"b": "d", "c": None}}, {"a": {"b": "d"}}),
+        ({"a": [{"b": "c"}]}, {"a": [1]}, {"a": [1]}),
+        ({}, {"a": {"bb": {"ccc": None}}}, {"a": {"bb": {"ccc": None}}}),
+    ],
+)
+def test_merge_patch(target: dict, patch: dict, result: dict) -> None:
+    assert merge_patch(target, patch) == result
+
+
+def test_cursor_round_trip_and_refusal() -> None:
+    from datetime import datetime
+
+    at = datetime(2025, 1, 2, 3, 4, 5, 678901)
+    id_ = "00000000-0000-4000-8000-000000000001"
+    assert decode_cursor(encode_cursor(at, id_)) == (at, id_)
+    for bad in ("", "!!!", "bnVsbA", encode_cursor(at, id_)[:-3]):
+        with pytest.raises(InvalidCursor):
+            decode_cursor(bad)
+
+
+async def _call(settings: Settings, method: str, url: str, **kw) -> httpx.Response:
+    app = create_app(settings)
+
+    async def boom() -> None:
+        raise RuntimeError("a genuine bug")
+
+    app.add_api_route("/boom", boom)
+    async with app.router.lifespan_context(app):
+        transport = httpx.ASGITransport(app=app, raise_app_exceptions=False)
+        async with httpx.AsyncClient(transport=transport, base_url="http://t") as c:
+            return await c.request(method, url, **kw)
+
+
+def test_a_render_past_its_time_limit_is_a_504_problem(tmp_path: Path) -> None:
+    settings = Settings(data_dir=tmp_path, render_timeout_s=0.05)
+    body = {"kind": "designs", "genotype": {"grid": {"width": 12, "height": 12}}}
+    r = anyio.run(lambda: _call(settings, "POST", "/v1/render", json=body))
+    assert r.status_code == 504 and r.headers["content-type"] == "application/problem+json"
+    assert r.json()["type"] == "/problems/render-timeout"
+
+
+def test_a_bug_is_a_logged_500_problem(tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    r = anyio.run(lambda: _call(Settings(data_dir=tmp_path), "GET", "/boom"))
+    assert r.status_code == 500 and r.json()["type"] == "/problems/internal"
+    assert "a genuine bug" not in r.text
+    assert any("unhandled error" in rec.message for rec in caplog.records)

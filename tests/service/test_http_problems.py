@@ -1,0 +1,129 @@
+"""Bad input over real HTTP: every answer a problem document naming field and limit."""
+
+from __future__ import annotations
+
+import uuid
+from collections.abc import Iterator
+
+import httpx
+import pytest
+
+from tests.service.conftest import GRID, create
+
+PROBLEM = "application/problem+json"
+
+
+def problem(r: httpx.Response, status: int) -> dict:
+    assert r.status_code == status, r.text
+    assert r.headers["content-type"] == PROBLEM
+    body = r.json()
+    assert body["status"] == status and body["title"] and body["detail"] and body["type"]
+    return body
+
+
+def field(body: dict, name: str) -> dict:
+    matches = [e for e in body.get("errors", []) if e["field"] == name]
+    assert matches, body
+    return matches[0]
+
+
+def test_400_malformed_json(client: httpx.Client) -> None:
+    r = client.post("/v1/designs", content=b'{"name": "x", ',
+                    headers={"Content-Type": "application/json"})
+    assert "not valid JSON" in problem(r, 400)["detail"]
+
+
+def test_404_unknown_id_and_route(client: httpx.Client) -> None:
+    body = problem(client.get(f"/v1/designs/{uuid.uuid4()}"), 404)
+    assert body["instance"].startswith("/v1/designs/")
+    problem(client.get("/v1/nothing-here"), 404)
+
+
+def test_405_method(client: httpx.Client) -> None:
+    problem(client.delete("/v1/designs"), 405)
+
+
+def test_412_and_428_on_update(client: httpx.Client) -> None:
+    id_ = create(client).json()["id"]
+    doc = {"name": "x", "genotype": GRID}
+    body = problem(client.put(f"/v1/designs/{id_}", json=doc), 428)
+    assert field(body, "If-Match")["message"] == "missing"
+    body = problem(client.patch(f"/v1/designs/{id_}", json={"name": "y"}), 428)
+    for stale in ('"2"', 'W/"1"', "garbage"):
+        r = client.put(f"/v1/designs/{id_}", json=doc, headers={"If-Match": stale})
+        body = problem(r, 412)
+        assert field(body, "If-Match")["limit"] == '"1"' and r.headers["etag"] == '"1"'
+    assert client.put(f"/v1/designs/{id_}", json=doc,
+                      headers={"If-Match": '"7", "1"'}).status_code == 200
+    assert client.put(f"/v1/designs/{id_}", json=doc, headers={"If-Match": "*"}).json()[
+        "version"] == 3
+
+
+def test_413_from_content_length(client: httpx.Client) -> None:
+    big = b'{"name": "' + b"x" * (2**20) + b'"}'
+    body = problem(client.post("/v1/designs", content=big,
+                               headers={"Content-Type": "application/json"}), 413)
+    assert field(body, "body")["limit"] == 2**20
+
+
+def test_413_while_streaming_a_chunked_body(client: httpx.Client) -> None:
+    def chunks() -> Iterator[bytes]:
+        yield b'{"name": "'
+        for _ in range(20):
+            yield b"x" * 65536
+        yield b'"}'
+
+    r = client.post("/v1/designs", content=chunks(), headers={"Content-Type": "application/json"})
+    assert r.request.headers["transfer-encoding"] == "chunked"
+    assert field(problem(r, 413), "body")["limit"] == 2**20
+
+
+def test_415_not_json(client: httpx.Client) -> None:
+    r = client.post("/v1/designs", content=b"name=x", headers={"Content-Type": "text/plain"})
+    assert field(problem(r, 415), "Content-Type")["limit"] == "application/json"
+
+
+@pytest.mark.parametrize(
+    ("doc", "name", "limit"),
+    [
+        ({"name": "x", "genotype": {"grid": {"width": 201, "height": 2}}},
+         "genotype.grid.width", 200),
+        ({"name": "x", "genotype": {"grid": {"width": 0, "height": 2}}},
+         "genotype.grid.width", 1),
+        ({"name": "x" * 201, "genotype": GRID}, "name", 200),
+        ({"name": "x", "tags": [f"t{i}" for i in range(33)], "genotype": GRID}, "tags", 32),
+        ({"name": "x", "tags": ["t" * 65], "genotype": GRID}, "tags[0]", 64),
+        ({"name": "x", "genotype": {**GRID, "style": {"gap": 0.5}}}, "genotype.style.gap", 0.2),
+        ({"name": "x", "genotype": {**GRID, "colour": "red"}}, "genotype.colour", None),
+        ({"name": "x", "genotype": {"grid": {"width": 3, "height": 3,
+                                             "breaks": [{"at": [2, 2]}]}}},
+         "genotype.grid", None),
+        ({"genotype": GRID}, "name", None),
+    ],
+)
+def test_422_names_field_and_limit(client: httpx.Client, doc: dict, name: str, limit) -> None:
+    body = problem(client.post("/v1/designs", json=doc), 422)
+    err = field(body, name)
+    assert err.get("limit") == limit
+    assert name in body["detail"]
+
+
+def test_422_query_limits(client: httpx.Client) -> None:
+    id_ = create(client).json()["id"]
+    body = problem(client.get(f"/v1/designs/{id_}/render.png", params={"size": 5000}), 422)
+    assert field(body, "size")["limit"] == 4096
+    body = problem(client.post("/v1/render", params={"size": 8, "format": "png"},
+                               json={"kind": "designs", "genotype": GRID}), 422)
+    assert field(body, "size")["limit"] == 16
+    problem(client.get("/v1/designs", params={"cursor": "not-a-cursor"}), 422)
+    problem(client.get("/v1/designs/not-a-uuid"), 422)
+
+
+def test_patch_is_validated_again(client: httpx.Client) -> None:
+    id_ = create(client).json()["id"]
+    r = client.patch(f"/v1/designs/{id_}", json={"genotype": {"grid": {"height": 999}}},
+                     headers={"If-Match": '"1"'})
+    assert field(problem(r, 422), "genotype.grid.height")["limit"] == 200
+    r = client.patch(f"/v1/designs/{id_}", json={"name": None}, headers={"If-Match": '"1"'})
+    field(problem(r, 422), "name")
+    assert client.get(f"/v1/designs/{id_}").json()["version"] == 1
