@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 
 __all__ = ["MAX_GRID_SIZE", "Break", "GridGenotype"]
 
@@ -48,18 +48,26 @@ class GridGenotype(BaseModel):
         description="mirrors at internal sites",
     )
 
-    @model_validator(mode="after")
-    def _sites_are_internal_and_distinct(self) -> GridGenotype:
+    @field_validator("breaks")
+    @classmethod
+    def _sites_are_internal_and_distinct(
+        cls, breaks: list[Break], info: ValidationInfo
+    ) -> list[Break]:
+        # Runs after width and height (field order); if either failed, their own
+        # errors are reported and the sites cannot be checked.
+        if "width" not in info.data or "height" not in info.data:
+            return breaks
+        width, height = info.data["width"], info.data["height"]
         seen: set[tuple[int, int]] = set()
-        p2, q2 = 2 * self.width, 2 * self.height
-        for i, b in enumerate(self.breaks):
+        p2, q2 = 2 * width, 2 * height
+        for i, b in enumerate(breaks):
             x, y = b.at
             where = f"breaks[{i}].at = [{x}, {y}]"
             if (x + y) % 2 == 0:
                 raise ValueError(f"{where} is not a site: X + Y must be odd")
             if x > p2 or y > q2:
                 raise ValueError(
-                    f"{where} is outside the {self.width} × {self.height} grid "
+                    f"{where} is outside the {width} × {height} grid "
                     f"(0 ≤ X ≤ {p2}, 0 ≤ Y ≤ {q2})"
                 )
             if x in (0, p2) or y in (0, q2):
@@ -67,4 +75,4 @@ class GridGenotype(BaseModel):
             if (x, y) in seen:
                 raise ValueError(f"{where} is a duplicate break")
             seen.add((x, y))
-        return self
+        return breaks
