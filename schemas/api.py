@@ -115,6 +115,9 @@ class ResourcePublic(ResourceCreate[G], Generic[G]):
     created_at: datetime
     updated_at: datetime
     version: int = Field(ge=1, description="starts at 1, +1 on every update; the ETag")
+    builtin: bool = Field(
+        default=False, description="shipped with the service: read-only, copy it to change it"
+    )
 
 
 class ResourcePage(BaseModel, Generic[P]):

@@ -88,6 +88,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         await anyio.to_thread.run_sync(migrations.upgrade, database)
         app.state.database = database
         app.state.store = Store(database)
+        for kind in KINDS.values():
+            if kind.builtins is not None:
+                await anyio.to_thread.run_sync(
+                    app.state.store.ensure_builtins, kind.name, kind.builtins()
+                )
         app.state.renderer = make_renderer(settings)
         app.state.render_cache = make_cache(settings)
         await _maybe_await(getattr(app.state.renderer, "start", None))

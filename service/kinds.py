@@ -46,6 +46,8 @@ class Kind:
         info: the JSON summary served at ``…/{id}/info``.
         render_svg: the phenotype as an SVG document.
         render_png: the phenotype as a PNG ``size`` pixels wide.
+        builtins: the documents shipped with the service (read-only, listed on a
+            fresh database), or None.
     """
 
     name: str
@@ -61,6 +63,7 @@ class Kind:
     info: Callable[[Any], dict[str, Any]]
     render_svg: Callable[[Any], str]
     render_png: Callable[[Any, int], bytes]
+    builtins: Callable[[], list[Any]] | None = None
 
 
 # ---- designs -----------------------------------------------------------------------

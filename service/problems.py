@@ -29,7 +29,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 from engine.errors import CelticError, CrossingConflict
 from service.render_pool import RenderInputError
 from service.rendering import RenderBusy, RenderTimeout, RenderWorkerError
-from service.store import InvalidCursor, NotFound, VersionMismatch
+from service.store import InvalidCursor, NotFound, ReadOnly, VersionMismatch
 
 __all__ = [
     "PROBLEM_JSON",
@@ -186,6 +186,11 @@ def install_handlers(app: FastAPI) -> None:
     async def _not_found(request: Request, exc: NotFound) -> Response:
         return problem_response(404, f"no document with id {exc}", slug="not-found",
                                 instance=request.url.path)
+
+    @app.exception_handler(ReadOnly)
+    async def _read_only(request: Request, exc: ReadOnly) -> Response:
+        return problem_response(409, f"{exc}; built-in documents cannot be modified or deleted",
+                                slug="read-only", instance=request.url.path)
 
     @app.exception_handler(VersionMismatch)
     async def _stale(request: Request, exc: VersionMismatch) -> Response:

@@ -43,6 +43,7 @@ _DESCRIPTIONS = {
     304: "Not Modified: the If-None-Match tag is current",
     400: "Bad Request: the body is not valid JSON",
     404: "Not Found",
+    409: "Conflict: the document is built in (read-only); copy it to change it",
     412: "Precondition Failed: If-Match names a version that is no longer current",
     413: "Content Too Large: the body is over the limit",
     415: "Unsupported Media Type: the body must be application/json",
@@ -236,7 +237,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         summary=f"Replace a {title}",
         description="Full replacement; needs If-Match with the current ETag "
         "(428 without, 412 when stale). Limits as for POST.",
-        responses=problems(400, 404, 412, 413, 415, 422, 428),
+        responses=problems(400, 404, 409, 412, 413, 415, 422, 428),
     )
     async def replace(
         id: UUID, body: Create, store: StoreDep, if_match: IfMatch = None  # type: ignore[valid-type]
@@ -257,7 +258,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         description="A JSON merge patch (RFC 7396; application/json or "
         "application/merge-patch+json) of name, tags and genotype, validated again as a "
         "whole; needs If-Match (428 without, 412 when stale).",
-        responses=problems(400, 404, 412, 413, 415, 422, 428),
+        responses=problems(400, 404, 409, 412, 413, 415, 422, 428),
     )
     async def patch(
         id: UUID, body: Patch, store: StoreDep, if_match: IfMatch = None  # type: ignore[valid-type]
@@ -278,7 +279,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     @router.delete(
         "/{id}", status_code=204, summary=f"Delete a {title}",
         description="If-Match is optional; when given it must be current (412).",
-        responses=problems(404, 412, 422),
+        responses=problems(404, 409, 412, 422),
     )
     async def delete(id: UUID, store: StoreDep, if_match: IfMatch = None) -> Response:
         expected = None

@@ -24,7 +24,7 @@ from sqlalchemy.orm import Session
 from service.db import Database
 from service.models import GenotypeRow, TagRow
 
-__all__ = ["Document", "InvalidCursor", "NotFound", "Store", "VersionMismatch"]
+__all__ = ["Document", "InvalidCursor", "NotFound", "ReadOnly", "Store", "VersionMismatch"]
 
 
 class NotFound(LookupError):
@@ -37,6 +37,10 @@ class VersionMismatch(Exception):
     def __init__(self, current: int) -> None:
         super().__init__(f"the document is at version {current}")
         self.current = current
+
+
+class ReadOnly(Exception):
+    """A built-in document: clients may copy it but not modify or delete it."""
 
 
 class InvalidCursor(ValueError):
@@ -55,6 +59,7 @@ class Document:
     created_at: datetime
     updated_at: datetime
     version: int
+    builtin: bool = False
 
     @property
     def etag(self) -> str:
@@ -163,7 +168,7 @@ class Store:
         :class:`NotFound` or :class:`VersionMismatch`.
         """
         now = _now()
-        cond = [GenotypeRow.id == id_, GenotypeRow.kind == kind]
+        cond = [GenotypeRow.id == id_, GenotypeRow.kind == kind, GenotypeRow.builtin.is_(False)]
         if expected_version is not None:
             cond.append(GenotypeRow.version == expected_version)
         with self.db.write() as s:
@@ -181,7 +186,7 @@ class Store:
 
     def delete(self, kind: str, id_: str, expected_version: int | None = None) -> None:
         """Delete a document (only at ``expected_version`` unless ``None``)."""
-        cond = [GenotypeRow.id == id_, GenotypeRow.kind == kind]
+        cond = [GenotypeRow.id == id_, GenotypeRow.kind == kind, GenotypeRow.builtin.is_(False)]
         if expected_version is not None:
             cond.append(GenotypeRow.version == expected_version)
         with self.db.write() as s:
@@ -192,16 +197,45 @@ class Store:
             if done.rowcount != 1:
                 self._raise_missing_or_stale(s, kind, id_)
 
+    def ensure_builtins(self, kind: str, items: Sequence[Document]) -> None:
+        """Store the built-in documents of a kind: inserted when missing, their
+        genotype brought up to date when the shipped data changed (version + 1)."""
+        now = _now()
+        with self.db.write() as s:
+            for item in items:
+                row = s.get(GenotypeRow, item.id)
+                if row is None:
+                    s.execute(
+                        insert(GenotypeRow).values(
+                            id=item.id, kind=kind, name=item.name, genotype=item.genotype,
+                            created_at=now, updated_at=now, version=1, builtin=True,
+                        )
+                    )
+                    self._set_tags(s, item.id, item.tags)
+                elif row.genotype != item.genotype or row.name != item.name:
+                    s.execute(
+                        update(GenotypeRow)
+                        .where(GenotypeRow.id == item.id)
+                        .values(name=item.name, genotype=item.genotype, updated_at=now,
+                                version=GenotypeRow.version + 1)
+                        .execution_options(synchronize_session=False)
+                    )
+                    self._set_tags(s, item.id, item.tags)
+
     # -- helpers ----------------------------------------------------------------------
 
     @staticmethod
     def _raise_missing_or_stale(s: Session, kind: str, id_: str) -> None:
-        current = s.scalar(
-            select(GenotypeRow.version).where(GenotypeRow.id == id_, GenotypeRow.kind == kind)
-        )
-        if current is None:
+        row = s.execute(
+            select(GenotypeRow.version, GenotypeRow.builtin).where(
+                GenotypeRow.id == id_, GenotypeRow.kind == kind
+            )
+        ).first()
+        if row is None:
             raise NotFound(id_)
-        raise VersionMismatch(current)
+        if row.builtin:
+            raise ReadOnly(f"{id_} is built in: copy it to change it")
+        raise VersionMismatch(row.version)
 
     @staticmethod
     def _set_tags(s: Session, id_: str, tags: Sequence[str]) -> None:
@@ -227,6 +261,6 @@ class Store:
                 tags[gid].append(tag)
         return [
             Document(r.id, r.kind, r.name, tags[r.id], r.genotype, _aware(r.created_at),
-                     _aware(r.updated_at), r.version)
+                     _aware(r.updated_at), r.version, bool(r.builtin))
             for r in rows
         ]

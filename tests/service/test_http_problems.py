@@ -97,7 +97,7 @@ def test_415_not_json(client: httpx.Client) -> None:
         ({"name": "x", "genotype": {**GRID, "colour": "red"}}, "genotype.colour", None),
         ({"name": "x", "genotype": {"grid": {"width": 3, "height": 3,
                                              "breaks": [{"at": [2, 2]}]}}},
-         "genotype.grid", None),
+         "genotype.grid.breaks", None),
         ({"genotype": GRID}, "name", None),
     ],
 )
