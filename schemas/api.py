@@ -23,6 +23,8 @@ from uuid import UUID
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, StringConstraints
 
 from schemas.design import DesignGenotype
+from schemas.form import FormGenotype
+from schemas.sleeve import SleeveGenotype
 
 __all__ = [
     "MAX_NAME_LENGTH",
@@ -35,7 +37,13 @@ __all__ = [
     "DesignPublic",
     "DesignRender",
     "DesignsPublic",
+    "ElementInfo",
     "FieldProblem",
+    "FormCreate",
+    "FormPatch",
+    "FormPublic",
+    "FormRender",
+    "FormsPublic",
     "Health",
     "Name",
     "Problem",
@@ -43,6 +51,11 @@ __all__ = [
     "ResourcePage",
     "ResourcePatch",
     "ResourcePublic",
+    "SleeveCreate",
+    "SleevePatch",
+    "SleevePublic",
+    "SleeveRender",
+    "SleevesPublic",
     "Tag",
 ]
 
@@ -195,3 +208,67 @@ class DesignInfo(BaseModel):
     lengths: list[int] = Field(description="length of every cord in lattice steps")
     flip: bool
     pd: list[list[int]] = Field(description="PD code: one 4-tuple per crossing")
+
+
+# ---- sleeves and forms -------------------------------------------------------------
+
+
+class SleeveCreate(ResourceCreate[SleeveGenotype]):
+    """A sleeve to store: line art along one symmetry (s across [0, 1], d in cord widths)."""
+
+
+class SleevePatch(ResourcePatch):
+    """A JSON merge patch of a stored sleeve."""
+
+
+class SleevePublic(ResourcePublic[SleeveGenotype]):
+    """A stored sleeve."""
+
+
+class SleevesPublic(ResourcePage[SleevePublic]):
+    """A page of stored sleeves."""
+
+
+class SleeveRender(BaseModel):
+    """A sleeve to render without storing it (drawn along a gentle S-curve)."""
+
+    model_config = ConfigDict(extra="forbid")
+    kind: Literal["sleeves"]
+    genotype: SleeveGenotype
+
+
+class FormCreate(ResourceCreate[FormGenotype]):
+    """A form to store: anatomy, symmetry, segmentation and pivots."""
+
+
+class FormPatch(ResourcePatch):
+    """A JSON merge patch of a stored form."""
+
+
+class FormPublic(ResourcePublic[FormGenotype]):
+    """A stored form."""
+
+
+class FormsPublic(ResourcePage[FormPublic]):
+    """A page of stored forms."""
+
+
+class FormRender(BaseModel):
+    """A form to render without storing it (posed on a gentle S-curve)."""
+
+    model_config = ConfigDict(extra="forbid")
+    kind: Literal["forms"]
+    genotype: FormGenotype
+
+
+class ElementInfo(BaseModel):
+    """A sleeve's or form's line art in numbers."""
+
+    name: str
+    length: float = Field(description="length of the symmetry (1 for a sleeve: s ∈ [0, 1])")
+    lines: int
+    exterior: int = Field(description="lines of the outermost outline")
+    interior: int
+    rigid_length: float = Field(description="arc length in rigid segments (forms)")
+    stretch_length: float = Field(description="arc length in stretchable segments (forms)")
+    pivots: int

@@ -20,6 +20,7 @@ from fastapi.openapi.utils import get_openapi
 from schemas.api import Health
 from service import migrations
 from service.db import Database
+from service.imports import import_router
 from service.kinds import KINDS
 from service.problems import PROBLEM_JSON, BodyLimit, install_handlers
 from service.rendering import make_cache, make_renderer
@@ -121,6 +122,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         await anyio.to_thread.run_sync(app.state.database.ping)
         return {"status": "ok", "database": "ok"}
 
+    app.include_router(import_router(settings))  # before /v1/forms/{id}
     for kind in KINDS.values():
         app.include_router(resource_router(kind, settings))
     app.include_router(render_router(list(KINDS.values()), settings))

@@ -13,8 +13,10 @@ plain module-level functions.
 
 from __future__ import annotations
 
+import uuid
 from collections.abc import Callable
 from dataclasses import dataclass
+from datetime import UTC, datetime
 from typing import Any
 
 from pydantic import BaseModel
@@ -26,8 +28,21 @@ from schemas.api import (
     DesignPublic,
     DesignRender,
     DesignsPublic,
+    ElementInfo,
+    FormCreate,
+    FormPatch,
+    FormPublic,
+    FormRender,
+    FormsPublic,
+    SleeveCreate,
+    SleevePatch,
+    SleevePublic,
+    SleeveRender,
+    SleevesPublic,
 )
 from schemas.design import DesignGenotype
+from schemas.form import FormGenotype
+from schemas.sleeve import SleeveGenotype
 
 __all__ = ["KINDS", "Kind", "get_kind"]
 
@@ -109,8 +124,121 @@ DESIGNS = Kind(
     render_png=_design_png,
 )
 
+# ---- sleeves and forms --------------------------------------------------------------
+
+#: Namespace of the built-in documents' ids: uuid5(BUILTIN_NAMESPACE, "<kind>/<name>"),
+#: the same on every installation.
+BUILTIN_NAMESPACE = uuid.UUID("6f1c3a52-3c0e-4b55-9d8e-2f1d7c4e9a10")
+
+
+def _builtins(kind: str) -> Callable[[], list[Any]]:
+    def load() -> list[Any]:
+        from engine.elements.builtins import builtin_documents
+        from service.store import Document
+
+        now = datetime.now(UTC)
+        out = []
+        for doc in builtin_documents():
+            if doc["kind"] != kind:
+                continue
+            name = doc["genotype"]["name"]
+            id_ = str(uuid.uuid5(BUILTIN_NAMESPACE, f"{kind}/{name}"))
+            out.append(Document(id_, kind, name, ["builtin"], doc["genotype"], now, now, 1, True))
+        return out
+
+    return load
+
+
+def _element_info(element: Any, length: float, segments: list[Any], pivots: int) -> dict[str, Any]:
+    rigid = sum(s.end - s.start for s in segments if s.kind == "rigid")
+    stretch = sum(s.end - s.start for s in segments if s.kind == "stretch")
+    ext = sum(1 for ln in element.lines if ln.exterior)
+    return {
+        "name": element.name, "length": float(length), "lines": len(element.lines),
+        "exterior": ext, "interior": len(element.lines) - ext,
+        "rigid_length": float(rigid), "stretch_length": float(stretch), "pivots": pivots,
+    }
+
+
+def _sleeve_check(sleeve: SleeveGenotype) -> None:
+    from engine.elements.sleeve import sleeve_from_dict
+
+    sleeve_from_dict(sleeve)
+
+
+def _sleeve_info(sleeve: SleeveGenotype) -> dict[str, Any]:
+    from engine.elements.sleeve import sleeve_from_dict
+
+    return _element_info(sleeve_from_dict(sleeve), 1.0, [], 0)
+
+
+def _sleeve_svg(sleeve: SleeveGenotype) -> str:
+    from engine.elements.render import render_sleeve_svg
+
+    return render_sleeve_svg(sleeve)
+
+
+def _svg_png(svg: str, size: int) -> bytes:
+    from engine.render import render_png
+
+    return render_png(svg, size)
+
+
+def _form_check(form: FormGenotype) -> None:
+    from engine.elements.form import form_from_dict
+
+    form_from_dict(form)
+
+
+def _form_info(form: FormGenotype) -> dict[str, Any]:
+    from engine.elements.form import form_from_dict
+
+    f = form_from_dict(form)
+    return _element_info(f, f.length, list(f.segments), len(f.pivots))
+
+
+def _form_svg(form: FormGenotype) -> str:
+    from engine.elements.render import render_form_svg
+
+    return render_form_svg(form)
+
+
+SLEEVES = Kind(
+    name="sleeves",
+    title="sleeve",
+    schema=SleeveGenotype,
+    create=SleeveCreate,
+    patch=SleevePatch,
+    public=SleevePublic,
+    page=SleevesPublic,
+    render_request=SleeveRender,
+    info_model=ElementInfo,
+    check=_sleeve_check,
+    info=_sleeve_info,
+    render_svg=_sleeve_svg,
+    render_png=lambda sleeve, size: _svg_png(_sleeve_svg(sleeve), size),
+    builtins=_builtins("sleeves"),
+)
+
+FORMS = Kind(
+    name="forms",
+    title="form",
+    schema=FormGenotype,
+    create=FormCreate,
+    patch=FormPatch,
+    public=FormPublic,
+    page=FormsPublic,
+    render_request=FormRender,
+    info_model=ElementInfo,
+    check=_form_check,
+    info=_form_info,
+    render_svg=_form_svg,
+    render_png=lambda form, size: _svg_png(_form_svg(form), size),
+    builtins=_builtins("forms"),
+)
+
 #: Every kind the service stores, by name.
-KINDS: dict[str, Kind] = {k.name: k for k in (DESIGNS,)}
+KINDS: dict[str, Kind] = {k.name: k for k in (DESIGNS, SLEEVES, FORMS)}
 
 
 def get_kind(name: str) -> Kind:

@@ -1,0 +1,1 @@
+"""The built-in sleeves and forms as JSON genotypes (a package so that setuptools ships them)."""

@@ -1,0 +1,137 @@
+"""Lines of line art as distance functions along a symmetry (seed §3).
+
+A :class:`Line` is a distance function d(s): samples ``d_i`` at arc-length
+positions ``s_i`` along a symmetry (skeleton), flagged *exterior* (the
+outermost outline, which occludes) or *interior*. An open line is a stroke over
+``[s[0], s[-1]]`` with strictly increasing ``s`` and is evaluated with a
+shape-preserving cubic (PCHIP), so it never overshoots its samples; a closed
+line (an eye) is a loop of ``(s, d)`` points evaluated with a periodic cubic
+spline over its chord length.
+
+Stored as ``{"s": [...], "d": [...], "exterior": bool}`` (plus ``"closed"``
+and ``"name"`` when set), the JSON of :class:`schemas.sleeve.DistanceLine`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.interpolate import CubicSpline, PchipInterpolator
+
+from engine.errors import CelticError, GeometryError
+
+__all__ = ["ElementError", "Line", "line_from_dict", "line_to_dict"]
+
+
+class ElementError(CelticError):
+    """A sleeve or form genotype that is not well formed (names the field and the rule)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Line:
+    """One line: samples ``s`` (n,), ``d`` (n,), the exterior flag, closed, name."""
+
+    s: np.ndarray
+    d: np.ndarray
+    exterior: bool = False
+    closed: bool = False
+    name: str | None = None
+    _fn: Any = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        s = np.asarray(self.s, dtype=np.float64)
+        d = np.asarray(self.d, dtype=np.float64)
+        if s.ndim != 1 or s.shape != d.shape or s.shape[0] < 2:
+            raise GeometryError("a line needs matching 1-d arrays s and d of at least 2 samples")
+        if not (np.all(np.isfinite(s)) and np.all(np.isfinite(d))):
+            raise GeometryError("a line's samples must be finite")
+        if self.closed:
+            if s.shape[0] < 3:
+                raise GeometryError("a closed line needs at least 3 points")
+        elif np.any(np.diff(s) <= 0.0):
+            raise GeometryError("s must be strictly increasing along an open line")
+        object.__setattr__(self, "s", s)
+        object.__setattr__(self, "d", d)
+        if self.closed:
+            pts = np.column_stack([s, d])
+            if np.allclose(pts[0], pts[-1]):
+                pts = pts[:-1]
+            loop = np.vstack([pts, pts[:1]])
+            t = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(loop, axis=0).T))])
+            if t[-1] <= 0.0 or np.any(np.diff(t) <= 0.0):
+                raise GeometryError("a closed line has repeated consecutive points")
+            fn = CubicSpline(t, loop, bc_type="periodic", axis=0)
+            object.__setattr__(self, "_fn", (fn, float(t[-1])))
+        else:
+            object.__setattr__(self, "_fn", PchipInterpolator(s, d, extrapolate=False))
+
+    @property
+    def s_range(self) -> tuple[float, float]:
+        """``(s_a, s_b)``: the part of the symmetry the line covers."""
+        return float(self.s.min()), float(self.s.max())
+
+    def __call__(self, s: np.ndarray | float) -> np.ndarray:
+        """d(s) of an open line (NaN outside ``[s_a, s_b]``)."""
+        if self.closed:
+            raise GeometryError("a closed line is not a function of s; use points()")
+        return self._fn(np.asarray(s, dtype=np.float64))
+
+    def points(self, spacing: float = 0.01) -> np.ndarray:
+        """Dense ``(s, d)`` samples (m, 2), at most ``spacing`` apart in the (s, d) plane.
+
+        An open line is sampled evenly along its arc length in (s, d); every point
+        lies exactly on the PCHIP d(s), so steep parts get as many samples as
+        flat ones. A closed line does not repeat its first point.
+        """
+        if not spacing > 0.0:
+            raise GeometryError(f"spacing must be positive, got {spacing}")
+        if self.closed:
+            fn, total = self._fn
+            n = max(8, int(np.ceil(total / spacing)))
+            return fn(np.linspace(0.0, total, n, endpoint=False))
+        # Arc length of the interpolant itself, from a fine pass between the knots,
+        # then points evenly spaced along it.
+        fine = np.unique(np.concatenate([
+            np.linspace(a, b, 16, endpoint=False) for a, b in zip(self.s[:-1], self.s[1:],
+                                                                   strict=True)
+        ] + [self.s[-1:]]))
+        fd = self._fn(fine)
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(fine), np.diff(fd)))])
+        n = max(2, int(np.ceil(arc[-1] / spacing * 1.05)) + 1)
+        s = np.interp(np.linspace(0.0, arc[-1], n), arc, fine)
+        s[0], s[-1] = self.s[0], self.s[-1]
+        s = np.unique(np.concatenate([s, self.s]))  # keep the knots (corners, tips)
+        return np.column_stack([s, self._fn(s)])
+
+    def mapped(self, s_map, d_scale: float = 1.0) -> Line:
+        """A copy with samples at ``s_map(s)`` and ``d·d_scale`` (s_map increasing)."""
+        return Line(np.asarray(s_map(self.s)), self.d * d_scale, self.exterior, self.closed,
+                    self.name)
+
+
+def line_from_dict(doc: Mapping[str, Any]) -> Line:
+    """A :class:`Line` from its JSON genotype ``{"s", "d", "exterior"[, "closed", "name"]}``."""
+    return Line(
+        np.asarray(doc["s"], dtype=np.float64),
+        np.asarray(doc["d"], dtype=np.float64),
+        bool(doc.get("exterior", False)),
+        bool(doc.get("closed", False)),
+        doc.get("name"),
+    )
+
+
+def line_to_dict(line: Line, decimals: int = 5) -> dict[str, Any]:
+    """The JSON genotype of ``line`` (numbers rounded to ``decimals``)."""
+    out: dict[str, Any] = {
+        "s": [round(float(v), decimals) for v in line.s],
+        "d": [round(float(v), decimals) for v in line.d],
+        "exterior": bool(line.exterior),
+    }
+    if line.closed:
+        out["closed"] = True
+    if line.name:
+        out["name"] = line.name
+    return out

@@ -1,0 +1,295 @@
+"""Line art of design elements as SVG (DESIGN.md §3 step 5, for forms and sleeves).
+
+* :func:`posed_form_svg_paths` — the SVG elements of a posed form: a paper
+  fill inside its exterior outline (the exterior lines chained end to end into
+  closed loops), the interior lines, then the exterior lines drawn heavier.
+* :func:`render_form_svg` — a standalone document: a form posed on a gentle
+  S-curve (or a straight or given guide curve).
+* :func:`render_sleeved_cord` — the sleeves of knotwork cords, as line art.
+* :func:`form_to_svg` — a form's genotype as a designer's SVG (the skeleton as
+  ``<path id="symmetry">``, the lines as paths of class ``exterior`` /
+  ``interior``), which :func:`engine.elements.svg_import.form_from_svg` reads back.
+
+Engine y points up; the writer negates y. Numbers are written with fixed
+decimals, so the same input gives the same bytes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+from xml.sax.saxutils import escape, quoteattr
+
+import numpy as np
+
+from engine.curves.sampled import SampledCurve
+
+from .form import Form, form_from_dict
+from .pose import PosedForm, pose
+
+__all__ = [
+    "ElementStyle",
+    "form_to_svg",
+    "outline_loops",
+    "posed_form_svg_paths",
+    "render_form_svg",
+    "render_sleeve_svg",
+    "render_sleeved_cord",
+    "s_curve",
+    "straight_curve",
+]
+
+DECIMALS = 4
+
+
+@dataclass(frozen=True)
+class ElementStyle:
+    """Drawing parameters of line art, in cell units."""
+
+    exterior_width: float = 0.055
+    interior_width: float = 0.028
+    ink: str = "#1d1a16"
+    fill: str = "#f1e4c4"
+    background: str = "#faf6ec"
+    margin: float = 0.4
+    px_per_cell: float = 64.0
+
+
+def _num(v: float) -> str:
+    out = f"{v:.{DECIMALS}f}".rstrip("0").rstrip(".")
+    return "0" if out in ("-0", "") else out
+
+
+def _path_d(xy: np.ndarray, closed: bool) -> str:
+    pts = [f"{_num(x)} {_num(-y)}" for x, y in xy]
+    d = "M" + " L".join(pts)
+    return d + " Z" if closed else d
+
+
+def outline_loops(lines: Iterable[Any], tol: float = 1e-6) -> list[np.ndarray]:
+    """Closed outlines from exterior lines: closed ones as they are, open ones chained.
+
+    Open exterior lines are joined end to end (either way round) where their
+    end points meet within ``tol``; a chain that comes back to its start is a
+    loop. Chains that stay open are left out. Items need ``xy``, ``exterior``
+    and ``closed``.
+    """
+    loops = [np.asarray(ln.xy) for ln in lines if ln.exterior and ln.closed]
+    pool = [np.asarray(ln.xy) for ln in lines if ln.exterior and not ln.closed]
+    scale = max([1.0] + [float(np.abs(p).max()) for p in pool])
+    tol = tol * scale
+    while pool:
+        chain = pool.pop(0)
+        while True:
+            if len(chain) > 2 and np.linalg.norm(chain[-1] - chain[0]) <= tol:
+                loops.append(chain[:-1])
+                break
+            for i, p in enumerate(pool):
+                if np.linalg.norm(p[0] - chain[-1]) <= tol:
+                    chain = np.vstack([chain, p[1:]])
+                elif np.linalg.norm(p[-1] - chain[-1]) <= tol:
+                    chain = np.vstack([chain, p[::-1][1:]])
+                else:
+                    continue
+                pool.pop(i)
+                break
+            else:
+                break
+    return loops
+
+
+def _is_pupil(name: str | None) -> bool:
+    return bool(name) and str(name).startswith("pupil")
+
+
+def posed_form_svg_paths(posed: PosedForm, style: ElementStyle | None = None) -> list[str]:
+    """SVG elements drawing ``posed``: fill, interior lines, exterior lines.
+
+    Closed interior lines named ``pupil…`` are filled with ink (an eye's pupil).
+    """
+    style = style or ElementStyle()
+    out = []
+    loops = outline_loops(posed.lines)
+    if loops:
+        d = " ".join(_path_d(lp, True) for lp in loops)
+        out.append(f'<path class="fill" d="{d}" fill="{style.fill}" fill-rule="nonzero" '
+                   'stroke="none"/>')
+    common = f'fill="none" stroke="{style.ink}" stroke-linecap="round" stroke-linejoin="round"'
+    for ln in posed.lines:
+        if ln.exterior:
+            continue
+        name = f' id="{escape(ln.name)}"' if ln.name else ""
+        if ln.closed and _is_pupil(ln.name):
+            out.append(f'<path class="interior"{name} d="{_path_d(ln.xy, True)}" '
+                       f'fill="{style.ink}" stroke="none"/>')
+            continue
+        out.append(f'<path class="interior"{name} d="{_path_d(ln.xy, ln.closed)}" {common} '
+                   f'stroke-width="{_num(style.interior_width)}"/>')
+    for ln in posed.lines:
+        if not ln.exterior:
+            continue
+        name = f' id="{escape(ln.name)}"' if ln.name else ""
+        out.append(f'<path class="exterior"{name} d="{_path_d(ln.xy, ln.closed)}" {common} '
+                   f'stroke-width="{_num(style.exterior_width)}"/>')
+    return out
+
+
+def _curve_from_kappa(kappa: np.ndarray, length: float, theta0: float = 0.0) -> SampledCurve:
+    n = kappa.shape[0]
+    s = np.linspace(0.0, length, n)
+    ds = s[1] - s[0]
+    theta = theta0 + np.concatenate([[0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * ds)])
+    t = np.column_stack([np.cos(theta), np.sin(theta)])
+    # Integrate position with the trapezoid rule on the tangent.
+    xy = np.vstack([[0.0, 0.0], np.cumsum(0.5 * (t[1:] + t[:-1]) * ds, axis=0)])
+    return SampledCurve(s=s, xy=xy, tangent=t, kappa=kappa, closed=False, length=float(length))
+
+
+def straight_curve(length: float, spacing: float = 0.01) -> SampledCurve:
+    """A straight open guide curve along +x from the origin."""
+    n = max(2, int(np.ceil(length / spacing)) + 1)
+    return _curve_from_kappa(np.zeros(n), length)
+
+
+def s_curve(length: float, bend: float = 0.9, spacing: float = 0.01) -> SampledCurve:
+    """A gentle S-curve: κ(s) = k·sin(2πs/L), turning ``bend`` radians each way.
+
+    The heading is chosen so the curve runs, on the whole, along +x.
+    """
+    n = max(3, int(np.ceil(length / spacing)) + 1)
+    s = np.linspace(0.0, length, n)
+    k = bend * np.pi / length  # ∫ over a half period = bend
+    kappa = k * np.sin(2.0 * np.pi * s / length)
+    return _curve_from_kappa(kappa, length, theta0=-bend / 2.0)
+
+
+def _document(body: Sequence[str], points: np.ndarray, style: ElementStyle) -> str:
+    lo = points.min(axis=0) - style.margin
+    hi = points.max(axis=0) + style.margin
+    w, h = hi - lo
+    vb = f"{_num(lo[0])} {_num(-hi[1])} {_num(w)} {_num(h)}"
+    px_w, px_h = _num(w * style.px_per_cell), _num(h * style.px_per_cell)
+    head = (f'<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{px_w}" '
+            f'height="{px_h}" viewBox="{vb}">')
+    bg = (f'<rect x="{_num(lo[0])}" y="{_num(-hi[1])}" width="{_num(w)}" height="{_num(h)}" '
+          f'fill="{style.background}"/>')
+    return "\n".join([head, bg, *body, "</svg>"]) + "\n"
+
+
+def render_form_svg(
+    form: Form | Mapping[str, Any],
+    curve: SampledCurve | str | None = None,
+    *,
+    style: ElementStyle | None = None,
+    scale: float = 1.0,
+    stretch: float = 1.0,
+) -> str:
+    """A standalone SVG of ``form`` posed on a guide curve.
+
+    Args:
+        curve: a guide curve, ``"straight"``, or ``None`` for a gentle S-curve.
+            Generated curves are ``stretch`` times the form's length (× scale).
+    """
+    form = form_from_dict(form)
+    style = style or ElementStyle()
+    length = form.length * scale * stretch
+    if curve is None:
+        curve = s_curve(length)
+    elif isinstance(curve, str):
+        curve = straight_curve(length) if curve == "straight" else s_curve(length)
+    posed = pose(form, curve, 0.0, min(curve.length, length) if not curve.closed else None,
+                 scale=scale)
+    pts = np.vstack([ln.xy for ln in posed.lines])
+    body = [f'<g class="form" id="{escape(form.name)}">',
+            *posed_form_svg_paths(posed, style), "</g>"]
+    return _document(body, pts, style)
+
+
+def render_sleeve_svg(
+    sleeve: Any,
+    *,
+    length: float = 3.0,
+    width: float = 0.6,
+    style: ElementStyle | None = None,
+) -> str:
+    """A standalone SVG of ``sleeve`` fitted along a gentle S-curve ``length`` long."""
+    from .sleeve import fit_sleeve
+
+    style = style or ElementStyle()
+    curve = s_curve(length)
+    lines = fit_sleeve(sleeve, curve, 0.0, curve.length, width)
+    common = f'fill="none" stroke="{style.ink}" stroke-linecap="round" stroke-linejoin="round"'
+    body = [
+        '<g class="sleeve">',
+        f'<path class="fill" d="{_path_d(curve.xy, False)}" fill="none" stroke="{style.fill}" '
+        f'stroke-width="{_num(width)}" stroke-linecap="butt"/>',
+    ]
+    for ln in lines:
+        w = style.exterior_width if ln.exterior else style.interior_width
+        cls = "exterior" if ln.exterior else "interior"
+        body.append(f'<path class="{cls}" d="{_path_d(ln.xy, ln.closed)}" {common} '
+                    f'stroke-width="{_num(w)}"/>')
+    body.append("</g>")
+    return _document(body, np.vstack([ln.xy for ln in lines]), style)
+
+
+def render_sleeved_cord(
+    cord_curves: Sequence[Any],
+    cords: Sequence[Any] | None = None,
+    mapping: Mapping[str, str] | None = None,
+    width: float = 0.36,
+    *,
+    style: ElementStyle | None = None,
+    sleeves: Mapping[str, Any] | None = None,
+) -> str:
+    """Knotwork cords drawn with their sleeves as line art (no crossings cut).
+
+    Each cord's band is filled with paper, then its interior lines and its edges
+    are stroked. Crossings are not cut here (compositions solve and cut them).
+    """
+    from .sleeve import sleeve_lines
+
+    style = style or ElementStyle()
+    body: list[str] = []
+    allpts = []
+    common = f'fill="none" stroke="{style.ink}" stroke-linecap="round" stroke-linejoin="round"'
+    for i, cc in enumerate(cord_curves):
+        cord = None if cords is None else cords[i]
+        lines = sleeve_lines(cc, cord, mapping, width, sleeves=sleeves)
+        body.append(f'<g class="cord" id="cord-{i}">')
+        # The paper band: the centre line stroked at the cord width (a self-crossing
+        # cord has no even-odd region between its edges).
+        curve = cc.curve
+        body.append(f'<path class="fill" d="{_path_d(curve.xy, curve.closed)}" fill="none" '
+                    f'stroke="{style.fill}" stroke-width="{_num(width)}" '
+                    'stroke-linejoin="round"/>')
+        for ln in lines:
+            w = style.exterior_width if ln.exterior else style.interior_width
+            cls = "exterior" if ln.exterior else "interior"
+            body.append(f'<path class="{cls}" d="{_path_d(ln.xy, ln.closed)}" {common} '
+                        f'stroke-width="{_num(w)}"/>')
+            allpts.append(ln.xy)
+        body.append("</g>")
+    return _document(body, np.vstack(allpts), style)
+
+
+def form_to_svg(form: Form | Mapping[str, Any], spacing: float = 0.01) -> str:
+    """The form's genotype as designer's line art: straight skeleton, lines as paths.
+
+    The skeleton is ``<path id="symmetry">`` from (0, 0) to (L, 0); each line's
+    points ``(s, d)`` are drawn at ``(x, y) = (s, d)`` (y up, so SVG y = −d).
+    """
+    form = form_from_dict(form)
+    pts = [np.array([[0.0, 0.0], [form.length, 0.0]])]
+    body = [f'<path id="symmetry" d="{_path_d(pts[0], False)}" fill="none" stroke="#c2452d" '
+            'stroke-width="0.01"/>']
+    for i, ln in enumerate(form.lines):
+        xy = ln.points(spacing)
+        pts.append(xy)
+        cls = "exterior" if ln.exterior else "interior"
+        name = ln.name or f"line-{i}"
+        body.append(f'<path class="{cls}" id={quoteattr(name)} d="{_path_d(xy, ln.closed)}" '
+                    'fill="none" stroke="#1d1a16" stroke-width="0.02"/>')
+    style = ElementStyle()
+    return _document(body, np.vstack(pts), style)

@@ -1,0 +1,278 @@
+"""Sleeves: the shape of a cord as line art along one symmetry (seed §3, Figure 7).
+
+A sleeve's lines live in sleeve coordinates: ``s ∈ [0, 1]`` along its single
+symmetry and ``d`` across it in units of the cord width. :func:`fit_sleeve`
+maps a sleeve onto the portion ``[s0, s1]`` of a guide curve:
+``c(σ) + d·w·N(σ)`` with ``σ = s0 + s·(s1 − s0)``.
+
+A knotwork cord gets one sleeve per *cell segment* — the part of the cord
+between consecutive site visits (``CordCurve.segment_bounds``) — chosen from
+the turn the cord takes there (:func:`segment_turns`) through a mapping
+``{"straight": ..., "left": ..., "right": ...}`` of sleeve names.
+:func:`sleeve_lines` fits them all and joins the lines that run through from
+segment to segment (the edges) into single polylines: the guide curve is G2
+and every sleeve's edges sit at the same ``d`` at both ends, so the joined
+edges are continuous with continuous tangents.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from pydantic import ValidationError
+
+from engine.curves.sampled import SampledCurve
+from engine.errors import GeometryError
+from schemas.sleeve import SleeveGenotype
+
+from .frame import curve_frame
+from .lines import ElementError, Line, line_from_dict, line_to_dict
+
+__all__ = [
+    "DEFAULT_SLEEVE_MAPPING",
+    "FittedLine",
+    "Sleeve",
+    "fit_sleeve",
+    "segment_turns",
+    "sleeve_from_dict",
+    "sleeve_lines",
+    "sleeve_to_dict",
+]
+
+#: Which sleeve a cell segment gets from its turn (seed §3: cord, left or right chevron).
+DEFAULT_SLEEVE_MAPPING: dict[str, str] = {
+    "straight": "plain-cord",
+    "left": "chevron-left",
+    "right": "chevron-right",
+}
+_ENDS = 1e-9  # a line covering [0, 1] to within this runs through the segment
+
+
+@dataclass(frozen=True, eq=False)
+class Sleeve:
+    """A sleeve: its name and lines (s ∈ [0, 1], d in cord widths)."""
+
+    name: str
+    lines: tuple[Line, ...]
+    description: str = ""
+
+
+@dataclass(frozen=True, eq=False)
+class FittedLine:
+    """A sleeve line placed on a curve: points ``xy`` (m, 2), flags, and ``sigma`` (m,).
+
+    ``ends`` is ``(d(0), d(1))`` for a line that runs through its whole
+    segment (s from 0 to 1), else ``None``.
+    """
+
+    xy: np.ndarray
+    sigma: np.ndarray
+    exterior: bool
+    closed: bool
+    name: str | None = None
+    ends: tuple[float, float] | None = None
+
+
+def sleeve_from_dict(doc: Mapping[str, Any] | SleeveGenotype | Sleeve) -> Sleeve:
+    """A :class:`Sleeve` from its JSON genotype, validated by :class:`SleeveGenotype`."""
+    if isinstance(doc, Sleeve):
+        return doc
+    if not isinstance(doc, SleeveGenotype):
+        try:
+            doc = SleeveGenotype.model_validate(doc)
+        except ValidationError as exc:
+            err = exc.errors()[0]
+            where = ".".join(str(p) for p in err.get("loc", ())) or "sleeve"
+            raise ElementError(f"{where}: {err.get('msg', 'invalid')}") from None
+    g = doc.model_dump()
+    return Sleeve(g["name"], tuple(line_from_dict(ln) for ln in g["lines"]),
+                  g.get("description", ""))
+
+
+def sleeve_to_dict(sleeve: Sleeve) -> dict[str, Any]:
+    """The JSON genotype of ``sleeve``."""
+    return {"name": sleeve.name, "description": sleeve.description,
+            "lines": [line_to_dict(ln) for ln in sleeve.lines]}
+
+
+def fit_sleeve(
+    sleeve: Sleeve | Mapping[str, Any],
+    curve: SampledCurve,
+    s0: float,
+    s1: float,
+    width: float,
+    *,
+    spacing: float = 0.01,
+) -> list[FittedLine]:
+    """The lines of ``sleeve`` fitted over ``[s0, s1]`` of ``curve``, ``width`` wide.
+
+    ``spacing`` is the largest step between points, in cells along the curve.
+    """
+    sleeve = sleeve_from_dict(sleeve)
+    if not s1 > s0:
+        raise GeometryError(f"a sleeve needs a portion with s1 > s0, got [{s0}, {s1}]")
+    if not width > 0.0:
+        raise GeometryError(f"the cord width must be positive, got {width}")
+    span = s1 - s0
+    out = []
+    for line in sleeve.lines:
+        # Sample in cell units: s scaled by the span, d by the width.
+        step = spacing / max(span, width)
+        pts = line.points(step)
+        sigma = s0 + pts[:, 0] * span
+        p, _, n = curve_frame(curve, sigma)
+        through = not line.closed and line.s[0] <= _ENDS and line.s[-1] >= 1.0 - _ENDS
+        ends = (float(line.d[0]), float(line.d[-1])) if through else None
+        out.append(FittedLine(p + (pts[:, 1] * width)[:, None] * n, sigma, line.exterior,
+                              line.closed, line.name, ends))
+    return out
+
+
+def segment_turns(cord_curve: Any, cord: Any = None, threshold_deg: float = 10.0) -> list[str]:
+    """``"straight"``, ``"left"`` or ``"right"`` for every cell segment of a cord.
+
+    With the traced ``cord`` the turn of segment k (site k to site k + 1) is the
+    sign of ``turns[k] + turns[k + 1]``: half of each bounce is taken on either
+    side of its apex. Without it, the sign of the segment's total turning ∫κ ds
+    (beyond ``threshold_deg``).
+    """
+    bounds = np.asarray(cord_curve.segment_bounds, dtype=np.float64)
+    n = bounds.shape[0] - 1
+    names = {1: "left", -1: "right", 0: "straight"}
+    if cord is not None:
+        turns = np.asarray(cord.turns, dtype=np.int64)
+        if turns.shape[0] != n:
+            raise GeometryError(f"the cord has {turns.shape[0]} steps but the curve {n} segments")
+        nxt = np.roll(turns, -1)
+        if not cord.closed:
+            nxt[-1] = 0
+        return [names[int(v)] for v in np.sign(turns + nxt)]
+    curve = cord_curve.curve
+    s = curve.s
+    k = curve.kappa
+    out = []
+    for a, b in itertools.pairwise(bounds):
+        inside = (s >= a) & (s <= b)
+        total = float(np.trapezoid(k[inside], s[inside])) if inside.sum() > 1 else 0.0
+        if abs(total) < np.radians(threshold_deg):
+            out.append("straight")
+        else:
+            out.append("left" if total > 0 else "right")
+    return out
+
+
+def _join(pieces: list[list[FittedLine]], closed: bool) -> list[FittedLine]:
+    """Chain the through lines of consecutive segments (same flag, same end offset)."""
+    n = len(pieces)
+    through: list[list[int]] = []
+    singles: list[FittedLine] = []
+    for lines in pieces:
+        idx = []
+        for j, ln in enumerate(lines):
+            if ln.ends is not None:
+                idx.append(j)
+            else:
+                singles.append(ln)
+        through.append(idx)
+
+    def end_offset(k: int, j: int, at_end: bool) -> tuple[bool, float]:
+        ln = pieces[k][j]
+        assert ln.ends is not None
+        return ln.exterior, ln.ends[1 if at_end else 0]
+
+    nxt: dict[tuple[int, int], tuple[int, int]] = {}
+    taken: set[tuple[int, int]] = set()
+    for k in range(n):
+        k2 = (k + 1) % n
+        if k2 == 0 and not closed:
+            continue
+        for j in through[k]:
+            want = end_offset(k, j, True)
+            for j2 in through[k2]:
+                if (k2, j2) in taken:
+                    continue
+                got = end_offset(k2, j2, False)
+                if got[0] == want[0] and abs(got[1] - want[1]) < 1e-6:
+                    nxt[(k, j)] = (k2, j2)
+                    taken.add((k2, j2))
+                    break
+    out: list[FittedLine] = []
+    seen: set[tuple[int, int]] = set()
+    starts = [(k, j) for k in range(n) for j in through[k] if (k, j) not in taken]
+    cycles = [(k, j) for k in range(n) for j in through[k] if (k, j) in taken]
+    for head in starts + cycles:
+        if head in seen:
+            continue
+        chain = [head]
+        seen.add(head)
+        node = head
+        loop = False
+        while node in nxt:
+            node = nxt[node]
+            if node == head:
+                loop = True
+                break
+            if node in seen:
+                break
+            chain.append(node)
+            seen.add(node)
+        parts = [pieces[k][j] for k, j in chain]
+        xy = [parts[0].xy] + [p.xy[1:] for p in parts[1:]]
+        sg = [parts[0].sigma] + [p.sigma[1:] for p in parts[1:]]
+        xy_all, sg_all = np.vstack(xy), np.concatenate(sg)
+        if loop:
+            xy_all, sg_all = xy_all[:-1], sg_all[:-1]
+        out.append(FittedLine(xy_all, sg_all, parts[0].exterior, loop, parts[0].name))
+    return out + singles
+
+
+def sleeve_lines(
+    cord_curve: Any,
+    cord: Any = None,
+    mapping: Mapping[str, str] | None = None,
+    width: float = 0.36,
+    *,
+    sleeves: Mapping[str, Sleeve | Mapping[str, Any]] | None = None,
+    spacing: float = 0.01,
+) -> list[FittedLine]:
+    """Every line of the sleeves bound along a knotwork cord, joined at the boundaries.
+
+    Args:
+        cord_curve: a :class:`engine.curves.assemble.CordCurve` (``curve``,
+            ``segment_bounds``).
+        cord: the traced :class:`engine.tracer.Cord` (its turns choose the
+            sleeves); ``None`` to read the turns from the curvature.
+        mapping: turn → sleeve name, default :data:`DEFAULT_SLEEVE_MAPPING`.
+        width: the cord width in cells.
+        sleeves: name → sleeve; default the built-ins.
+
+    Returns:
+        Lines running through every segment (the cord's edges; a closed cord's
+        edges come back as closed lines) first, then the strokes of each segment.
+    """
+    if sleeves is None:
+        from .builtins import builtin_sleeves
+
+        sleeves = builtin_sleeves()
+    mapping = dict(DEFAULT_SLEEVE_MAPPING if mapping is None else mapping)
+    resolved: dict[str, Sleeve] = {}
+    for turn in ("straight", "left", "right"):
+        name = mapping.get(turn)
+        if name is None:
+            raise ElementError(f"the sleeve mapping has no entry for {turn!r} turns")
+        if name not in sleeves:
+            raise ElementError(f"sleeve {name!r} (for {turn!r} turns) is not known")
+        resolved[turn] = sleeve_from_dict(sleeves[name])
+    turns = segment_turns(cord_curve, cord)
+    bounds = np.asarray(cord_curve.segment_bounds, dtype=np.float64)
+    curve = cord_curve.curve
+    pieces: list[list[FittedLine]] = []
+    for k, turn in enumerate(turns):
+        sleeve = resolved[turn]
+        pieces.append(fit_sleeve(sleeve, curve, float(bounds[k]), float(bounds[k + 1]), width,
+                                 spacing=spacing))
+    return _join(pieces, bool(curve.closed))

@@ -1,0 +1,72 @@
+"""``POST /v1/forms/import-svg``: a designer's line art becomes a stored form.
+
+The body is an SVG document (``image/svg+xml``, at most the body limit). The
+engine parses it with defusedxml and accepts geometry only — no entities, no
+external references, no scripts, and nothing is ever fetched
+(:func:`engine.elements.svg_import.form_from_svg`); every refusal is a 422
+problem naming what was wrong. The form is validated and stored like any
+other (201, ``Location``, ``ETag``).
+"""
+
+from typing import Annotated
+
+from fastapi import APIRouter, Query, Request
+from fastapi.responses import JSONResponse
+
+from schemas.api import MAX_TAGS, Name, Tag
+from schemas.form import FormGenotype
+from service.kinds import FORMS
+from service.problems import ProblemException
+from service.rendering import run_engine
+from service.resources import StoreDep, _db, problems
+from service.settings import Settings
+
+__all__ = ["SVG_MEDIA_TYPES", "import_router"]
+
+#: What a client may call the body.
+SVG_MEDIA_TYPES = ("image/svg+xml",)
+
+
+def _form_from_svg(text: bytes, name: str) -> dict:
+    from engine.elements.svg_import import form_from_svg
+
+    return FormGenotype.model_validate(form_from_svg(text, name=name)).model_dump(mode="json")
+
+
+def import_router(settings: Settings) -> APIRouter:
+    router = APIRouter(prefix="/v1/forms", tags=["forms"])
+
+    @router.post(
+        "/import-svg", status_code=201, summary="Import a form from SVG line art",
+        description="The body is SVG (`image/svg+xml`, at most "
+        f"{settings.max_body_bytes} bytes): the path with `id=\"symmetry\"` is the skeleton, "
+        "the other paths, lines, polylines and polygons of class `exterior` or `interior` "
+        "become distance functions along it. Entities, external references, scripts, "
+        "images and event attributes are refused (422); nothing is fetched.",
+        responses={
+            201: {"description": "the stored form", "model": FORMS.public},
+            **problems(413, 415, 422, 504),
+        },
+    )
+    async def import_svg(
+        request: Request,
+        store: StoreDep,
+        name: Annotated[Name, Query()] = "imported",
+        tag: Annotated[list[Tag], Query(max_length=MAX_TAGS)] = [],  # noqa: B006
+    ) -> JSONResponse:
+        media = request.headers.get("content-type", "").split(";")[0].strip().lower()
+        if media not in SVG_MEDIA_TYPES:
+            raise ProblemException(
+                415, f"the body must be image/svg+xml, not {media or 'untyped'}",
+                slug="unsupported-media-type",
+                errors=[{"field": "Content-Type", "message": "not SVG",
+                         "limit": "image/svg+xml"}],
+            )
+        body = await request.body()
+        genotype = await run_engine(settings.render_timeout_s, _form_from_svg, body, name)
+        doc = await _db(store.create, FORMS.name, name, sorted(set(tag)), genotype)
+        public = FORMS.public.model_validate(doc.__dict__).model_dump(mode="json")
+        return JSONResponse(public, status_code=201,
+                            headers={"ETag": doc.etag, "Location": f"/v1/forms/{doc.id}"})
+
+    return router

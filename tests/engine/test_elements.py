@@ -1,0 +1,535 @@
+"""Design elements: lines, sleeves, forms, posing, SVG import and rendering."""
+
+from __future__ import annotations
+
+import json
+import socket
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+from pydantic import ValidationError
+
+from engine.curves.assemble import cord_curves
+from engine.curves.sampled import SampledCurve
+from engine.elements import (
+    ElementError,
+    SvgImportError,
+    builtin_form,
+    builtin_forms,
+    builtin_sleeve,
+    builtin_sleeves,
+    fit_sleeve,
+    form_from_dict,
+    form_from_svg,
+    form_to_dict,
+    form_to_svg,
+    pose,
+    render_form_svg,
+    render_sleeved_cord,
+    segment_turns,
+    sleeve_lines,
+)
+from engine.elements.frame import curve_frame
+from engine.elements.lines import Line, line_from_dict, line_to_dict
+from engine.elements.render import outline_loops, s_curve, straight_curve
+from engine.elements.svg_import import parse_path
+from engine.errors import CelticError, GeometryError
+from engine.grid import Grid
+from engine.tracer import trace
+from schemas.form import FormGenotype
+from schemas.sleeve import SleeveGenotype
+
+
+def circle(radius: float, n: int = 2000) -> SampledCurve:
+    s = np.linspace(0.0, 2 * np.pi * radius, n, endpoint=False)
+    th = s / radius
+    xy = radius * np.column_stack([np.cos(th), np.sin(th)])
+    t = np.column_stack([-np.sin(th), np.cos(th)])
+    return SampledCurve(s, xy, t, np.full(n, 1 / radius), True, 2 * np.pi * radius)
+
+
+def nearest_on(curve: SampledCurve, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Arc length and distance of the nearest point of a densely resampled curve."""
+    sig = np.linspace(0.0, curve.length, 40001)
+    xy, _, _ = curve_frame(curve, sig)
+    d = np.linalg.norm(pts[:, None, :] - xy[None], axis=2)
+    k = np.argmin(d, axis=1)
+    return sig[k], d[np.arange(len(pts)), k]
+
+
+# ------------------------------------------------------------------ lines
+
+
+def test_line_interpolates_without_overshoot():
+    line = Line(np.array([0.0, 1.0, 2.0, 3.0]), np.array([0.0, 0.0, 1.0, 1.0]))
+    s = np.linspace(0, 3, 301)
+    d = line(s)
+    assert np.allclose(line(line.s), line.d)
+    assert d.min() >= -1e-12 and d.max() <= 1 + 1e-12  # PCHIP: shape preserving
+    assert np.isnan(line(3.5))
+    pts = line.points(0.01)
+    assert np.all(np.diff(pts[:, 0]) > 0)
+    assert np.max(np.hypot(*np.diff(pts, axis=0).T)) < 0.0101
+
+
+def test_line_validation_and_json():
+    with pytest.raises(CelticError):
+        Line(np.array([0.0, 0.0, 1.0]), np.array([0.0, 1.0, 2.0]))  # not increasing
+    closed = Line(np.array([0.0, 1.0, 0.0, -1.0]), np.array([1.0, 0.0, -1.0, 0.0]), closed=True)
+    loop = closed.points(0.01)
+    assert np.allclose(np.hypot(loop[:, 0], loop[:, 1]), 1.0, atol=0.08)
+    doc = line_to_dict(closed)
+    assert doc["closed"] is True
+    again = line_from_dict(json.loads(json.dumps(doc)))
+    assert np.allclose(again.points(0.05), closed.points(0.05))
+
+
+# ------------------------------------------------------------------ schemas
+
+
+def base_form(**over):
+    doc = {
+        "name": "t",
+        "symmetry": {"length": 4.0},
+        "lines": [{"s": [0, 4], "d": [0.2, 0.2], "exterior": True}],
+        "segments": [{"start": 0, "end": 1, "kind": "rigid"},
+                     {"start": 1, "end": 4, "kind": "stretch"}],
+        "pivots": [{"s": 1.0, "min_angle": -30, "max_angle": 30}],
+    }
+    doc.update(over)
+    return doc
+
+
+@pytest.mark.parametrize(
+    ("change", "needle"),
+    [
+        ({"segments": [{"start": 0, "end": 1, "kind": "rigid"},
+                       {"start": 1.5, "end": 4, "kind": "stretch"}]}, "gap"),
+        ({"segments": [{"start": 0, "end": 2, "kind": "rigid"},
+                       {"start": 1, "end": 4, "kind": "stretch"}]}, "overlap"),
+        ({"segments": [{"start": 0, "end": 3, "kind": "rigid"}]}, "length"),
+        ({"lines": [{"s": [0, 5], "d": [0, 0], "exterior": True}]}, r"lines\[0\]"),
+        ({"lines": [{"s": [0, 1], "d": [0], "exterior": True}]}, "at least 2"),
+        ({"pivots": [{"s": 1, "min_angle": 10, "max_angle": -10}]}, "min_angle"),
+        ({"pivots": [{"s": 9, "min_angle": 0, "max_angle": 0}]}, "beyond"),
+    ],
+)
+def test_form_schema_refuses(change, needle):
+    FormGenotype.model_validate(base_form())
+    with pytest.raises(ValidationError, match=needle):
+        FormGenotype.model_validate(base_form(**change))
+    with pytest.raises(ElementError):
+        form_from_dict(base_form(**change))
+
+
+def test_sleeve_schema_refuses_lines_outside():
+    with pytest.raises(ValidationError, match="0, 1"):
+        SleeveGenotype.model_validate(
+            {"name": "x", "lines": [{"s": [0, 1.5], "d": [0, 0], "exterior": True}]})
+    with pytest.raises(ValidationError, match="at most 2"):
+        SleeveGenotype.model_validate(
+            {"name": "x", "lines": [{"s": [0, 1], "d": [0, 3], "exterior": True}]})
+
+
+# ------------------------------------------------------------------ built-ins
+
+
+def test_builtins_present_and_valid():
+    sleeves, forms = builtin_sleeves(), builtin_forms()
+    assert {"plain-cord", "chevron-left", "chevron-right", "double-line"} <= set(sleeves)
+    assert {"serpent", "bird"} <= set(forms)
+    for g in sleeves.values():
+        SleeveGenotype.model_validate(g)
+    for g in forms.values():
+        FormGenotype.model_validate(g)
+        again = FormGenotype.model_validate(form_to_dict(form_from_dict(g)))
+        assert again.model_dump(exclude_none=True) == g
+    plain = builtin_sleeve("plain-cord")
+    assert sorted(float(ln.d[0]) for ln in plain.lines) == [-0.5, 0.5]
+    assert all(ln.exterior for ln in plain.lines)
+    double = builtin_sleeve("double-line")
+    assert sorted(float(ln.d[0]) for ln in double.lines if not ln.exterior) == [-0.3, 0.3]
+    with pytest.raises(ElementError):
+        builtin_form("unicorn")
+
+
+def test_chevrons_point_into_their_turn():
+    for name, sign in (("chevron-left", 1), ("chevron-right", -1)):
+        inner = [ln for ln in builtin_sleeve(name).lines if not ln.exterior]
+        assert len(inner) == 2
+        apex = [ln.d[np.argmin(np.abs(ln.s - 0.5))] for ln in inner]
+        ends = [ln.d[np.argmax(np.abs(ln.s - 0.5))] for ln in inner]
+        assert all(np.sign(a) == sign for a in apex) and all(np.sign(e) == -sign for e in ends)
+
+
+@pytest.mark.parametrize("name", ["serpent", "bird"])
+def test_builtin_forms_have_closed_outline_head_and_eye(name):
+    form = builtin_form(name)
+    posed = pose(form, straight_curve(form.length))
+    loops = outline_loops(posed.lines)
+    assert len(loops) == 1  # the exterior lines chain into one closed outline
+    eye = [ln for ln in form.lines if ln.name == "eye"]
+    assert eye and eye[0].closed and not eye[0].exterior
+    head = form.segment("head")
+    assert head.kind == "rigid" and head.end == form.length
+    assert head.start <= eye[0].s.min() and eye[0].s.max() <= head.end
+    assert any(g.kind == "stretch" for g in form.segments)
+
+
+def test_serpent_tail_tapers_to_a_point_and_has_jaws():
+    form = builtin_form("serpent")
+    back, belly = (next(ln for ln in form.lines if ln.name == n)
+                   for n in ("outline-back", "outline-belly"))
+    assert back(0.0) == pytest.approx(0.0) and belly(0.0) == pytest.approx(0.0)
+    width = back(np.linspace(0, 3, 31)) - belly(np.linspace(0, 3, 31))
+    assert np.all(np.diff(width) > 0)  # widening from the tip of the tail
+    jaws = [ln for ln in form.lines if ln.name in ("upper-jaw", "lower-jaw")]
+    assert len(jaws) == 2 and all(j.exterior for j in jaws)
+    assert np.allclose(jaws[0].s[0], jaws[1].s[0]) and np.allclose(jaws[0].d[0], jaws[1].d[0])
+
+
+# ------------------------------------------------------------------ sleeves
+
+
+def test_fit_sleeve_on_a_straight_curve():
+    curve = straight_curve(4.0)
+    lines = fit_sleeve(builtin_sleeve("double-line"), curve, 1.0, 3.0, 0.4)
+    for fl, d in zip(lines, (0.5, -0.5, 0.3, -0.3), strict=True):
+        assert np.allclose(fl.xy[:, 1], d * 0.4)
+        assert fl.xy[0, 0] == pytest.approx(1.0) and fl.xy[-1, 0] == pytest.approx(3.0)
+
+
+def test_fit_sleeve_on_a_circle_keeps_offsets():
+    curve = circle(2.0)
+    for fl in fit_sleeve(builtin_sleeve("chevron-left"), curve, 1.0, 2.0, 0.36):
+        if fl.exterior:
+            r = np.hypot(fl.xy[:, 0], fl.xy[:, 1])
+            assert np.allclose(r, 2.0 - fl.ends[0] * 0.36, atol=1e-6)
+
+
+def test_sleeve_mapping_errors():
+    t = trace(Grid(2, 2))
+    cc = cord_curves(t)[0]
+    with pytest.raises(ElementError, match="left"):
+        sleeve_lines(cc, t.cords[0], {"straight": "plain-cord", "right": "chevron-right"})
+    with pytest.raises(ElementError, match="nope"):
+        sleeve_lines(cc, t.cords[0], {"straight": "nope", "left": "a", "right": "b"})
+
+
+def _turning(poly: np.ndarray, closed: bool) -> np.ndarray:
+    p = np.vstack([poly, poly[:2]]) if closed else poly
+    v = np.diff(p, axis=0)
+    a = np.arctan2(v[:, 1], v[:, 0])
+    return np.abs((np.diff(a) + np.pi) % (2 * np.pi) - np.pi)
+
+
+@pytest.mark.parametrize("grid", [Grid(3, 2), Grid.with_breaks(4, 3, [(4, 3)])])
+def test_sleeves_join_with_g1_edges(grid):
+    t = trace(grid)
+    width = 0.36
+    for cc, cord in zip(cord_curves(t), t.cords, strict=True):
+        turns = segment_turns(cc, cord)
+        assert turns == segment_turns(cc)  # the curvature agrees with the particle
+        assert {"left", "right", "straight"} & set(turns)
+        lines = sleeve_lines(cc, cord, None, width, spacing=0.01)
+        edges = [ln for ln in lines if ln.exterior]
+        # Both edges run through every segment and close on themselves.
+        assert len(edges) == 2 and all(e.closed for e in edges)
+        for e in edges:
+            gaps = np.hypot(*np.diff(np.vstack([e.xy, e.xy[:1]]), axis=0).T)
+            assert gaps.max() < 0.03  # continuous, including across every boundary
+            assert _turning(e.xy, True).max() < np.radians(6)  # G1: no corner anywhere
+            # every point keeps w/2 from the guide curve at its own arc length
+            at, _, _ = curve_frame(cc.curve, e.sigma)
+            assert np.allclose(np.linalg.norm(e.xy - at, axis=1), width / 2, atol=1e-9)
+            # the boundaries are covered: samples on both sides of each boundary
+            for b in cc.segment_bounds[1:-1]:
+                assert np.min(np.abs(e.sigma - b)) < 1e-9
+        chevrons = [ln for ln in lines if not ln.exterior]
+        assert len(chevrons) == 2 * sum(tr != "straight" for tr in turns)
+
+
+def test_sleeve_mapping_is_configurable():
+    t = trace(Grid(3, 2))
+    cc, cord = cord_curves(t)[0], t.cords[0]
+    all_double = {"straight": "double-line", "left": "double-line", "right": "double-line"}
+    lines = sleeve_lines(cc, cord, all_double, 0.36)
+    assert len(lines) == 4 and all(ln.closed for ln in lines)  # inner lines join too
+    svg = render_sleeved_cord(cord_curves(t), t.cords)
+    ET.fromstring(svg)
+
+
+# ------------------------------------------------------------------ posing
+
+
+def test_pose_on_a_straight_guide_keeps_rigid_parts_undistorted():
+    form = builtin_form("serpent")
+    curve = straight_curve(13.0)
+    posed = pose(form, curve, 0.5, 12.5)
+    head = form.segment("head")
+    # rigid segments keep their length, the stretch takes the rest
+    sig = posed.sigma(form.bounds)
+    lens = np.diff(sig)
+    for g, ln in zip(form.segments, lens, strict=True):
+        if g.kind == "rigid":
+            assert ln == pytest.approx(g.length)
+    assert sig[0] == pytest.approx(0.5) and sig[-1] == pytest.approx(12.5)
+    assert sum(ln for g, ln in zip(form.segments, lens, strict=True)
+               if g.kind == "stretch") == pytest.approx(12.0 - form.rigid_length)
+    # the head is a translated copy of the genotype: all mutual distances unchanged
+    for pl, line in zip(posed.lines, form.lines, strict=True):
+        if line.s.min() >= head.start:
+            ref = np.column_stack([pl.s, pl.d])
+            assert np.allclose(pl.xy - pl.xy[0], ref - ref[0], atol=1e-9)
+
+
+def test_pose_stretch_is_shared_in_proportion():
+    form = builtin_form("bird")
+    posed = pose(form, straight_curve(10.0))
+    lens = np.diff(posed.sigma(form.bounds))
+    stretch = [(g.length, ln) for g, ln in zip(form.segments, lens, strict=True)
+               if g.kind == "stretch"]
+    assert len(stretch) == 2
+    factors = [ln / g for g, ln in stretch]
+    assert factors[0] == pytest.approx(factors[1])
+    assert factors[0] == pytest.approx((10.0 - form.rigid_length) / form.stretch_length)
+
+
+@pytest.mark.parametrize("curve", [s_curve(12.0, bend=1.4), circle(3.0)])
+def test_pose_on_a_curved_guide_preserves_arc_length_and_distance(curve):
+    form = builtin_form("serpent")
+    posed = pose(form, curve, 0.3, 11.3)
+    head = form.segment("head")
+    s_head = posed.sigma(head.start)
+    for pl, line in zip(posed.lines, form.lines, strict=True):
+        if line.s.min() < head.start:
+            continue
+        # arc positions along the symmetry are unchanged within the head ...
+        assert np.allclose(pl.sigma - s_head, pl.s - head.start, atol=1e-12)
+        # ... and so are the distances from it, measured on the curve
+        sig, dist = nearest_on(curve, pl.xy)
+        assert np.allclose(dist, np.abs(pl.d), atol=2e-3)
+        assert np.allclose(sig - s_head, pl.s - head.start, atol=2e-3)
+
+
+def test_pose_refuses_a_short_portion():
+    form = builtin_form("serpent")
+    with pytest.raises(GeometryError, match="rigid"):
+        pose(form, straight_curve(20.0), 0.0, form.rigid_length * 0.9)
+    with pytest.raises(GeometryError, match="outside"):
+        pose(form, straight_curve(5.0), 1.0, 6.0)
+    with pytest.raises(GeometryError, match="empty"):
+        pose(form, straight_curve(5.0), 3.0, 2.0)
+
+
+def test_pose_wraps_on_a_closed_curve():
+    c = circle(2.0)
+    posed = pose(builtin_form("bird"), c, c.length - 1.0, c.length + 7.0)
+    for pl in posed.lines:
+        r = np.hypot(pl.xy[:, 0], pl.xy[:, 1])
+        assert np.allclose(r, 2.0 - pl.d, atol=1e-5)  # N points to the centre (left)
+
+
+# ------------------------------------------------------------------ SVG import
+
+
+def compare_forms(a, b, tol):
+    assert len(a.lines) == len(b.lines)
+    for la, lb in zip(a.lines, b.lines, strict=True):
+        assert (la.exterior, la.closed, la.name) == (lb.exterior, lb.closed, lb.name)
+        if la.closed:
+            pa, pb = la.points(0.005), lb.points(0.005)
+            dist = np.min(np.linalg.norm(pa[:, None] - pb[None], axis=2), axis=1)
+            assert dist.max() < tol
+        else:
+            assert la.s_range == pytest.approx(lb.s_range, abs=tol)
+            s = np.linspace(*la.s_range, 200)[1:-1]
+            assert np.nanmax(np.abs(la(s) - lb(s))) < tol
+
+
+@pytest.mark.parametrize("name", ["serpent", "bird"])
+def test_svg_round_trip(name, no_network):
+    form = builtin_form(name)
+    doc = form_from_svg(form_to_svg(form), name=name)
+    back = form_from_dict(doc)
+    assert back.length == pytest.approx(form.length, rel=1e-4)
+    compare_forms(form, back, 4e-3)
+
+
+def test_svg_import_projects_onto_a_curved_skeleton(no_network):
+    # A quarter circle skeleton of radius 10 (SVG y down), a line 0.5 inside it.
+    svg = """<svg xmlns="http://www.w3.org/2000/svg">
+      <g transform="translate(20 5)">
+        <path id="symmetry" d="M 10 0 A 10 10 0 0 1 0 10"/>
+        <path class="exterior" id="outer" d="M 9.5 0 A 9.5 9.5 0 0 1 0 9.5"/>
+        <polyline class="interior" points="10.2,0 10.2,0.2"/>
+        <circle class="interior" id="eye" cx="7.07" cy="7.07" r="0.1"/>
+      </g>
+    </svg>"""
+    doc = form_from_svg(svg)
+    assert doc["symmetry"]["length"] == pytest.approx(np.pi * 5, rel=1e-3)
+    outer = next(ln for ln in doc["lines"] if ln.get("name") == "outer")
+    # y flipped: the path turns clockwise in engine coordinates, so "inside" is right
+    assert np.allclose(outer["d"], -0.5, atol=5e-3)
+    assert outer["exterior"] is True
+    eye = next(ln for ln in doc["lines"] if ln.get("name") == "eye")
+    assert eye["closed"] and np.mean(eye["s"]) == pytest.approx(np.pi * 2.5, abs=0.02)
+
+
+def test_parse_path_commands():
+    (pts, closed), = parse_path("m 1 1 h 2 v 2 H 1 z")
+    assert closed and np.allclose(pts, [[1, 1], [3, 1], [3, 3], [1, 3]])
+    (pts, _), = parse_path("M0,0 C 0,1 1,1 1,0 S 2,-1 2,0 Q 3,1 4,0 T 6,0")
+    assert np.allclose(pts[-1], [6, 0])
+    assert np.allclose(pts[24], [1, 0])
+    (pts, _), = parse_path("M 0 0 A 1 1 0 0 1 2 0")
+    assert np.allclose(np.hypot(pts[:, 0] - 1, pts[:, 1]), 1.0)
+    assert pts[:, 1].min() < -0.99  # sweep 1 in y-down: through (1, −1)
+    two = parse_path("M0 0 L1 0 M 0 1 1 1")
+    assert len(two) == 2 and np.allclose(two[1][0], [[0, 1], [1, 1]])
+    with pytest.raises(SvgImportError):
+        parse_path("M 0 0 L 1")
+    with pytest.raises(SvgImportError):
+        parse_path("M 0 0 X 1 1")
+
+
+@pytest.fixture
+def no_network(monkeypatch):
+    calls = []
+
+    def refuse(self, *args, **kwargs):
+        calls.append(args)
+        raise AssertionError(f"network access attempted: {args}")
+
+    monkeypatch.setattr(socket.socket, "connect", refuse)
+    monkeypatch.setattr(socket.socket, "connect_ex", refuse)
+    monkeypatch.setattr(socket, "create_connection", lambda *a, **k: refuse(None, *a))
+    yield calls
+    assert not calls
+
+
+SKELETON = '<path id="symmetry" d="M0 0 L10 0"/>'
+HOSTILE = {
+    "billion laughs": (
+        '<?xml version="1.0"?><!DOCTYPE lolz [<!ENTITY lol "lol">'
+        '<!ENTITY lol2 "&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;&lol;">'
+        '<!ENTITY lol3 "&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;&lol2;">]>'
+        '<svg xmlns="http://www.w3.org/2000/svg">' + SKELETON + '<text>&lol3;</text></svg>',
+        "DTD",
+    ),
+    "external entity": (
+        '<?xml version="1.0"?><!DOCTYPE svg [<!ENTITY xxe SYSTEM "file:///etc/passwd">]>'
+        '<svg xmlns="http://www.w3.org/2000/svg">' + SKELETON + '<desc>&xxe;</desc></svg>',
+        "DTD",
+    ),
+    "external DTD": (
+        '<?xml version="1.0"?><!DOCTYPE svg SYSTEM "http://127.0.0.1:9/evil.dtd">'
+        '<svg xmlns="http://www.w3.org/2000/svg">' + SKELETON + "</svg>",
+        "DTD",
+    ),
+    "script": (
+        '<svg xmlns="http://www.w3.org/2000/svg">' + SKELETON
+        + "<script>alert(1)</script></svg>",
+        "script",
+    ),
+    "xlink href": (
+        '<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink">'
+        + SKELETON + '<path class="interior" d="M0 1 L1 1" xlink:href="http://127.0.0.1:9/x"/>'
+        "</svg>",
+        "href",
+    ),
+    "image": (
+        '<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink">'
+        + SKELETON + '<image xlink:href="#local"/></svg>',
+        "image",
+    ),
+    "use": (
+        '<svg xmlns="http://www.w3.org/2000/svg">' + SKELETON
+        + '<use href="other.svg#a"/></svg>',
+        "href",
+    ),
+    "foreignObject": (
+        '<svg xmlns="http://www.w3.org/2000/svg">' + SKELETON
+        + "<foreignObject><div/></foreignObject></svg>",
+        "foreignObject",
+    ),
+    "event attribute": (
+        '<svg xmlns="http://www.w3.org/2000/svg" onload="alert(1)">' + SKELETON + "</svg>",
+        "onload",
+    ),
+    "css url": (
+        '<svg xmlns="http://www.w3.org/2000/svg">' + SKELETON
+        + '<path class="interior" d="M0 1 L1 1" style="fill:url(http://127.0.0.1:9/p)"/></svg>',
+        "url",
+    ),
+    "style import": (
+        '<svg xmlns="http://www.w3.org/2000/svg"><style>@import "http://127.0.0.1:9/a.css";'
+        "</style>" + SKELETON + "</svg>",
+        "import",
+    ),
+    "not xml": ("<svg", "well-formed"),
+    "no skeleton": (
+        '<svg xmlns="http://www.w3.org/2000/svg"><path class="interior" d="M0 0 L1 1"/></svg>',
+        "symmetry",
+    ),
+    "line off the skeleton": (
+        '<svg xmlns="http://www.w3.org/2000/svg">' + SKELETON
+        + '<path class="exterior" d="M-3 1 L4 1"/></svg>',
+        "beyond",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(HOSTILE))
+def test_hostile_svg_is_refused(case, no_network):
+    text, needle = HOSTILE[case]
+    with pytest.raises(SvgImportError, match=needle):
+        form_from_svg(text)
+
+
+def test_oversize_svg_is_refused_before_parsing(no_network):
+    big = '<svg xmlns="http://www.w3.org/2000/svg">' + SKELETON + " " * 2000 + "</svg>"
+    with pytest.raises(SvgImportError, match="limit of 1000"):
+        form_from_svg(big, max_bytes=1000)
+    with pytest.raises(SvgImportError, match="bytes"):
+        form_from_svg("x" * 1_000_001)
+    assert issubclass(SvgImportError, CelticError)
+
+
+def test_inkscape_style_metadata_is_accepted(no_network):
+    svg = (
+        '<svg xmlns="http://www.w3.org/2000/svg" '
+        'xmlns:sodipodi="http://sodipodi.sourceforge.net/DTD/sodipodi-0.dtd" '
+        'xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape">'
+        '<sodipodi:namedview inkscape:zoom="1"/><title>snake</title>'
+        '<g inkscape:label="Layer 1" transform="scale(2)">' + SKELETON
+        + '<path class="exterior" d="M0 -0.5 L10 -0.5"/>'
+        '<line class="interior" x1="1" y1="0.2" x2="9" y2="0.2"/></g></svg>'
+    )
+    doc = form_from_svg(svg)
+    assert doc["symmetry"]["length"] == pytest.approx(20.0)
+    ext = [ln for ln in doc["lines"] if ln["exterior"]]
+    assert np.allclose(ext[0]["d"], 1.0)  # SVG y −1 (after scale) is left of the skeleton
+
+
+# ------------------------------------------------------------------ render
+
+
+@pytest.mark.parametrize("name", ["serpent", "bird"])
+def test_render_form_svg(name):
+    svg = render_form_svg(builtin_form(name))
+    root = ET.fromstring(svg)
+    paths = root.findall(".//{http://www.w3.org/2000/svg}path")
+    kinds = [p.get("class") for p in paths]
+    assert kinds.count("fill") == 1 and "exterior" in kinds and "interior" in kinds
+    assert svg == render_form_svg(builtin_form(name))  # byte-deterministic
+    ext = [float(p.get("stroke-width")) for p in paths if p.get("class") == "exterior"]
+    inn = [float(p.get("stroke-width")) for p in paths if p.get("class") == "interior"
+           and p.get("stroke-width")]
+    assert min(ext) > max(inn)
+    import cairosvg
+
+    png = cairosvg.svg2png(bytestring=svg.encode(), output_width=200)
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    assert render_form_svg(builtin_form(name), "straight") != svg
