@@ -24,6 +24,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, StringConstra
 
 from schemas.design import DesignGenotype
 from schemas.form import FormGenotype
+from schemas.guide import GuideCurveGenotype
 from schemas.sleeve import SleeveGenotype
 
 __all__ = [
@@ -44,6 +45,12 @@ __all__ = [
     "FormPublic",
     "FormRender",
     "FormsPublic",
+    "GuideCurveCreate",
+    "GuideCurveInfo",
+    "GuideCurvePatch",
+    "GuideCurvePublic",
+    "GuideCurveRender",
+    "GuideCurvesPublic",
     "Health",
     "Name",
     "Problem",
@@ -272,3 +279,43 @@ class ElementInfo(BaseModel):
     rigid_length: float = Field(description="arc length in rigid segments (forms)")
     stretch_length: float = Field(description="arc length in stretchable segments (forms)")
     pivots: int
+
+
+# ---- guide curves -------------------------------------------------------------------
+
+
+class GuideCurveCreate(ResourceCreate[GuideCurveGenotype]):
+    """A guide curve to store: curvature, spline, polyline, mirror, lattice or spiral."""
+
+
+class GuideCurvePatch(ResourcePatch):
+    """A JSON merge patch of a stored guide curve."""
+
+
+class GuideCurvePublic(ResourcePublic[GuideCurveGenotype]):
+    """A stored guide curve."""
+
+
+class GuideCurvesPublic(ResourcePage[GuideCurvePublic]):
+    """A page of stored guide curves."""
+
+
+class GuideCurveRender(BaseModel):
+    """A guide curve to render without storing it (drawn as a band, crossings solved)."""
+
+    model_config = ConfigDict(extra="forbid")
+    kind: Literal["guide-curves"]
+    genotype: GuideCurveGenotype
+
+
+class GuideCurveInfo(BaseModel):
+    """A guide curve in numbers."""
+
+    type: str
+    closed: bool
+    length: float = Field(description="arc length, cell units")
+    samples: int
+    crossings: int = Field(description="self-crossings, solved to alternate")
+    min_radius: float | None = Field(description="smallest radius of curvature (null: straight)")
+    depth: bool = Field(description="a space curve with depth")
+    width: float

@@ -34,6 +34,12 @@ from schemas.api import (
     FormPublic,
     FormRender,
     FormsPublic,
+    GuideCurveCreate,
+    GuideCurveInfo,
+    GuideCurvePatch,
+    GuideCurvePublic,
+    GuideCurveRender,
+    GuideCurvesPublic,
     SleeveCreate,
     SleevePatch,
     SleevePublic,
@@ -42,6 +48,7 @@ from schemas.api import (
 )
 from schemas.design import DesignGenotype
 from schemas.form import FormGenotype
+from schemas.guide import GuideCurveGenotype
 from schemas.sleeve import SleeveGenotype
 
 __all__ = ["KINDS", "Kind", "get_kind"]
@@ -63,6 +70,9 @@ class Kind:
         render_png: the phenotype as a PNG ``size`` pixels wide.
         builtins: the documents shipped with the service (read-only, listed on a
             fresh database), or None.
+        prepare: resolves references to other stored documents before the engine
+            sees a genotype: ``prepare(genotype, lookup)`` with ``lookup(kind, id,
+            field) -> genotype dict``; None when the kind has no references.
     """
 
     name: str
@@ -79,6 +89,7 @@ class Kind:
     render_svg: Callable[[Any], str]
     render_png: Callable[[Any, int], bytes]
     builtins: Callable[[], list[Any]] | None = None
+    prepare: Callable[[Any, Callable[[str, str, str], dict[str, Any]]], Any] | None = None
 
 
 # ---- designs -----------------------------------------------------------------------
@@ -237,8 +248,83 @@ FORMS = Kind(
     builtins=_builtins("forms"),
 )
 
+# ---- guide curves -------------------------------------------------------------------
+
+
+def _guide_curve(guide: GuideCurveGenotype) -> Any:
+    from engine.guides import build_guide
+
+    return build_guide(guide)
+
+
+def _guide_width(guide: GuideCurveGenotype) -> float:
+    g = guide.root
+    return float(getattr(g, "cord_width", None) or g.width)
+
+
+def _guide_check(guide: GuideCurveGenotype) -> None:
+    # Only that the curve can be built: an open curve may cross itself in a way no
+    # alternating assignment fits (a tangle) and is still a guide to pose forms on;
+    # drawing it as a band then answers 422 naming the conflict.
+    _guide_curve(guide)
+
+
+def _guide_info(guide: GuideCurveGenotype) -> dict[str, Any]:
+    import numpy as np
+
+    from engine.intersect import find_intersections
+
+    curve = _guide_curve(guide)
+    kappa = np.abs(curve.kappa)
+    return {
+        "type": guide.root.type, "closed": bool(curve.closed), "length": float(curve.length),
+        "samples": len(curve), "crossings": int(find_intersections([curve]).ids.shape[0]),
+        "min_radius": float(1 / kappa.max()) if kappa.max() > 0 else None,
+        "depth": curve.depth is not None, "width": _guide_width(guide),
+    }
+
+
+def _guide_svg(guide: GuideCurveGenotype) -> str:
+    from engine.bands import interlace, interlace_svg
+    from engine.render import RenderStyle
+
+    w = _guide_width(guide)
+    style = RenderStyle(cord_width=w, outline_width=min(0.04, w / 8), gap=min(0.08, w / 4))
+    return interlace_svg(interlace([_guide_curve(guide)]), style)
+
+
+def _guide_prepare(
+    guide: GuideCurveGenotype, lookup: Callable[[str, str, str], dict[str, Any]]
+) -> GuideCurveGenotype:
+    """A mirror guide that names a stored design gets the design inline."""
+    g = guide.root
+    if getattr(g, "type", None) != "mirror" or g.design_id is None:
+        return guide
+    design = lookup("designs", str(g.design_id), "genotype.design_id")
+    return GuideCurveGenotype.model_validate(
+        {**g.model_dump(mode="json"), "design": design, "design_id": None}
+    )
+
+
+GUIDES = Kind(
+    name="guide-curves",
+    title="guide curve",
+    schema=GuideCurveGenotype,
+    create=GuideCurveCreate,
+    patch=GuideCurvePatch,
+    public=GuideCurvePublic,
+    page=GuideCurvesPublic,
+    render_request=GuideCurveRender,
+    info_model=GuideCurveInfo,
+    check=_guide_check,
+    info=_guide_info,
+    render_svg=_guide_svg,
+    render_png=lambda guide, size: _svg_png(_guide_svg(guide), size),
+    prepare=_guide_prepare,
+)
+
 #: Every kind the service stores, by name.
-KINDS: dict[str, Kind] = {k.name: k for k in (DESIGNS, SLEEVES, FORMS)}
+KINDS: dict[str, Kind] = {k.name: k for k in (DESIGNS, GUIDES, SLEEVES, FORMS)}
 
 
 def get_kind(name: str) -> Kind:

@@ -218,7 +218,8 @@ def install_handlers(app: FastAPI) -> None:
         if isinstance(exc, CrossingConflict):
             errors = [{"field": "genotype", "message":
                        f"intersections {list(exc.intersections)} on curves {list(exc.curves)}"}]
-        return problem_response(422, str(exc), slug=type(exc).__name__.lower(), errors=errors)
+        name = exc.cause if isinstance(exc, RenderInputError) and exc.cause else type(exc).__name__
+        return problem_response(422, str(exc), slug=name.lower(), errors=errors)
 
     @app.exception_handler(RenderTimeout)
     @app.exception_handler(TimeoutError)  # whichever renderer raised it

@@ -107,10 +107,14 @@ class RenderInputError(RenderError, CelticError):
             ``input``...), empty for engine errors.
     """
 
-    def __init__(self, message: str, errors: list[dict[str, Any]] | None = None) -> None:
-        super().__init__(message, list(errors or []))
+    def __init__(
+        self, message: str, errors: list[dict[str, Any]] | None = None, cause: str = ""
+    ) -> None:
+        super().__init__(message, list(errors or []), cause)
         self.message = message
         self.errors = list(errors or [])
+        #: the class name of the engine error it stands for (e.g. ``CrossingConflict``)
+        self.cause = cause
 
     def __str__(self) -> str:
         return self.message
@@ -183,7 +187,7 @@ def _render_job(kind: str, genotype_json: str, fmt: str, size: int | None) -> by
     except ValidationError as e:
         raise RenderInputError(str(e), json.loads(e.json(include_url=False))) from None
     except CelticError as e:
-        raise RenderInputError(str(e)) from None
+        raise RenderInputError(str(e), cause=type(e).__name__) from None
 
 
 # --------------------------------------------------------------------------------

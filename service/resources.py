@@ -28,7 +28,7 @@ from service.kinds import Kind
 from service.problems import ProblemException
 from service.rendering import Format, render_bytes, run_engine
 from service.settings import MIN_RENDER_PX, Settings
-from service.store import Document, Store, VersionMismatch
+from service.store import Document, NotFound, Store, VersionMismatch
 
 __all__ = ["merge_patch", "render_router", "resource_router"]
 
@@ -72,6 +72,26 @@ def _image(media_type: str, what: str) -> dict[int | str, dict[str, Any]]:
 async def _db(fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
     """Run a blocking store call in the thread pool."""
     return await anyio.to_thread.run_sync(functools.partial(fn, *args, **kwargs))
+
+
+async def prepared(kind: Kind, genotype: BaseModel, store: Store) -> BaseModel:
+    """The genotype with its references to stored documents resolved (``kind.prepare``).
+
+    A reference to a missing document is a 422 naming the field.
+    """
+    if kind.prepare is None:
+        return genotype
+
+    def lookup(other: str, id_: str, field: str) -> dict[str, Any]:
+        try:
+            return store.get(other, id_).genotype
+        except NotFound:
+            raise ProblemException(
+                422, f"{field}: no stored {other} with id {id_}", slug="validation",
+                errors=[{"field": field, "message": f"no stored {other} with this id"}],
+            ) from None
+
+    return await _db(kind.prepare, genotype, lookup)
 
 
 def get_store(request: Request) -> Store:
@@ -183,10 +203,10 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         return JSONResponse(public(doc), status_code=status,
                             headers={"ETag": doc.etag, **headers})
 
-    async def checked(body: BaseModel) -> dict[str, Any]:
+    async def checked(body: BaseModel, store: Store) -> dict[str, Any]:
         """The validated genotype as JSON, once the engine agrees it can be built."""
         genotype = body.genotype  # type: ignore[attr-defined]
-        await run_engine(timeout, kind.check, genotype)
+        await run_engine(timeout, kind.check, await prepared(kind, genotype, store))
         return genotype.model_dump(mode="json")
 
     async def load(store: Store, id_: UUID) -> Document:
@@ -201,7 +221,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         responses=problems(400, 413, 415, 422),
     )
     async def create(body: Create, store: StoreDep) -> JSONResponse:  # type: ignore[valid-type]
-        genotype = await checked(body)
+        genotype = await checked(body, store)
         doc = await _db(store.create, kind.name, body.name, body.tags, genotype)
         return doc_response(doc, 201, Location=f"/v1/{kind.name}/{doc.id}")
 
@@ -247,7 +267,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
             expected = _expected(versions, await load(store, id))
         else:
             expected = next(iter(versions)) if versions else None
-        genotype = await checked(body)
+        genotype = await checked(body, store)
         doc = await _db(store.replace, kind.name, str(id), expected, body.name, body.tags,
                         genotype)
         return doc_response(doc)
@@ -271,7 +291,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
             body.model_dump(exclude_unset=True),
         )
         new = Create.model_validate(merged)
-        genotype = await checked(new)
+        genotype = await checked(new, store)
         doc = await _db(store.replace, kind.name, str(id), expected, new.name, new.tags,
                         genotype)
         return doc_response(doc)
@@ -295,13 +315,13 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     )
     async def info(id: UUID, store: StoreDep) -> JSONResponse:
         doc = await load(store, id)
-        genotype = kind.schema.model_validate(doc.genotype)
+        genotype = await prepared(kind, kind.schema.model_validate(doc.genotype), store)
         return JSONResponse(await run_engine(timeout, kind.info, genotype))
 
     async def render(request: Request, store: Store, id_: UUID, fmt: Format,
                      size: int | None) -> Response:
         doc = await load(store, id_)
-        genotype = kind.schema.model_validate(doc.genotype)
+        genotype = await prepared(kind, kind.schema.model_validate(doc.genotype), store)
         data, etag = await render_bytes(request.app.state, kind.name, genotype, fmt, size)
         media = "image/png" if fmt == "png" else "image/svg+xml"
         return _image_response(request, data, etag, media, ID_CACHE)
@@ -341,6 +361,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
 def render_router(kinds: list[Kind], settings: Settings) -> APIRouter:
     """``POST /v1/render``: render a genotype of any kind without storing it."""
     router = APIRouter(prefix="/v1", tags=["render"])
+    by_name = {k.name: k for k in kinds}
     models = tuple(k.render_request for k in kinds)
     Body: Any = (
         models[0] if len(models) == 1
@@ -366,8 +387,9 @@ def render_router(kinds: list[Kind], settings: Settings) -> APIRouter:
         format: Format = "svg",
         size: Annotated[int, Query(ge=MIN_RENDER_PX, le=max_px)] = min(1024, max_px),
     ) -> Response:
-        data, etag = await render_bytes(request.app.state, body.kind, body.genotype, format,
-                                        size)
+        kind = by_name[body.kind]
+        genotype = await prepared(kind, body.genotype, request.app.state.store)
+        data, etag = await render_bytes(request.app.state, body.kind, genotype, format, size)
         media = "image/png" if format == "png" else "image/svg+xml"
         return _image_response(request, data, etag, media, HASH_CACHE)
 

@@ -11,6 +11,10 @@ Curves are G2 between samples except at the sample indices listed in
 and arc length with different tangents (the deliberate sharp tips of the
 pointed corner style). A closed curve does not repeat its first sample at the
 end; its total length is ``length``.
+
+A space curve (a guide curve grown by Frenet–Serret or a spline with z) keeps
+its third coordinate in the optional ``depth`` (N,); ``xy``, ``s``, ``T`` and
+``kappa`` then describe its projection onto the page.
 """
 
 from __future__ import annotations
@@ -38,6 +42,8 @@ class SampledCurve:
     closed: bool
     length: float
     kinks: tuple[int, ...] = field(default=())
+    #: Optional (N,) depth z of a space curve (positive towards the viewer), or None.
+    depth: np.ndarray | None = None
 
     @property
     def normal(self) -> np.ndarray:
