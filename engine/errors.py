@@ -9,7 +9,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-__all__ = ["CelticError", "CrossingConflict", "GeometryError", "GridError"]
+__all__ = [
+    "CelticError",
+    "CompositionConflict",
+    "CrossingConflict",
+    "GeometryError",
+    "GridError",
+]
 
 
 class CelticError(ValueError):
@@ -37,3 +43,25 @@ class CrossingConflict(CelticError):
         super().__init__(message)
         self.intersections = tuple(int(i) for i in intersections)
         self.curves = tuple(int(c) for c in curves)
+
+
+class CompositionConflict(CrossingConflict):
+    """A :class:`CrossingConflict` among the elements of a composition (the tangle case).
+
+    Attributes:
+        elements: indices (into the composition's ``elements``) of every element
+            involved: those on the contradictory cycle and those whose crossings
+            between the cycle's intersections make its parity odd.
+        intersections: ids of the intersections on the cycle.
+        between: ids of the intersections met between them along the cycle's curves.
+        points: (x, y) of each intersection in ``intersections``.
+        curves: ids of the curves on the cycle (the composition's strands).
+    """
+
+    def __init__(self, message: str, intersections: Sequence[int], curves: Sequence[int],
+                 elements: Sequence[int], between: Sequence[int] = (),
+                 points: Sequence[tuple[float, float]] = ()):
+        super().__init__(message, intersections, curves)
+        self.elements = tuple(int(e) for e in elements)
+        self.between = tuple(int(i) for i in between)
+        self.points = tuple((float(x), float(y)) for x, y in points)

@@ -17,7 +17,14 @@ from engine.curves import CordCurve, cord_curves
 from engine.grid import Grid
 from engine.grid_crossings import solve_grid
 from engine.pd import pd_code
-from engine.render import CordInput, RenderStyle, render_png, render_svg
+from engine.render import (
+    ArtifactStyle,
+    CordInput,
+    DepthStyle,
+    RenderStyle,
+    render_png,
+    render_svg,
+)
 from engine.tracer import Trace, trace
 from schemas.design import DesignGenotype
 from schemas.grid import GridGenotype
@@ -90,6 +97,7 @@ def build(design: DesignGenotype) -> Knotwork:
 
 def _render_style(design: DesignGenotype) -> RenderStyle:
     st = design.style
+    art, depth = st.artifacts, st.depth
     return RenderStyle(
         cord_width=st.cord_width,
         outline_width=st.outline_width,
@@ -99,6 +107,23 @@ def _render_style(design: DesignGenotype) -> RenderStyle:
         outline=st.outline,
         background=st.background,
         margin=st.margin,
+        artifacts=None
+        if art is None
+        else ArtifactStyle(
+            amplitude=art.amplitude,
+            rate=art.rate,
+            loop_length=art.loop_length,
+            jitter=art.jitter,
+            seed=art.seed,
+        ),
+        depth=None
+        if depth is None
+        else DepthStyle(
+            reach=depth.reach,
+            above_scale=depth.above_scale,
+            below_scale=depth.below_scale,
+            line_weight=depth.line_weight,
+        ),
     )
 
 

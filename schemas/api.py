@@ -22,6 +22,7 @@ from uuid import UUID
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, StringConstraints
 
+from schemas.composition import CompositionGenotype
 from schemas.design import DesignGenotype
 from schemas.form import FormGenotype
 from schemas.guide import GuideCurveGenotype
@@ -32,6 +33,12 @@ __all__ = [
     "MAX_PAGE_SIZE",
     "MAX_TAGS",
     "MAX_TAG_LENGTH",
+    "CompositionCreate",
+    "CompositionInfo",
+    "CompositionPatch",
+    "CompositionPublic",
+    "CompositionRender",
+    "CompositionsPublic",
     "DesignCreate",
     "DesignInfo",
     "DesignPatch",
@@ -319,3 +326,41 @@ class GuideCurveInfo(BaseModel):
     min_radius: float | None = Field(description="smallest radius of curvature (null: straight)")
     depth: bool = Field(description="a space curve with depth")
     width: float
+
+
+# ---- compositions -------------------------------------------------------------------
+
+
+class CompositionCreate(ResourceCreate[CompositionGenotype]):
+    """A composition to store: designs, guide curves and posed forms on one canvas."""
+
+
+class CompositionPatch(ResourcePatch):
+    """A JSON merge patch of a stored composition."""
+
+
+class CompositionPublic(ResourcePublic[CompositionGenotype]):
+    """A stored composition."""
+
+
+class CompositionsPublic(ResourcePage[CompositionPublic]):
+    """A page of stored compositions."""
+
+
+class CompositionRender(BaseModel):
+    """A composition to render without storing it."""
+
+    model_config = ConfigDict(extra="forbid")
+    kind: Literal["compositions"]
+    genotype: CompositionGenotype
+
+
+class CompositionInfo(BaseModel):
+    """A composition's strands and crossings."""
+
+    elements: int
+    strands: int
+    crossings: int = Field(description="crossings between and within all strands, solved together")
+    open: int = Field(description="open strands (posed forms, open guide curves)")
+    flip: bool
+    strands_per_element: list[int]

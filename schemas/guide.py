@@ -64,7 +64,8 @@ class CurvatureGuide(_Guide):
 
     type: Literal["curvature"]
     kappa: list[Curv] = Field(min_length=1, max_length=MAX_SAMPLES)
-    length: float = Field(gt=0.0, le=MAX_GUIDE_LENGTH, allow_inf_nan=False)
+    length: float = Field(ge=0.05, le=MAX_GUIDE_LENGTH, allow_inf_nan=False,
+                          description="arc length, cell units (at least 0.05)")
     start: Point2 = (0.0, 0.0)
     heading: Angle = Field(default=0.0, description="initial heading, degrees")
     torsion: list[Curv] | None = Field(default=None, min_length=1, max_length=MAX_SAMPLES)
@@ -135,8 +136,8 @@ class MirrorGuide(_Guide):
 class LatticeGuide(_Guide):
     """A seeded lattice-gas walk on a ``width`` × ``height`` grid, smoothed.
 
-    ``start`` is a lattice point (X, Y) in doubled coordinates,
-    ``1 ≤ X ≤ 2 width − 1``, ``1 ≤ Y ≤ 2 height − 1``; default the centre.
+    The particle walks from cell centre to cell centre; ``start`` is the first
+    cell ``(i, j)``, ``0 ≤ i < width``, ``0 ≤ j < height``; default the middle cell.
     """
 
     type: Literal["lattice"]
@@ -153,9 +154,9 @@ class LatticeGuide(_Guide):
     def _start_inside(self) -> LatticeGuide:
         if self.start is not None:
             x, y = self.start
-            if not (1 <= x <= 2 * self.width - 1 and 1 <= y <= 2 * self.height - 1):
-                raise ValueError(f"start: {self.start} lies outside 1..{2 * self.width - 1} × "
-                                 f"1..{2 * self.height - 1}")
+            if not (0 <= x < self.width and 0 <= y < self.height):
+                raise ValueError(f"start: {self.start} lies outside the cells 0..{self.width - 1}"
+                                 f" × 0..{self.height - 1}")
         return self
 
 
@@ -165,7 +166,7 @@ class SpiralGuide(_Guide):
     type: Literal["spiral"]
     form: Literal["golden", "triskele"] = "golden"
     turns: float = Field(default=1.25, gt=0.0, le=8.0, allow_inf_nan=False)
-    scale: float = Field(default=9.0, gt=0.0, le=MAX_COORDINATE, allow_inf_nan=False)
+    scale: float = Field(default=9.0, ge=0.5, le=200.0, allow_inf_nan=False)
     center: Point2 = (0.0, 0.0)
     rotation: Angle = Field(default=0.0, description="degrees")
 

@@ -6,13 +6,46 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-__all__ = ["Colour", "Style"]
+__all__ = ["Artifacts", "Colour", "Depth", "Style"]
 
 #: A colour as ``#rrggbb``; nothing else reaches the SVG.
 Colour = Annotated[str, Field(pattern=r"^#[0-9a-fA-F]{6}$", examples=["#2f6f4f"])]
 
 # An insular manuscript palette: verdigris, orpiment, red lead, lapis, folium, kermes.
 DEFAULT_PALETTE = ("#2f7d62", "#d9a521", "#c2452d", "#2c4f8a", "#6b3f7a", "#8f2d3b")
+
+
+class Artifacts(BaseModel):
+    """Hand-drawn noise (DESIGN.md §4): variation of the cord width arriving at
+    exponentially distributed arc-length intervals, Brownian-bridge walks between
+    arrivals, looped noise functions; plus a small jitter of the line position."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    amplitude: float = Field(
+        default=0.02, ge=0.0, le=0.1, description="typical width variation, cells"
+    )
+    rate: float = Field(default=3.0, ge=0.0, le=20.0, description="arrivals per cell")
+    loop_length: float = Field(
+        default=4.0, ge=0.5, le=20.0, description="length of the looped noise function, cells"
+    )
+    jitter: float = Field(
+        default=0.01, ge=0.0, le=0.05, description="typical displacement of the line, cells"
+    )
+    seed: int = Field(default=0, ge=0, le=2**63 - 1, description="seed of the noise")
+
+
+class Depth(BaseModel):
+    """Depth cue (DESIGN.md §4): the width eased to ``above_scale`` where a cord goes
+    over and ``below_scale`` where it goes under, from ``reach`` before each crossing;
+    the outline up to ``1 + line_weight`` times thicker on the above strand."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    reach: float = Field(default=0.6, gt=0.0, le=1.0, description="cells before a crossing")
+    above_scale: float = Field(default=1.1, ge=0.5, le=1.5)
+    below_scale: float = Field(default=0.85, ge=0.5, le=1.5)
+    line_weight: float = Field(default=0.3, ge=0.0, le=1.0)
 
 
 class Style(BaseModel):
@@ -35,6 +68,8 @@ class Style(BaseModel):
     outline: Colour = "#1d1a16"
     background: Colour = "#f4ecd8"
     margin: float = Field(default=0.5, ge=0.0, le=5.0, description="cells around the grid")
+    artifacts: Artifacts | None = Field(default=None, description="hand-drawn noise; off if absent")
+    depth: Depth | None = Field(default=None, description="depth cue at crossings; off if absent")
 
     @model_validator(mode="after")
     def _corners_fit_in_a_cell(self) -> Style:

@@ -22,6 +22,12 @@ from typing import Any
 from pydantic import BaseModel
 
 from schemas.api import (
+    CompositionCreate,
+    CompositionInfo,
+    CompositionPatch,
+    CompositionPublic,
+    CompositionRender,
+    CompositionsPublic,
     DesignCreate,
     DesignInfo,
     DesignPatch,
@@ -46,6 +52,7 @@ from schemas.api import (
     SleeveRender,
     SleevesPublic,
 )
+from schemas.composition import CompositionGenotype
 from schemas.design import DesignGenotype
 from schemas.form import FormGenotype
 from schemas.guide import GuideCurveGenotype
@@ -323,8 +330,79 @@ GUIDES = Kind(
     prepare=_guide_prepare,
 )
 
+# ---- compositions -------------------------------------------------------------------
+
+#: Per element type, its references: (field, id field, kind of the stored document).
+_REFERENCES = {
+    "design": [("design", "design_id", "designs")],
+    "guide": [("guide", "guide_id", "guide-curves")],
+    "form": [("form", "form_id", "forms"), ("guide", "guide_id", "guide-curves")],
+}
+
+
+def _composition_prepare(
+    comp: CompositionGenotype, lookup: Callable[[str, str, str], dict[str, Any]]
+) -> CompositionGenotype:
+    """Every element that names a stored document gets it inline (guides resolved too)."""
+    doc = comp.model_dump(mode="json")
+    changed = False
+    for i, element in enumerate(doc["elements"]):
+        for field, id_field, kind in _REFERENCES.get(element.get("type"), []):
+            if element.get(id_field) is None:
+                continue
+            where = f"genotype.elements.{i}.{id_field}"
+            stored = lookup(kind, str(element[id_field]), where)
+            if kind == "guide-curves":  # a stored mirror guide may name a design itself
+                stored = _guide_prepare(GuideCurveGenotype.model_validate(stored),
+                                        lookup).model_dump(mode="json")
+            element[field], element[id_field] = stored, None
+            changed = True
+    return CompositionGenotype.model_validate(doc) if changed else comp
+
+
+def _composition_check(comp: CompositionGenotype) -> None:
+    from engine.composition import build_composition
+
+    build_composition(comp)
+
+
+def _composition_info(comp: CompositionGenotype) -> dict[str, Any]:
+    from engine.composition import build_composition
+
+    return build_composition(comp).info()
+
+
+def _composition_svg(comp: CompositionGenotype) -> str:
+    from engine.composition import render_composition_svg
+
+    return render_composition_svg(comp)
+
+
+def _composition_png(comp: CompositionGenotype, size: int) -> bytes:
+    from engine.composition import render_composition_png
+
+    return render_composition_png(comp, size)
+
+
+COMPOSITIONS = Kind(
+    name="compositions",
+    title="composition",
+    schema=CompositionGenotype,
+    create=CompositionCreate,
+    patch=CompositionPatch,
+    public=CompositionPublic,
+    page=CompositionsPublic,
+    render_request=CompositionRender,
+    info_model=CompositionInfo,
+    check=_composition_check,
+    info=_composition_info,
+    render_svg=_composition_svg,
+    render_png=_composition_png,
+    prepare=_composition_prepare,
+)
+
 #: Every kind the service stores, by name.
-KINDS: dict[str, Kind] = {k.name: k for k in (DESIGNS, GUIDES, SLEEVES, FORMS)}
+KINDS: dict[str, Kind] = {k.name: k for k in (DESIGNS, GUIDES, SLEEVES, FORMS, COMPOSITIONS)}
 
 
 def get_kind(name: str) -> Kind:

@@ -26,7 +26,7 @@ from starlette.exceptions import HTTPException
 from starlette.responses import Response
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from engine.errors import CelticError, CrossingConflict
+from engine.errors import CelticError, CompositionConflict, CrossingConflict
 from service.render_pool import RenderInputError
 from service.rendering import RenderBusy, RenderTimeout, RenderWorkerError
 from service.store import InvalidCursor, NotFound, ReadOnly, VersionMismatch
@@ -215,7 +215,11 @@ def install_handlers(app: FastAPI) -> None:
                  "message": e.get("msg", "")}
                 for e in exc.errors
             ]
-        if isinstance(exc, CrossingConflict):
+        if isinstance(exc, CompositionConflict):
+            errors = [{"field": f"genotype.elements.{e}",
+                       "message": f"in conflict at intersections {list(exc.intersections)}"}
+                      for e in exc.elements]
+        elif isinstance(exc, CrossingConflict):
             errors = [{"field": "genotype", "message":
                        f"intersections {list(exc.intersections)} on curves {list(exc.curves)}"}]
         name = exc.cause if isinstance(exc, RenderInputError) and exc.cause else type(exc).__name__

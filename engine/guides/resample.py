@@ -27,6 +27,7 @@ from engine.errors import GeometryError
 
 __all__ = [
     "DEFAULT_SPACING",
+    "MAX_CURVE_SAMPLES",
     "ParametricCurve",
     "dedupe",
     "resample_parametric",
@@ -35,6 +36,9 @@ __all__ = [
 
 #: Largest arc-length spacing of guide-curve samples, cell units.
 DEFAULT_SPACING = 0.02
+#: Most samples one guide curve may have (about 4 000 cells at the default
+#: spacing): a longer curve is refused rather than allowed to exhaust memory.
+MAX_CURVE_SAMPLES = 200_000
 
 #: ``r(t, nu)``: the nu-th derivative (nu = 0, 1, 2) of the curve at parameters t, (M, D).
 ParametricCurve = Callable[[np.ndarray, int], np.ndarray]
@@ -85,6 +89,11 @@ def resample_parametric(
     if not math.isfinite(rough) or rough <= 0.0:
         raise GeometryError("the curve has zero length on the page")
     n = max(2, math.ceil(rough / spacing * (1.0 + 1e-9)))
+    if n > MAX_CURVE_SAMPLES:
+        raise GeometryError(
+            f"the curve is {rough:.0f} cells long: at most {MAX_CURVE_SAMPLES * spacing:.0f} "
+            "cells of guide curve are drawn (reduce its scale, turns or extent)"
+        )
     m = max(knots or 0, 512, 2 * n)
     grid = np.linspace(t0, t1, m + 1)
     h = np.diff(grid)

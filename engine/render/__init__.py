@@ -1,6 +1,8 @@
 """Render: cords → bands → runs → SVG (canonical) → PNG (DESIGN.md §3 step 5)."""
 
+from .depth import crossing_bumps, depth_cue, line_weight, smootherstep
 from .inflate import Band, Edge, inflate
+from .noise import NoiseFunction, arrivals, brownian_bridge, cord_noise, noise_function
 from .pieces import (
     PIECE_OVERLAP,
     CordInput,
@@ -12,29 +14,52 @@ from .pieces import (
     symmetric_cuts,
 )
 from .png import MAX_PNG_WIDTH, render_png
-from .runs import Run, RunPolygon, cut_boundary, run_polygons, visible_runs
-from .style import INSULAR_PALETTE, RenderStyle
+from .runs import (
+    Profile,
+    Run,
+    RunPolygon,
+    cut_boundary,
+    local_clearances,
+    profiles,
+    run_polygons,
+    visible_runs,
+)
+from .style import INSULAR_PALETTE, ArtifactStyle, DepthStyle, RenderStyle
 from .svg import render_svg
 
 __all__ = [
     "INSULAR_PALETTE",
     "MAX_PNG_WIDTH",
     "PIECE_OVERLAP",
+    "ArtifactStyle",
     "Band",
     "CordInput",
+    "DepthStyle",
     "Edge",
+    "NoiseFunction",
     "Piece",
+    "Profile",
     "RenderStyle",
     "Run",
     "RunPolygon",
     "Span",
+    "arrivals",
+    "brownian_bridge",
+    "cord_noise",
+    "crossing_bumps",
     "cut_boundary",
+    "depth_cue",
     "inflate",
+    "line_weight",
+    "local_clearances",
+    "noise_function",
     "occlusion_cuts",
     "over_strands",
+    "profiles",
     "render_png",
     "render_svg",
     "run_polygons",
+    "smootherstep",
     "split_pieces",
     "symmetric_cuts",
     "visible_runs",

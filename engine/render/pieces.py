@@ -64,6 +64,9 @@ class CordInput:
             lists that crossing twice, once for each pass.
         above: (m,) bool, True where this cord is above at that crossing.
         tips: where the band comes to a point (pointed corner style).
+        noise_key: which hand-drawn noise the cord gets (with
+            ``RenderStyle.artifacts``): its functions are drawn from
+            ``default_rng([seed, noise_key])``; None uses the cord's index.
 
     Raises:
         GeometryError: if the arrays disagree in shape or order.
@@ -73,6 +76,7 @@ class CordInput:
     crossing_s: np.ndarray
     above: np.ndarray
     tips: Tips = field(default_factory=Tips.none)
+    noise_key: int | None = None
 
     def __post_init__(self) -> None:
         s = np.asarray(self.crossing_s, dtype=np.float64).reshape(-1)
@@ -184,6 +188,7 @@ def occlusion_cuts(
     width: float,
     overs: list[list[tuple[int, float] | None]] | None = None,
     index: Sequence[CurveIndex] | None = None,
+    local: Sequence[np.ndarray] | None = None,
 ) -> list[np.ndarray]:
     """Cuts where each under-cord's edges come within ``clearance`` of the over-cord.
 
@@ -206,11 +211,21 @@ def occlusion_cuts(
         overs: the result of :func:`over_strands`, if already known.
         index: :func:`engine.render.lookup.index_curves` of the cords' curves,
             if already built.
+        local: per cord, (m,) the clearance at each of its crossings, in place
+            of ``clearance`` (hand-drawn widths: half the over-cord's local
+            outline width plus the gap). The bands' edges then vary in width,
+            so the closed form for straight strands is not used.
 
     Returns:
         Per cord, the (m, 2, 2) offsets of :func:`symmetric_cuts`.
     """
-    cuts = [symmetric_cuts(c, clearance) for c in cords]
+    if local is None:
+        cuts = [symmetric_cuts(c, clearance) for c in cords]
+    else:
+        cuts = [
+            np.repeat(np.repeat(np.asarray(c, dtype=np.float64)[:, None, None], 2, 1), 2, 2)
+            for c in local
+        ]
     if index is None:
         index = index_curves([c.curve for c in cords])
     if overs is None:
@@ -225,14 +240,21 @@ def occlusion_cuts(
         return cuts
     ii, ks, js = (np.array([r[n] for r in rows], dtype=np.int64) for n in range(3))
     s_o = np.array([r[3] for r in rows])
-    found = _straight_cuts(ii, ks, js, s_o, cords, bands, index, clearance, width)
-    done = ~np.isnan(found[:, 0, 0])
-    for n in np.flatnonzero(done).tolist():
-        cuts[ii[n]][ks[n]] = found[n]
-    rest = np.flatnonzero(~done)
+    if local is None:
+        found = _straight_cuts(ii, ks, js, s_o, cords, bands, index, clearance, width)
+        done = ~np.isnan(found[:, 0, 0])
+        for n in np.flatnonzero(done).tolist():
+            cuts[ii[n]][ks[n]] = found[n]
+        rest = np.flatnonzero(~done)
+        row_clearance: float | np.ndarray = clearance
+    else:
+        rest = np.arange(ii.size)
+        c_rows = np.array([local[r[0]][r[1]] for r in rows], dtype=np.float64)
     if rest.size:
+        if local is not None:
+            row_clearance = c_rows[rest]
         found = _searched_cuts(
-            ii[rest], ks[rest], js[rest], s_o[rest], cords, bands, index, clearance, width
+            ii[rest], ks[rest], js[rest], s_o[rest], cords, bands, index, row_clearance, width
         )
         for n, i, k in zip(range(rest.size), ii[rest].tolist(), ks[rest].tolist(), strict=True):
             row = found[n]
@@ -334,7 +356,7 @@ def _searched_cuts(
     cords: Sequence[CordInput],
     bands: Sequence[Band],
     index: Sequence[CurveIndex],
-    clearance: float,
+    clearance: float | np.ndarray,
     width: float,
 ) -> np.ndarray:
     """The cuts at the below crossings ``(ii, ks)``, searched along each edge (any strands).
@@ -347,21 +369,26 @@ def _searched_cuts(
     crossing's points lifted to its own height (a third coordinate, so the
     distances within a crossing are exactly the planar ones).
 
+    ``clearance`` is one value for all crossings or one per crossing (n,).
+
     Returns:
         (n, 2, 2) cut offsets, NaN where none was found (the symmetric cut stays).
     """
     s_c = np.array([cords[i].crossing_s[k] for i, k in zip(ii.tolist(), ks.tolist(), strict=True)])
     out = np.full((ii.size, 2, 2), np.nan)
+    per_row = np.ndim(clearance) > 0
+    widest = float(np.max(clearance)) if per_row else float(clearance)
     spacing = width / 64  # over-line sampling: distance error ≤ spacing²/(8·clearance)
     todo = np.arange(ii.size)
-    for reach in _reaches(clearance, width):
+    for reach in _reaches(widest, width):
         if todo.size == 0:
             break
         span = reach + width
         n_line = int(np.ceil(2 * span / spacing)) + 1
         t = np.linspace(s_o[todo] - span, s_o[todo] + span, n_line, axis=1)
         line = _by_cord(js[todo], lambda j, tt: index[j].point_at(tt), t)  # (m, n_line, 2)
-        lift = 16.0 * (2 * span + clearance + 1.0)  # farther than any two points of a crossing
+        lift = 16.0 * (2 * span + widest + 1.0)  # farther than any two points of a crossing
+        c_todo = np.asarray(clearance)[todo] if per_row else clearance
         height = lift * np.arange(todo.size, dtype=np.float64)
         tree = cKDTree(
             np.concatenate([line.reshape(-1, 2), np.repeat(height, n_line)[:, None]], axis=1),
@@ -374,7 +401,7 @@ def _searched_cuts(
             for direction in (0, 1):
                 missing = np.isnan(out[todo, side, direction])
                 found = _first_clear_many(
-                    u, d, owner, s_c[todo], clearance, before=direction == 0, rows=todo.size
+                    u, d, owner, s_c[todo], c_todo, before=direction == 0, rows=todo.size
                 )
                 fill = missing & ~np.isnan(found)
                 out[todo[fill], side, direction] = found[fill]
@@ -415,11 +442,15 @@ def _first_clear_many(
     d: np.ndarray,
     owner: np.ndarray,
     s_c: np.ndarray,
-    clearance: float,
+    clearance: float | np.ndarray,
     before: bool,
     rows: int,
 ) -> np.ndarray:
-    """:func:`_first_clear` of every row (grouped by ``owner``, ``u`` ascending); NaN for None."""
+    """:func:`_first_clear` of every row (grouped by ``owner``, ``u`` ascending); NaN for None.
+
+    ``clearance`` is one value or one per row.
+    """
+    c = np.broadcast_to(np.asarray(clearance, dtype=np.float64), (rows,))
     side = u <= s_c[owner] if before else u >= s_c[owner]
     idx = np.flatnonzero(side)
     if before:  # walking away from s_c: each row's samples reversed
@@ -431,14 +462,14 @@ def _first_clear_many(
     count = np.bincount(oo, minlength=rows)
     start = np.cumsum(count) - count
     position = np.arange(idx.size) - start[oo]
-    clear = dd >= clearance
+    clear = dd >= c[oo]
     first_clear = np.full(rows, np.iinfo(np.int64).max)
     np.minimum.at(first_clear, oo[clear], position[clear])
     has = (count >= 2) & (first_clear < count)
-    has[has] &= dd[start[has]] < clearance
+    has[has] &= dd[start[has]] < c[has]
     r = np.flatnonzero(has)
     q = start[r] + first_clear[r]
-    f = (clearance - dd[q - 1]) / (dd[q] - dd[q - 1])
+    f = (c[r] - dd[q - 1]) / (dd[q] - dd[q - 1])
     out[r] = np.abs(uu[q - 1] + f * (uu[q] - uu[q - 1]) - s_c[r])
     return out
 

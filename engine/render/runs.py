@@ -14,25 +14,47 @@ A run is everything between two consecutive below crossings of a cord (or
 between a below crossing and an open cord's end): it is drawn as one polygon
 pair, so there are no seams inside it. A closed cord that is never below is a
 single loop, drawn as two annuli.
+
+Hand-drawn styles (``RenderStyle.artifacts`` or ``RenderStyle.depth``) vary
+the widths along each cord (:func:`profiles`): ``w(s) = d(s)·w + W_s``, the
+outline ``ow(s)``, the outline band inflated at ``w(s) + ow(s)`` and the fill
+at ``w(s) − ow(s)``, per sample; the jitter moves the centre line itself.
+Each crossing then has its own clearance, half the over-cord's widest local
+outline width near the crossing plus the gap (:func:`local_clearances`), used
+for the cuts and for the gap boundary alike, so the gap stays at least
+``gap`` wide. With neither set the arithmetic is exactly the plain one.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from itertools import pairwise
 
 import numpy as np
 
 from engine.curves.sampled import SampledCurve
+from engine.curves.tips import Tips
 
-from .inflate import Band, inflate
+from .depth import depth_cue, line_weight, smootherstep
+from .inflate import Band, Edge, inflate
 from .lookup import CurveIndex, index_curves
+from .noise import CLIP, cord_noise, jitter_curve
 from .pieces import CordInput, Span, occlusion_cuts, over_strands
 from .style import RenderStyle
 from .tips import sharpen_tips
 
-__all__ = ["BOUNDARY_STEP", "Run", "RunPolygon", "cut_boundary", "run_polygons", "visible_runs"]
+__all__ = [
+    "BOUNDARY_STEP",
+    "Profile",
+    "Run",
+    "RunPolygon",
+    "cut_boundary",
+    "local_clearances",
+    "profiles",
+    "run_polygons",
+    "visible_runs",
+]
 
 _MIN_SPAN = 1e-6
 #: Arc-length step (cell units) of the points written along a cut end.
@@ -86,13 +108,182 @@ class RunPolygon:
     over: tuple[tuple[int, float] | None, tuple[int, float] | None] = (None, None)
 
 
+@dataclass(frozen=True, eq=False)
+class Profile:
+    """One cord as a hand-drawn style draws it.
+
+    Attributes:
+        cord: the cord, its centre line moved by the jitter (same arc-length
+            parameter, same crossings).
+        width: (N,) the band width per sample, ``d(s)·w + W_s``.
+        outline: (N,) the outline width per sample (thicker near above
+            crossings with a depth line weight).
+    """
+
+    cord: CordInput
+    width: np.ndarray
+    outline: np.ndarray
+
+    def outer_width(self) -> np.ndarray:
+        """(N,) width of the outline band, ``width + outline``."""
+        return self.width + self.outline
+
+
+#: Narrowest band (in cord widths) a hand-drawn width may reach.
+_MIN_WIDTH = 0.25
+
+
+def profiles(cords: Sequence[CordInput], style: RenderStyle) -> list[Profile]:
+    """Per cord, its hand-drawn :class:`Profile` (``style.artifacts`` and/or ``style.depth``).
+
+    Cord i's noise is drawn with key ``cords[i].noise_key`` (default i), see
+    :func:`engine.render.noise.cord_noise`.
+    """
+    w, ow = style.cord_width, style.outline_width
+    out = []
+    for i, cord in enumerate(cords):
+        curve, s = cord.curve, cord.curve.s
+        args = (s, cord.crossing_s, cord.above, curve.length, curve.closed)
+        width = np.full(s.shape, float(w))
+        outline = np.full(s.shape, float(ow))
+        if style.depth is not None:
+            width = width * depth_cue(*args, style.depth)
+            outline = outline * line_weight(*args, style.depth)
+        if style.artifacts is not None:
+            art = style.artifacts
+            key = i if cord.noise_key is None else cord.noise_key
+            noise, jitter = cord_noise(art, key, curve.length, curve.closed)
+            room = _room(curve, (width + outline) / 2, CLIP * (art.amplitude / 2 + art.jitter))
+            width = width + room * noise(s)
+            curve = jitter_curve(curve, jitter, cord.tips.s, room)
+        width = np.maximum(width, np.maximum(_MIN_WIDTH * w, outline + 0.01))
+        moved = CordInput(curve, cord.crossing_s, cord.above, cord.tips, cord.noise_key)
+        out.append(Profile(moved, width, outline))
+    return out
+
+
+#: Arc length (cells) over which the noise fades out towards a tight turn.
+_FADE = 0.5
+
+
+def _room(curve: SampledCurve, half: np.ndarray, budget: float) -> np.ndarray:
+    """Per sample, the share (0…1) of the noise the radius condition leaves room for.
+
+    The inner edge of a turn stays inside the radius of curvature 1/|κ| while
+    its offset, ``half`` plus the noise's largest offset per side (``budget``,
+    half the width noise plus the jitter), is less than 1/|κ| — and the
+    jitter's own curvature adds to κ. So the noise is left out of every tight
+    turn, where the plain headroom ``1/|κ| − half`` is under three budgets (a
+    pen round a tight bend is steady), and fades in with smootherstep over
+    :data:`_FADE` of arc length from there: a fade along the arc length, not
+    with κ, so the jitter adds little curvature of its own.
+    """
+    n = len(curve)
+    if budget <= 0:
+        return np.ones(n)
+    with np.errstate(divide="ignore"):
+        headroom = 1.0 / np.abs(curve.kappa) - half
+    tight = curve.s[headroom < 3 * budget]
+    if tight.size == 0:
+        return np.ones(n)
+    # Distances to the tight samples before and after; the product of the two
+    # fades is smooth between two tight turns (a min of distances would kink).
+    at = np.searchsorted(tight, curve.s)
+    if curve.closed:
+        ext = np.concatenate([tight[-1:] - curve.length, tight, tight[:1] + curve.length])
+        before, after = curve.s - ext[at], ext[at + 1] - curve.s
+    else:
+        before = np.where(at > 0, curve.s - tight[np.clip(at - 1, 0, None)], np.inf)
+        nxt = tight[np.clip(at, None, tight.size - 1)]
+        after = np.where(at < tight.size, nxt - curve.s, np.inf)
+    fade = [smootherstep((np.abs(d) - _FADE / 5) / (0.8 * _FADE)) for d in (before, after)]
+    return fade[0] * fade[1]
+
+
+def local_clearances(
+    prof: Sequence[Profile],
+    overs: list[list[tuple[int, float] | None]],
+    style: RenderStyle,
+) -> list[np.ndarray]:
+    """Per cord, (m,) the clearance at each crossing for varying widths.
+
+    At a below crossing with an over-strand ``(j, s_o)``: half the widest
+    outline band of cord j within ``cut_half_length + 0.05`` of ``s_o``, plus
+    the gap, so the gap left is nowhere narrower than ``style.gap``. Elsewhere
+    (no over-strand found, or above) half the widest outline band of all cords
+    plus the gap.
+    """
+    reach = style.cut_half_length + 0.05
+    outer = [p.outer_width() for p in prof]
+    widest = max((float(o.max()) for o in outer), default=style.cord_width) / 2 + style.gap
+    out = []
+    for i, p in enumerate(prof):
+        c = np.full(p.cord.crossing_s.shape, widest)
+        for k, over in enumerate(overs[i]):
+            if over is None or p.cord.above[k]:
+                continue
+            j, s_o = over
+            curve = prof[j].cord.curve
+            d = np.abs(curve.s - s_o)
+            if curve.closed:
+                d = np.mod(d, curve.length)
+                d = np.minimum(d, curve.length - d)
+            near = d <= reach
+            if near.any():
+                c[k] = float(outer[j][near].max()) / 2 + style.gap
+        out.append(c)
+    return out
+
+
+def _sharpen_each(
+    curve: SampledCurve, tips: Tips, bands: list[Band], widths: list[np.ndarray]
+) -> list[Band]:
+    """:func:`sharpen_tips` one tip at a time, with the layers' widths at that tip."""
+    for k in range(len(tips)):
+        one = Tips(tips.s[k : k + 1], tips.point[k : k + 1], tips.normal[k : k + 1])
+        at = [float(np.interp(tips.s[k], curve.s, wl)) for wl in widths]
+        bands = sharpen_tips(curve, one, bands, at)
+    return bands
+
+
+def _dense(band: Band, step: float = 0.02) -> Band:
+    """The band with points added along its long straight stretches (a sharpened
+    tip's sides), at most ``step`` apart: the same polylines, but the cut
+    search, which measures at the points, stays accurate on them."""
+    edges = []
+    for edge in (band.left, band.right):
+        eu, exy = edge.u, edge.xy
+        if band.closed:  # the stretch from the last point round to the first
+            eu, exy = np.append(eu, eu[0] + band.length), np.vstack([exy, exy[:1]])
+        du = np.diff(eu)
+        long = np.linalg.norm(np.diff(exy, axis=0), axis=1)
+        extra = np.maximum(0, np.ceil(long / step).astype(np.int64) - 1)
+        if not extra.any():
+            edges.append(edge)
+            continue
+        seg = np.repeat(np.arange(du.size), extra)
+        f = (np.arange(extra.sum()) - np.repeat(np.cumsum(extra) - extra, extra) + 1) / (
+            np.repeat(extra, extra) + 1
+        )
+        u = eu[seg] + f * du[seg]
+        xy = exy[seg] + f[:, None] * (exy[seg + 1] - exy[seg])
+        if band.closed:
+            u = np.where(u >= band.length, u - band.length, u)
+        order = np.argsort(np.concatenate([edge.u, u]), kind="stable")
+        edges.append(
+            Edge(np.concatenate([edge.u, u])[order], np.concatenate([edge.xy, xy])[order])
+        )
+    return Band(edges[0], edges[1], band.closed, band.length)
+
+
 def run_polygons(cords: Sequence[CordInput], style: RenderStyle) -> list[list[RunPolygon]]:
     """Per cord, the polygons to fill, in painting order.
 
     Runs below at their middle come first, then runs above; each run gives
     its outline polygon, then its fill polygon on top. A zero outline width
     leaves only the fill (of half-width w/2); an outline as wide as the cord
-    leaves only the outline.
+    leaves only the outline. A hand-drawn style varies the widths and moves
+    the lines (see the module docstring).
     """
     w, ow, clearance = style.cord_width, style.outline_width, style.cut_half_length
     layers = []
@@ -100,28 +291,56 @@ def run_polygons(cords: Sequence[CordInput], style: RenderStyle) -> list[list[Ru
         layers.append(("outline", w + ow))
     if w - ow > 0:
         layers.append(("band", w - ow))
+    prof = profiles(cords, style) if style.hand_drawn else None
+    if prof is not None:
+        cords = [p.cord for p in prof]
     index = index_curves([c.curve for c in cords])
     overs = over_strands(cords, w, index)
-    per_cord = [
-        sharpen_tips(
-            cord.curve,
-            cord.tips,
-            [inflate(cord.curve, width) for _, width in layers],
-            [width for _, width in layers],
-        )
-        for cord in cords
-    ]
+    local = None
+    if prof is None:
+        per_cord = [
+            sharpen_tips(
+                cord.curve,
+                cord.tips,
+                [inflate(cord.curve, width) for _, width in layers],
+                [width for _, width in layers],
+            )
+            for cord in cords
+        ]
+    else:
+        per_cord = []
+        for cord, p in zip(cords, prof, strict=True):
+            widths = [
+                p.width + p.outline if name == "outline" else p.width - p.outline
+                for name, _ in layers
+            ]
+            bands_of = [inflate(cord.curve, wl) for wl in widths]
+            sharp = _sharpen_each(cord.curve, cord.tips, bands_of, widths)
+            per_cord.append([_dense(b) for b in sharp] if len(cord.tips) else sharp)
+        local = local_clearances(prof, overs, style)
     bands = [[pc[n] for pc in per_cord] for n in range(len(layers))]
-    cuts = [occlusion_cuts(cords, b, clearance, w, overs, index) for b in bands]
+    cuts = [occlusion_cuts(cords, b, clearance, w, overs, index, local) for b in bands]
     # Every cord's runs and every layer's edges first, then all cut ends at once.
     pending = []
     for i, cord in enumerate(cords):
         runs = sorted(visible_runs(cord, cuts[0][i], cuts[-1][i]), key=lambda r: r.above)
         for n, (name, _) in enumerate(layers):
-            pending.append((i, _layer_edges(name, runs, bands[n][i], n == 0, overs[i])))
+            pending.append(
+                (
+                    i,
+                    _layer_edges(
+                        name, runs, bands[n][i], n == 0, overs[i],
+                        None if local is None else local[i],
+                    ),
+                )
+            )
     ends = np.concatenate([e.ends for _, e in pending]) if pending else np.zeros((0, 2, 2))
     over_of = [o for _, e in pending for o in e.overs]
-    traced = trace_ends(ends, over_of, index, clearance)
+    if local is None:
+        end_clearance: float | np.ndarray = clearance
+    else:
+        end_clearance = np.array([c for _, e in pending for c in e.clearances], dtype=np.float64)
+    traced = trace_ends(ends, over_of, index, end_clearance)
     out: list[list[RunPolygon]] = [[] for _ in cords]
     at = 0
     per_cord_layers: list[list[list[RunPolygon]]] = [[] for _ in cords]
@@ -147,6 +366,7 @@ class _LayerEdges:
     right_at: list[int]
     ends: np.ndarray  # (2·len(arcs), 2, 2): per run its stop end, then its start end
     overs: list[tuple[int, float] | None]
+    clearances: list[float] = field(default_factory=list)  # per end, with local clearances
 
     def polygons(self, traced: Sequence[np.ndarray]) -> list[RunPolygon]:
         out: list[RunPolygon] = []
@@ -176,8 +396,12 @@ def _layer_edges(
     band: Band,
     outer: bool,
     overs: list[tuple[int, float] | None],
+    local: np.ndarray | None = None,
 ) -> _LayerEdges:
-    """Slice the edges of one layer of one cord's runs, all at once."""
+    """Slice the edges of one layer of one cord's runs, all at once.
+
+    ``local``: the cord's per-crossing clearances, recorded per cut end.
+    """
     arcs = [r for r, run in enumerate(runs) if not run.loop]
     spans = [runs[r].outer if outer else runs[r].inner for r in arcs]
     if not arcs:
@@ -196,8 +420,17 @@ def _layer_edges(
         for r in arcs
         for k in (runs[r].stop_cut, runs[r].start_cut)
     ]
+    clear_of = (
+        []
+        if local is None
+        else [
+            float(local[k]) if k is not None else 0.0
+            for r in arcs
+            for k in (runs[r].stop_cut, runs[r].start_cut)
+        ]
+    )
     return _LayerEdges(
-        layer, runs, band, arcs, left, lo.tolist(), right, ro.tolist(), ends, over_of
+        layer, runs, band, arcs, left, lo.tolist(), right, ro.tolist(), ends, over_of, clear_of
     )
 
 
@@ -205,7 +438,7 @@ def trace_ends(
     ends: np.ndarray,
     overs: Sequence[tuple[int, float] | None],
     index: Sequence[CurveIndex],
-    clearance: float,
+    clearance: float | np.ndarray,
 ) -> list[np.ndarray]:
     """:func:`cut_boundary` of many cut ends ``ends[n] = (p, q)`` at once.
 
@@ -220,31 +453,41 @@ def trace_ends(
         ends: (n, 2, 2) the end points of each cut end.
         overs: per end, the over-strand ``(cord, arc length)`` or None.
         index: the cords' :class:`engine.render.lookup.CurveIndex`.
-        clearance: ``RenderStyle.cut_half_length``.
+        clearance: ``RenderStyle.cut_half_length``, or (n,) one per end
+            (:func:`local_clearances` of each end's crossing).
     """
     out = list(ends)
+    per_end = np.broadcast_to(np.asarray(clearance, dtype=np.float64), (len(ends),))
     with_over = [n for n, o in enumerate(overs) if o is not None]
     if not with_over:
         return out
     cn = np.array(with_over)
     js = np.array([overs[n][0] for n in with_over])  # type: ignore[index]
     s_o = np.array([overs[n][1] for n in with_over])  # type: ignore[index]
-    reach = 2 * clearance + np.linalg.norm(ends[cn, 1] - ends[cn, 0], axis=1)
+    c_end = per_end[cn]
+    reach = 2 * c_end + np.linalg.norm(ends[cn, 1] - ends[cn, 0], axis=1)
     for j in np.unique(js).tolist():
         at = js == j
         straight = index[j].straight(s_o[at] - reach[at], s_o[at] + reach[at])
         bent = np.flatnonzero(at)[~straight]
         if bent.size:
-            arcs = _trace_on(index[j], ends[cn[bent]], s_o[bent], reach[bent], clearance)
+            arcs = _trace_on(index[j], ends[cn[bent]], s_o[bent], reach[bent], c_end[bent])
             for n, arc in zip(cn[bent].tolist(), arcs, strict=True):
                 out[n] = arc
     return out
 
 
 def _trace_on(
-    over: CurveIndex, ends: np.ndarray, s_over: np.ndarray, reach: np.ndarray, clearance: float
+    over: CurveIndex,
+    ends: np.ndarray,
+    s_over: np.ndarray,
+    reach: np.ndarray,
+    clearance: np.ndarray,
 ) -> list[np.ndarray]:
-    """:func:`cut_boundary` of the ends ``(p, q)`` on one over-cord, the same arithmetic batched."""
+    """:func:`cut_boundary` of the ends ``(p, q)`` on one over-cord, the same arithmetic batched.
+
+    ``clearance``: (n,) per end.
+    """
     curve = over.curve
     # The search windows: [a, the samples strictly inside, b] as _window makes them.
     a, b = s_over - reach, s_over + reach
@@ -269,6 +512,7 @@ def _trace_on(
     (tp, dp, sp, okp), (tq, dq, sq, okq) = feet
     good = (b > a) & okp & okq & (sp == sq)
     good &= (np.abs(dp - clearance) <= 1e-2) & (np.abs(dq - clearance) <= 1e-2)
+    clearance = clearance[good]
     out = [np.stack([p, q]) for p, q in ends]
     rows = np.flatnonzero(good)
     if rows.size == 0:
@@ -287,7 +531,7 @@ def _trace_on(
     tangent = ahead - behind
     tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
     normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=-1)
-    arc = at + (sp[owner] * clearance)[:, None] * normal
+    arc = at + (sp[owner] * clearance[owner])[:, None] * normal
     arc[offsets[:-1]] = ends[rows, 0]
     arc[offsets[1:] - 1] = ends[rows, 1]
     # The parallel at ``clearance`` can only cross itself (a swallowtail) where
@@ -295,7 +539,7 @@ def _trace_on(
     # loop search finds nothing (a third of it leaves room for the end points).
     cols = np.arange(width + 2)[None, :]
     near = np.clip(lo[rows, None] - 2 + cols, 0, len(s) - 1)
-    bend = sp[:, None] * kappa[near] * clearance
+    bend = sp[:, None] * kappa[near] * clearance[:, None]
     bends = np.any((bend > 1 / 3) & (cols < real[rows, None] + 2), axis=1)
     for m, r in enumerate(rows.tolist()):
         piece = arc[offsets[m] : offsets[m + 1]]

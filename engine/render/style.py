@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from engine.errors import CelticError
 
-__all__ = ["INSULAR_PALETTE", "RenderStyle"]
+__all__ = ["INSULAR_PALETTE", "ArtifactStyle", "DepthStyle", "RenderStyle"]
 
 #: Pigments of the insular gospel books (Lindisfarne, Kells), as flat colours.
 INSULAR_PALETTE: tuple[str, ...] = (
@@ -23,6 +23,66 @@ INSULAR_PALETTE: tuple[str, ...] = (
 )
 
 _HEX = re.compile(r"^#[0-9a-fA-F]{6}$")
+
+
+@dataclass(frozen=True)
+class ArtifactStyle:
+    """Hand-drawn vector noise (DESIGN.md §4, "Hand-drawn noise"; :mod:`engine.render.noise`).
+
+    Attributes:
+        amplitude: typical width variation W_s, cell units (the standard
+            deviation at the middle of a walk of mean length).
+        rate: arrivals of new variation per cell of arc length (λ of the
+            exponential intervals).
+        loop_length: length of the short noise function looped along each cord,
+            cells (shortened on a closed cord to divide its length).
+        jitter: typical perpendicular displacement of the whole band (the line
+            position), cell units, by the same process.
+        seed: seed of the noise; cord i draws from ``default_rng([seed, i])``.
+    """
+
+    amplitude: float = 0.02
+    rate: float = 3.0
+    loop_length: float = 4.0
+    jitter: float = 0.01
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not self.amplitude >= 0 or not self.jitter >= 0:
+            raise CelticError("artifact amplitude and jitter must be >= 0")
+        if not self.rate >= 0:
+            raise CelticError(f"artifact rate must be >= 0, got {self.rate}")
+        if not self.loop_length > 0:
+            raise CelticError(f"artifact loop_length must be > 0, got {self.loop_length}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise CelticError(f"artifact seed must be an int >= 0, got {self.seed!r}")
+
+
+@dataclass(frozen=True)
+class DepthStyle:
+    """Depth cue d(s) near crossings (DESIGN.md §4, "Depth cue"; :mod:`engine.render.depth`).
+
+    Attributes:
+        reach: arc length before (and after) a crossing over which the cue eases
+            in (and out), cells.
+        above_scale: width multiplier at a crossing where the cord is above.
+        below_scale: width multiplier at a crossing where the cord is below.
+        line_weight: relative thickening of the outline on the above strand at
+            a crossing (0: none, 1: twice as thick), eased like the width.
+    """
+
+    reach: float = 0.6
+    above_scale: float = 1.1
+    below_scale: float = 0.85
+    line_weight: float = 0.3
+
+    def __post_init__(self) -> None:
+        if not self.reach > 0:
+            raise CelticError(f"depth reach must be > 0, got {self.reach}")
+        if not (self.above_scale > 0 and self.below_scale > 0):
+            raise CelticError("depth scales must be > 0")
+        if not self.line_weight >= 0:
+            raise CelticError(f"depth line_weight must be >= 0, got {self.line_weight}")
 
 
 @dataclass(frozen=True)
@@ -42,6 +102,9 @@ class RenderStyle:
         outline: colour of the edges.
         background: colour of the canvas (vellum).
         margin: empty border around the design bounds, cell units.
+        artifacts: hand-drawn noise of widths and line position; None (the
+            default) draws exact bands.
+        depth: depth cue near crossings; None (the default) draws constant widths.
 
     Raises:
         CelticError: on a non-positive width, a negative gap or margin, an
@@ -56,6 +119,8 @@ class RenderStyle:
     outline: str = "#1d1a16"
     background: str = "#f4ecd8"
     margin: float = 0.5
+    artifacts: ArtifactStyle | None = None
+    depth: DepthStyle | None = None
 
     def __post_init__(self) -> None:
         if not self.cord_width > 0:
@@ -68,6 +133,10 @@ class RenderStyle:
             raise CelticError(f"margin must be >= 0, got {self.margin}")
         if self.corner not in ("rounded", "pointed"):
             raise CelticError(f"corner must be 'rounded' or 'pointed', got {self.corner!r}")
+        if self.artifacts is not None and not isinstance(self.artifacts, ArtifactStyle):
+            raise CelticError("artifacts must be an ArtifactStyle or None")
+        if self.depth is not None and not isinstance(self.depth, DepthStyle):
+            raise CelticError("depth must be a DepthStyle or None")
         if not self.palette:
             raise CelticError("palette must hold at least one colour")
         for colour in (*self.palette, self.outline, self.background):
@@ -83,6 +152,11 @@ class RenderStyle:
         plus ``gap`` leaves a clear gap of exactly ``gap``.
         """
         return (self.cord_width + self.outline_width) / 2 + self.gap
+
+    @property
+    def hand_drawn(self) -> bool:
+        """Whether widths or line positions vary along the cords (artifacts or depth)."""
+        return self.artifacts is not None or self.depth is not None
 
     def colour_of(self, cord_index: int) -> str:
         """Fill colour of cord ``cord_index``."""

@@ -61,7 +61,14 @@ def test_a_0001_database_upgrades_in_place_at_start_up(tmp_path: Path) -> None:
     try:
         assert _revision(new_db) == "0002"
         with new_db.read() as s:
-            assert s.execute(text("SELECT count(*) FROM genotypes WHERE builtin")).scalar() == 0
+            # The rows migrated from 0001 are the clients' own; the only built-ins are
+            # those the service ships (sleeves and forms), seeded after the upgrade.
+            kinds = s.execute(text("SELECT DISTINCT kind FROM genotypes WHERE builtin")).scalars()
+            assert set(kinds) <= {"sleeves", "forms"}
+            migrated = s.execute(
+                text("SELECT count(*) FROM genotypes WHERE kind = 'designs' AND builtin")
+            ).scalar()
+            assert migrated == 0
             assert s.execute(text("PRAGMA integrity_check")).scalar() == "ok"
     finally:
         new_db.dispose()

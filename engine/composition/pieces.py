@@ -1,0 +1,336 @@
+"""Pieces of a composition's strands and their geometry (seed §3, the two-pass rule).
+
+Every strand is split halfway (in arc length σ) between its crossings; each
+piece holds one crossing and takes its state. A piece's geometry:
+
+* **outline** — the region it covers: for a band, the band between σ = a and
+  σ = b (:func:`engine.render.inflate` and :meth:`Band.slice`); for a form, its
+  exterior outline (the exterior lines chained into a loop, each point keeping
+  its σ) clipped to ``a ≤ σ ≤ b`` — straight chords close the cut ends;
+* **halo** — the outline grown by ``gap`` (plus half an outline stroke)
+  sideways, cut flat at the same σ ends, so it never eats into the strand's
+  own neighbouring pieces;
+* **lines** — its line art: a band's two edges, a form's lines, clipped to
+  ``[a, b]``.
+
+All of this is plain geometry in cell units, y up; :mod:`.render` draws it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from scipy.spatial import cKDTree
+from shapely.geometry import Polygon
+from shapely.geometry.base import BaseGeometry
+
+from engine.elements.pose import PosedForm
+from engine.render.inflate import inflate
+
+from .build import Composition
+from .strands import Strand
+
+__all__ = [
+    "PIECE_OVERLAP",
+    "Line",
+    "PieceGeometry",
+    "clip_polyline",
+    "clip_ring",
+    "form_outline",
+    "half_width",
+    "piece_intervals",
+    "strand_halo",
+    "strand_pieces",
+]
+
+#: Arc length by which adjacent filled pieces of one strand overlap (no seams).
+PIECE_OVERLAP = 0.01
+
+
+@dataclass(frozen=True, eq=False)
+class Line:
+    """A stroked line: points (m, 2), exterior or interior, closed or open."""
+
+    xy: np.ndarray
+    exterior: bool
+    closed: bool = False
+    name: str | None = None
+    #: which line of its strand it is part of (a band's edge 0 / 1, a form's line index)
+    key: int = 0
+
+    @property
+    def pupil(self) -> bool:
+        return self.closed and bool(self.name) and str(self.name).startswith("pupil")
+
+
+@dataclass(frozen=True, eq=False)
+class PieceGeometry:
+    """A piece of strand ``strand`` around its crossing ``crossing`` (−1: none).
+
+    Attributes:
+        a, b: σ interval (unrolled on a closed strand).
+        state: ``"above"``, ``"below"`` or ``"free"`` (a strand that crosses nothing).
+        outline: the covered region (shapely polygon, possibly empty).
+        fill: for a band, the inner fill region (the outline minus the rim); the
+            outline itself for a form.
+        halo: the outline grown by the gap sideways.
+        lines: the line art.
+    """
+
+    strand: int
+    crossing: int
+    a: float
+    b: float
+    state: str
+    outline: BaseGeometry
+    fill: BaseGeometry
+    halo: BaseGeometry
+    lines: tuple[Line, ...]
+
+
+def piece_intervals(length: float, closed: bool, crossing_s: np.ndarray,
+                    overlap: float = 0.0) -> list[tuple[float, float]]:
+    """σ intervals of the pieces: one per crossing, cut halfway between crossings.
+
+    Interior boundaries are widened by ``overlap`` on both sides. A strand
+    without crossings is one piece. On a closed strand the first piece starts
+    before 0 (unrolled).
+    """
+    k = crossing_s.size
+    if k == 0:
+        return [(0.0, float(length))]
+    if closed:
+        nxt = np.append(crossing_s[1:], crossing_s[0] + length)
+        mids = 0.5 * (crossing_s + nxt)  # after each crossing
+        starts = np.append(mids[-1] - length, mids[:-1])
+        return [(float(s) - overlap, float(e) + overlap) for s, e in zip(starts, mids, strict=True)]
+    mids = 0.5 * (crossing_s[1:] + crossing_s[:-1])
+    starts = np.concatenate([[0.0], mids - overlap])
+    stops = np.concatenate([mids + overlap, [length]])
+    return [(float(s), float(e)) for s, e in zip(starts, stops, strict=True)]
+
+
+def clip_polyline(xy: np.ndarray, sig: np.ndarray, a: float, b: float,
+                  closed: bool = False) -> list[tuple[np.ndarray, bool]]:
+    """The parts of a polyline whose σ lies in ``[a, b]``, ends interpolated.
+
+    Returns:
+        ``(points, closed)`` per part; a closed line wholly inside stays closed.
+    """
+    inside = (sig >= a) & (sig <= b)
+    if inside.all():
+        return [(xy, closed)]
+    if closed:
+        xy, sig = np.vstack([xy, xy[:1]]), np.append(sig, sig[0])
+    s0, s1 = sig[:-1], sig[1:]
+    ds = s1 - s0
+    flat = np.abs(ds) < 1e-15
+    safe = np.where(flat, 1.0, ds)
+    ta, tb = (a - s0) / safe, (b - s0) / safe
+    lo = np.where(ds > 0, ta, tb)
+    hi = np.where(ds > 0, tb, ta)
+    in_flat = (s0 >= a) & (s0 <= b)
+    lo = np.where(flat, np.where(in_flat, 0.0, 1.0), lo)
+    hi = np.where(flat, np.where(in_flat, 1.0, 0.0), hi)
+    t0, t1 = np.clip(lo, 0.0, 1.0), np.clip(hi, 0.0, 1.0)
+    valid = t1 > t0
+    idx = np.flatnonzero(valid)
+    if idx.size == 0:
+        return []
+    # Runs of consecutive valid segments joined end to start.
+    join = (np.diff(idx) == 1) & (t1[idx[:-1]] >= 1.0) & (t0[idx[1:]] <= 0.0)
+    breaks = np.flatnonzero(~join)
+    run_starts = np.concatenate([[0], breaks + 1])
+    run_stops = np.concatenate([breaks, [idx.size - 1]])
+    seg = np.diff(xy, axis=0)
+    parts = []
+    for rs, re in zip(run_starts.tolist(), run_stops.tolist(), strict=True):
+        i, j = int(idx[rs]), int(idx[re])
+        pts = np.vstack([xy[i] + t0[i] * seg[i], xy[i + 1: j + 1], xy[j] + t1[j] * seg[j]])
+        parts.append(pts)
+    if closed and len(parts) > 1 and idx[0] == 0 and idx[-1] == len(seg) - 1 \
+            and t0[0] <= 0.0 and t1[-1] >= 1.0:
+        parts[0] = np.vstack([parts[-1], parts[0][1:]])
+        parts.pop()
+    return [(p, False) for p in parts if len(p) >= 2]
+
+
+def clip_ring(xy: np.ndarray, sig: np.ndarray, a: float, b: float) -> np.ndarray:
+    """A closed ring clipped to ``a ≤ σ ≤ b`` (Sutherland–Hodgman in σ).
+
+    Where the ring leaves the interval and comes back, the exit and re-entry
+    points are joined by a straight chord (a flat cut across a body).
+    """
+    for c, sign in ((a, 1.0), (b, -1.0)):
+        if len(xy) == 0:
+            break
+        f = sign * (sig - c)
+        fj = np.roll(f, -1)
+        ini, inj = f >= 0, fj >= 0
+        cross = ini != inj
+        den = np.where(cross, f - fj, 1.0)
+        t = np.where(cross, f / den, 0.0)[:, None]
+        p_int = xy + t * (np.roll(xy, -1, axis=0) - xy)
+        pts = np.stack([xy, p_int], axis=1)
+        sg = np.stack([sig, np.full_like(sig, c)], axis=1)
+        keep = np.stack([ini, cross], axis=1)
+        xy, sig = pts[keep], sg[keep]
+    return xy
+
+
+def form_outline(posed: PosedForm, tol: float = 1e-6) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The exterior lines of ``posed`` chained into closed loops: ``(xy, σ)`` each.
+
+    Closed exterior lines are loops as they are; open ones are joined end to end
+    (either way round) where their end points meet within ``tol`` (relative).
+    """
+    loops = [(ln.xy, ln.sigma) for ln in posed.lines if ln.exterior and ln.closed]
+    pool = [(ln.xy, ln.sigma) for ln in posed.lines if ln.exterior and not ln.closed]
+    scale = max([1.0] + [float(np.abs(p).max()) for p, _ in pool])
+    tol = tol * scale
+    while pool:
+        cx, cs = pool.pop(0)
+        while True:
+            if len(cx) > 2 and np.linalg.norm(cx[-1] - cx[0]) <= tol:
+                loops.append((cx[:-1], cs[:-1]))
+                break
+            for i, (px, ps) in enumerate(pool):
+                if np.linalg.norm(px[0] - cx[-1]) <= tol:
+                    cx, cs = np.vstack([cx, px[1:]]), np.append(cs, ps[1:])
+                elif np.linalg.norm(px[-1] - cx[-1]) <= tol:
+                    cx, cs = np.vstack([cx, px[::-1][1:]]), np.append(cs, ps[::-1][1:])
+                else:
+                    continue
+                pool.pop(i)
+                break
+            else:
+                break
+    return loops
+
+
+def _polygon(ring: np.ndarray) -> BaseGeometry:
+    if len(ring) < 3:
+        return Polygon()
+    poly = Polygon(ring)
+    return poly if poly.is_valid else shapely.make_valid(poly).buffer(0)
+
+
+def _band_ring(band, a: float, b: float) -> BaseGeometry:
+    left, right = band.slice(a, b)
+    return _polygon(np.vstack([left, right[::-1]]))
+
+
+def _band_annulus(band) -> BaseGeometry:
+    left, right = band.slice(0.0, band.length)
+    outer, inner = _polygon(left), _polygon(right)
+    if outer.area < inner.area:
+        outer, inner = inner, outer
+    return outer.difference(inner)
+
+
+@dataclass(frozen=True)
+class _Widths:
+    outline: float
+    gap: float
+
+
+def _band_pieces(si: int, strand: Strand, intervals, states, crossings,
+                 w: _Widths) -> list[PieceGeometry]:
+    curve, width = strand.curve, strand.width
+    outer = inflate(curve, width + w.outline)
+    inner = inflate(curve, max(width - w.outline, 1e-3))
+    edges = inflate(curve, width)
+    halo = inflate(curve, width + w.outline + 2 * w.gap)
+    out = []
+    for (a, b), state, k in zip(intervals, states, crossings, strict=True):
+        if state == "free" and curve.closed:
+            o, f, h = _band_annulus(outer), _band_annulus(inner), _band_annulus(halo)
+            left, right = edges.slice(0.0, curve.length)
+            lines = (Line(left, True, True, key=0), Line(right, True, True, key=1))
+        else:
+            o, f, h = _band_ring(outer, a, b), _band_ring(inner, a, b), _band_ring(halo, a, b)
+            left, right = edges.slice(a, b)
+            lines = (Line(left, True, key=0), Line(right, True, key=1))
+        out.append(PieceGeometry(si, k, a, b, state, o, f, h, lines))
+    return out
+
+
+def _form_pieces(si: int, strand: Strand, intervals, states, crossings,
+                 w: _Widths) -> list[PieceGeometry]:
+    posed = strand.posed
+    assert posed is not None
+    loops = form_outline(posed)
+    ring_pts = np.vstack([xy for xy, _ in loops]) if loops else np.zeros((0, 2))
+    ring_sig = np.concatenate([s for _, s in loops]) if loops else np.zeros(0)
+    grow = w.gap + w.outline / 2
+    reach = 2.0 * grow + 0.05
+    out = []
+    for (a, b), state, k in zip(intervals, states, crossings, strict=True):
+        polys = [_polygon(clip_ring(xy, sg, a, b)) for xy, sg in loops]
+        outline = shapely.union_all(polys) if polys else Polygon()
+        halo: BaseGeometry = outline
+        near = (ring_sig >= a - reach) & (ring_sig <= b + reach)
+        if grow > 0 and near.any():
+            # Grown from the outline a little beyond [a, b], then cut flat at a and b
+            # (σ of a grown point: that of its nearest outline point of this stretch).
+            wide = shapely.union_all([_polygon(clip_ring(xy, sg, a - reach, b + reach))
+                                      for xy, sg in loops]).buffer(grow, quad_segs=8)
+            halo = _sigma_clip_region(wide, cKDTree(ring_pts[near]), ring_sig[near], a, b)
+        lines = []
+        for key, ln in enumerate(posed.lines):
+            for xy, closed in clip_polyline(ln.xy, ln.sigma, a, b, ln.closed):
+                lines.append(Line(xy, ln.exterior, closed, ln.name, key))
+        out.append(PieceGeometry(si, k, a, b, state, outline, outline, halo, tuple(lines)))
+    return out
+
+
+def _sigma_clip_region(region: BaseGeometry, tree: cKDTree, ring_sig: np.ndarray,
+                       a: float, b: float) -> BaseGeometry:
+    """``region`` cut flat at σ = a and σ = b, σ of a point: its nearest outline point's."""
+    parts = []
+    for poly in getattr(region, "geoms", [region]):
+        if poly.is_empty or poly.geom_type != "Polygon":
+            continue
+        ring = np.asarray(poly.exterior.coords)[:-1]
+        _, nearest = tree.query(ring)
+        clipped = _polygon(clip_ring(ring, ring_sig[nearest], a, b))
+        for hole in poly.interiors:
+            clipped = clipped.difference(Polygon(hole))
+        parts.append(clipped)
+    return shapely.union_all(parts) if parts else Polygon()
+
+
+def half_width(strand: Strand) -> float:
+    """How far the strand reaches from its centre line (a band's w/2, a form's max |d|)."""
+    if strand.posed is None:
+        return strand.width / 2
+    return float(max(np.abs(ln.d).max() for ln in strand.posed.lines))
+
+
+def strand_halo(strand: Strand, a: float, b: float, *, outline_width: float,
+                gap: float) -> BaseGeometry:
+    """The halo of ``strand`` over any σ interval ``[a, b]`` (cut flat at both ends)."""
+    w = _Widths(outline_width, gap)
+    make = _band_pieces if strand.kind == "band" else _form_pieces
+    return make(-1, strand, [(a, b)], ["above"], [0], w)[0].halo
+
+
+def strand_pieces(comp: Composition, *, outline_width: float, gap: float,
+                  overlap: float = 0.0) -> list[list[PieceGeometry]]:
+    """The pieces of every strand, in order along it."""
+    w = _Widths(outline_width, gap)
+    out = []
+    for si, strand in enumerate(comp.strands):
+        cs = comp.crossing_s(si)
+        intervals = piece_intervals(strand.curve.length, strand.curve.closed, cs, overlap)
+        if cs.size:
+            states: Sequence[str] = ["above" if v else "below" for v in comp.states(si)]
+            crossings: Sequence[int] = list(range(cs.size))
+        else:
+            states, crossings = ["free"], [-1]
+        make = _band_pieces if strand.kind == "band" else _form_pieces
+        out.append(make(si, strand, intervals, states, crossings, w))
+    return out

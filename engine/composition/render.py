@@ -1,0 +1,340 @@
+"""A composition as SVG (canonical) and PNG: filled, or pen-plotter line art.
+
+**filled** (default) — the seed's two-pass rule by painter's order: every piece
+(see :mod:`.pieces`) *below* at its crossing, and every piece of a strand that
+crosses nothing, is drawn first; then every piece *above*, each preceded by
+its halo in the background colour, which clears a gap ``gap`` wide around it
+over whatever was drawn below. A band piece is its outline band in ``ink``
+under its fill band in the strand's colour; a form piece is a fill inside its
+exterior outline, its interior lines, then its exterior lines.
+
+**lines** — strokes only (``<path fill="none">``; no fills, no clip paths, no
+background), ready for a pen plotter (vpype reads it): every line of a strand
+is cut where it lies inside the halo of the piece that passes over it at any
+of its below crossings — "a below line is occluded from where it meets an
+above exterior line until the next exterior line" — computed as line–polygon
+differences (shapely). Cut lines of one source line are merged again.
+
+One document: a ``viewBox`` on the union of the pieces' outlines plus
+``margin``, cell units, y flipped at output; fixed decimals, so the same
+genotype gives the same bytes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import cairosvg
+import numpy as np
+import shapely
+from shapely.geometry import LineString, MultiLineString
+from shapely.geometry.base import BaseGeometry
+
+from engine.errors import CelticError
+from engine.render import render_png
+from engine.render.png import MAX_PNG_WIDTH
+from schemas.composition import CompositionGenotype
+
+from .build import Composition, build_composition
+from .pieces import PIECE_OVERLAP, Line, PieceGeometry, half_width, strand_halo, strand_pieces
+
+__all__ = [
+    "DECIMALS",
+    "PX_PER_CELL",
+    "cut_lines",
+    "render_composition_png",
+    "render_composition_svg",
+]
+
+#: Decimals of every coordinate written.
+DECIMALS = 4
+#: Pixel size of one cell (the ``width`` / ``height`` attributes).
+PX_PER_CELL = 48
+#: Largest departure (cells) of a written line from the computed one.
+SIMPLIFY = 2.5e-4
+
+
+def _f(v: float) -> str:
+    out = f"{v:.{DECIMALS}f}"
+    return "0.0000" if out == "-0.0000" else out
+
+
+def _pts(xy: np.ndarray) -> str:
+    flipped = np.round(np.asarray(xy, dtype=np.float64) * np.array([1.0, -1.0]), DECIMALS) + 0.0
+    if len(flipped) > 1:
+        moved = np.concatenate([[True], np.any(flipped[1:] != flipped[:-1], axis=1)])
+        flipped = flipped[moved]
+    fmt = f"%.{DECIMALS}f %.{DECIMALS}f"
+    return "M " + " L ".join(fmt % (x, y) for x, y in flipped.tolist())
+
+
+def _simplified(xy: np.ndarray, closed: bool) -> np.ndarray:
+    if len(xy) < 3:
+        return np.asarray(xy)
+    line = LineString(np.vstack([xy, xy[:1]]) if closed else xy)
+    out = np.asarray(shapely.simplify(line, SIMPLIFY, preserve_topology=False).coords)
+    return out[:-1] if closed and len(out) > 3 else out
+
+
+def _line_d(xy: np.ndarray, closed: bool) -> str:
+    return _pts(_simplified(xy, closed)) + (" Z" if closed else "")
+
+
+def _region_d(geom: BaseGeometry) -> str:
+    """The ``d`` of a (multi)polygon: every ring closed (draw with evenodd)."""
+    rings = []
+    for poly in getattr(geom, "geoms", [geom]):
+        if poly.is_empty or poly.geom_type != "Polygon":
+            continue
+        poly = shapely.simplify(poly, SIMPLIFY)
+        if poly.is_empty or poly.geom_type != "Polygon":
+            continue
+        for ring in (poly.exterior, *poly.interiors):
+            rings.append(_pts(np.asarray(ring.coords)[:-1]) + " Z")
+    return " ".join(rings)
+
+
+def _bounds(pieces: Sequence[Sequence[PieceGeometry]], margin: float) -> tuple[float, ...]:
+    boxes = [p.outline.bounds for row in pieces for p in row if not p.outline.is_empty]
+    for row in pieces:
+        for p in row:
+            for ln in p.lines:
+                lo, hi = ln.xy.min(axis=0), ln.xy.max(axis=0)
+                boxes.append((lo[0], lo[1], hi[0], hi[1]))
+    if not boxes:
+        raise CelticError("the composition draws nothing")
+    b = np.array(boxes)
+    x0, y0 = b[:, 0].min() - margin, b[:, 1].min() - margin
+    x1, y1 = b[:, 2].max() + margin, b[:, 3].max() + margin
+    return float(x0), float(-y1), float(x1 - x0), float(y1 - y0)
+
+
+def _head(view: Sequence[float]) -> list[str]:
+    return [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        '<svg xmlns="http://www.w3.org/2000/svg" version="1.1"'
+        f' width="{_f(view[2] * PX_PER_CELL)}" height="{_f(view[3] * PX_PER_CELL)}"'
+        f' viewBox="{" ".join(_f(v) for v in view)}">',
+    ]
+
+
+def _piece_paths(comp: Composition, piece: PieceGeometry) -> list[str]:
+    st = comp.genotype.style
+    strand = comp.strands[piece.strand]
+    tag = f'data-element="{strand.element}" data-strand="{piece.strand}"'
+    out = []
+    if strand.kind == "band":
+        d_out, d_fill = _region_d(piece.outline), _region_d(piece.fill)
+        if d_out:
+            out.append(f'<path class="band outline {piece.state}" {tag} fill="{st.ink}" '
+                       f'fill-rule="evenodd" d="{d_out}"/>')
+        if d_fill:
+            out.append(f'<path class="band fill {piece.state}" {tag} fill="{strand.colour}" '
+                       f'fill-rule="evenodd" d="{d_fill}"/>')
+        return out
+    d_fill = _region_d(piece.fill)
+    if d_fill:
+        out.append(f'<path class="form fill {piece.state}" {tag} fill="{strand.colour}" '
+                   f'fill-rule="evenodd" d="{d_fill}"/>')
+    common = (f'fill="none" stroke="{st.ink}" stroke-linecap="round" '
+              'stroke-linejoin="round"')
+    for ln in piece.lines:
+        if ln.exterior:
+            continue
+        if ln.pupil:
+            out.append(f'<path class="form pupil" {tag} fill="{st.ink}" '
+                       f'd="{_line_d(ln.xy, True)}"/>')
+        else:
+            out.append(f'<path class="form interior" {tag} {common} '
+                       f'stroke-width="{_f(st.interior_width)}" d="{_line_d(ln.xy, ln.closed)}"/>')
+    for ln in piece.lines:
+        if ln.exterior:
+            out.append(f'<path class="form exterior" {tag} {common} '
+                       f'stroke-width="{_f(st.outline_width)}" d="{_line_d(ln.xy, ln.closed)}"/>')
+    return out
+
+
+def _filled(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]]) -> str:
+    st = comp.genotype.style
+    view = _bounds(pieces, st.margin)
+    out = _head(view)
+    out.append(f'<rect class="background" x="{_f(view[0])}" y="{_f(view[1])}" '
+               f'width="{_f(view[2])}" height="{_f(view[3])}" fill="{st.background}"/>')
+    out.append('<g class="pass below">')
+    for row in pieces:
+        for p in row:
+            if p.state != "above":
+                out.extend(_piece_paths(comp, p))
+    out.append("</g>")
+    out.append('<g class="pass above">')
+    for row in pieces:
+        for p in row:
+            if p.state == "above":
+                d = _region_d(p.halo)
+                if d:
+                    out.append(f'<path class="halo" fill="{st.background}" '
+                               f'fill-rule="evenodd" d="{d}"/>')
+                out.extend(_piece_paths(comp, p))
+    out.append("</g>")
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
+
+
+def _over_pieces(comp: Composition) -> dict[tuple[int, int], tuple[int, int]]:
+    """(strand, crossing index) of every below pass → (strand, crossing index) over it."""
+    sol = comp.knot.solution
+    pc, pi = sol.pass_curve.tolist(), sol.pass_intersection.tolist()
+    start = sol.curve_start.tolist()
+    passes: dict[int, list[tuple[int, int]]] = {}
+    for p, (c, i) in enumerate(zip(pc, pi, strict=True)):
+        passes.setdefault(i, []).append((c, p - start[c]))
+    out = {}
+    for p, (c, i) in enumerate(zip(pc, pi, strict=True)):
+        if not sol.above[p]:
+            me = (c, p - start[c])
+            other = next(q for q in passes[i] if q != me)
+            out[me] = other
+    return out
+
+
+def _mask_interval(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]],
+                   over: tuple[int, int], reach: float) -> tuple[float, float]:
+    """σ interval of the over-strand that hides a strand passing under it at ``over``.
+
+    The over-piece's own interval, widened by ``reach`` (how far the under-strand
+    extends) where the over-piece is short, but never within ``reach`` of the
+    over-strand's neighbouring crossings (where other strands may pass over it);
+    not widened when the strand passes under itself.
+    """
+    oj, ok = over
+    piece = pieces[oj][ok]
+    cs = comp.crossing_s(oj)
+    curve = comp.strands[oj].curve
+    length = curve.length
+    if ok > 0:
+        prev = cs[ok - 1]
+    else:
+        prev = cs[-1] - length if curve.closed else -np.inf
+    if ok < cs.size - 1:
+        nxt = cs[ok + 1]
+    else:
+        nxt = cs[0] + length if curve.closed else np.inf
+    if piece.a > cs[ok]:  # an unrolled first piece of a closed strand
+        prev, nxt = prev + length, nxt + length
+    lo = min(piece.a, max(piece.a - reach, prev + reach))
+    hi = max(piece.b, min(piece.b + reach, nxt - reach))
+    if not curve.closed:
+        lo, hi = max(lo, 0.0), min(hi, length)
+    return float(lo), float(hi)
+
+
+def cut_lines(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]], *,
+              outline_width: float, gap: float,
+              ) -> list[list[tuple[int, Line, BaseGeometry]]]:
+    """Per strand: every line of every piece and what is left of it once hidden parts are cut.
+
+    A strand's lines are cut by the halo of the over-strand at each of its below
+    crossings (over the over-piece's interval, widened where it is short: see
+    :func:`_mask_interval`), except a piece's lines by its own halo (a strand
+    passing over itself).
+
+    Returns:
+        Per strand, ``(piece index, line, visible)`` with ``line`` the piece's
+        part of a source line and ``visible`` a (multi)line string.
+    """
+    over = _over_pieces(comp)
+    out = []
+    for si, row in enumerate(pieces):
+        reach = half_width(comp.strands[si]) + outline_width + gap
+        masks = []
+        for (s, _), (oj, ok) in over.items():
+            if s != si:
+                continue
+            # A strand passing under itself: its own neighbouring pieces lie beyond
+            # the over-piece's ends, so the mask must not reach past them.
+            lo, hi = _mask_interval(comp, pieces, (oj, ok), 0.0 if oj == si else reach)
+            halo = strand_halo(comp.strands[oj], lo, hi, outline_width=outline_width, gap=gap)
+            masks.append((pieces[oj][ok], halo))
+        kept = []
+        for pi, piece in enumerate(row):
+            cut = [m for owner, m in masks if owner is not piece and not m.is_empty]
+            mask = shapely.union_all(cut) if cut else None
+            for ln in piece.lines:
+                xy = np.vstack([ln.xy, ln.xy[:1]]) if ln.closed else ln.xy
+                if len(xy) < 2:
+                    continue
+                geom: BaseGeometry = LineString(xy)
+                if mask is not None and geom.intersects(mask):
+                    geom = geom.difference(mask)
+                kept.append((pi, ln, geom))
+        out.append(kept)
+    return out
+
+
+def _strings(geom: BaseGeometry) -> list[np.ndarray]:
+    if geom.is_empty:
+        return []
+    if geom.geom_type == "LineString":
+        return [np.asarray(geom.coords)]
+    return [a for g in getattr(geom, "geoms", []) for a in _strings(g)]
+
+
+def _lines(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]]) -> str:
+    st = comp.genotype.style
+    view = _bounds(pieces, st.margin)
+    out = _head(view)
+    out.append(f'<g class="lines" fill="none" stroke="{st.ink}" stroke-linecap="round" '
+               'stroke-linejoin="round">')
+    cuts = cut_lines(comp, pieces, outline_width=st.outline_width, gap=st.gap)
+    for si, kept in enumerate(cuts):
+        strand = comp.strands[si]
+        by_key: dict[int, tuple[Line, list[np.ndarray]]] = {}
+        for _, ln, geom in kept:
+            by_key.setdefault(ln.key, (ln, []))[1].extend(_strings(geom))
+        for key in sorted(by_key):
+            ln, parts = by_key[key]
+            if not parts:
+                continue
+            merged = shapely.line_merge(MultiLineString(parts)) if len(parts) > 1 \
+                else LineString(parts[0])
+            width = st.outline_width if ln.exterior else st.interior_width
+            cls = "exterior" if ln.exterior else "interior"
+            for arr in _strings(merged):
+                closed = len(arr) > 3 and np.allclose(arr[0], arr[-1])
+                d = _line_d(arr[:-1] if closed else arr, closed)
+                out.append(f'<path class="{strand.kind} {cls}" data-element="{strand.element}" '
+                           f'data-strand="{si}" stroke-width="{_f(width)}" d="{d}"/>')
+    out.append("</g>")
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
+
+
+def render_composition_svg(genotype: Mapping[str, Any] | CompositionGenotype | Composition,
+                           ) -> str:
+    """The canonical phenotype of a composition: one SVG document.
+
+    Raises:
+        CompositionConflict: when the crossings have no alternating solution.
+        CelticError: on an element that cannot be built or an unresolved reference.
+    """
+    comp = genotype if isinstance(genotype, Composition) else build_composition(genotype)
+    st = comp.genotype.style
+    if st.output == "lines":
+        return _lines(comp, strand_pieces(comp, outline_width=st.outline_width, gap=st.gap))
+    pieces = strand_pieces(comp, outline_width=st.outline_width, gap=st.gap,
+                           overlap=PIECE_OVERLAP)
+    return _filled(comp, pieces)
+
+
+def render_composition_png(genotype: Mapping[str, Any] | CompositionGenotype | Composition,
+                           size: int) -> bytes:
+    """The composition as a PNG ``size`` pixels wide (line art on its background colour)."""
+    comp = genotype if isinstance(genotype, Composition) else build_composition(genotype)
+    svg = render_composition_svg(comp)
+    if comp.genotype.style.output == "filled":
+        return render_png(svg, size)
+    if isinstance(size, bool) or not isinstance(size, int) or not 1 <= size <= MAX_PNG_WIDTH:
+        raise CelticError(f"PNG width must be an int in 1..{MAX_PNG_WIDTH}, got {size!r}")
+    return cairosvg.svg2png(bytestring=svg.encode("utf-8"), output_width=size,
+                            background_color=comp.genotype.style.background)

@@ -1,0 +1,152 @@
+"""The composition genotype (kind ``compositions``): elements on one canvas.
+
+``{"elements": [...], "style": {...}, "flip": false}``. Each element is one of
+
+* ``{"type": "design", "design": {...} | "design_id": uuid, "offset": [x, y]}`` — a
+  knotwork design, its cords drawn as bands;
+* ``{"type": "guide", "guide": {...} | "guide_id": uuid, "offset": [x, y], "width": w}``
+  — a guide curve drawn as a band (``width`` defaults to the guide's own);
+* ``{"type": "form", "form": {...} | "form_id": uuid, "guide": {...} | "guide_id": uuid,
+  "start": 0.0, "end": null, "scale": 1.0, "offset": [x, y]}`` — a form posed on the
+  portion ``[start, end]`` of a guide curve (``end`` null: to the curve's end).
+
+Every reference is given exactly once, inline or by id. The service resolves
+ids into inline documents before the engine sees them. The crossings of all
+elements are solved together; ``flip`` gives the mirror image of the states.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+from uuid import UUID
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from schemas.design import DesignGenotype
+from schemas.form import FormGenotype
+from schemas.guide import MAX_COORDINATE, MAX_GUIDE_LENGTH, GuideCurveGenotype
+from schemas.style import DEFAULT_PALETTE, Colour
+
+__all__ = [
+    "MAX_ELEMENTS",
+    "CompositionElement",
+    "CompositionGenotype",
+    "CompositionStyle",
+    "DesignElement",
+    "FormElement",
+    "GuideElement",
+]
+
+#: Most elements on one canvas.
+MAX_ELEMENTS = 64
+
+Coord = Annotated[float, Field(ge=-MAX_COORDINATE, le=MAX_COORDINATE, allow_inf_nan=False)]
+Offset = tuple[Coord, Coord]
+ArcLength = Annotated[float, Field(ge=0.0, le=MAX_GUIDE_LENGTH, allow_inf_nan=False)]
+
+
+def _exactly_one(inline: object, ref: object, name: str) -> None:
+    if (inline is None) == (ref is None):
+        raise ValueError(f"{name}: give exactly one of {name} and {name}_id")
+
+
+class DesignElement(BaseModel):
+    """A knotwork design placed at ``offset`` (its grid's origin), cords drawn as bands."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    type: Literal["design"]
+    design: DesignGenotype | None = None
+    design_id: UUID | None = None
+    offset: Offset = (0.0, 0.0)
+
+    @model_validator(mode="after")
+    def _one_design(self) -> DesignElement:
+        _exactly_one(self.design, self.design_id, "design")
+        return self
+
+
+class GuideElement(BaseModel):
+    """A guide curve moved by ``offset``, drawn as a band ``width`` wide."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    type: Literal["guide"]
+    guide: GuideCurveGenotype | None = None
+    guide_id: UUID | None = None
+    offset: Offset = (0.0, 0.0)
+    width: float | None = Field(default=None, gt=0.0, le=10.0, allow_inf_nan=False,
+                                description="band width, cells; default the guide's width")
+
+    @model_validator(mode="after")
+    def _one_guide(self) -> GuideElement:
+        _exactly_one(self.guide, self.guide_id, "guide")
+        return self
+
+
+class FormElement(BaseModel):
+    """A form posed on ``[start, end]`` of a guide curve (moved by ``offset``)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    type: Literal["form"]
+    form: FormGenotype | None = None
+    form_id: UUID | None = None
+    guide: GuideCurveGenotype | None = None
+    guide_id: UUID | None = None
+    start: ArcLength = 0.0
+    end: ArcLength | None = Field(default=None, description="null: to the guide's end")
+    scale: float = Field(default=1.0, gt=0.0, le=100.0, allow_inf_nan=False)
+    offset: Offset = (0.0, 0.0)
+
+    @model_validator(mode="after")
+    def _references(self) -> FormElement:
+        _exactly_one(self.form, self.form_id, "form")
+        _exactly_one(self.guide, self.guide_id, "guide")
+        if self.end is not None and not self.end > self.start:
+            raise ValueError(f"end: {self.end} must be greater than start {self.start}")
+        return self
+
+
+CompositionElement = Annotated[DesignElement | GuideElement | FormElement,
+                               Field(discriminator="type")]
+
+
+class CompositionStyle(BaseModel):
+    """How a composition is drawn, in cell units.
+
+    ``filled``: bands in the palette, forms filled with ``paper`` (or the palette,
+    ``form_fill``), drawn in two passes (below, then above with a ``background``
+    halo ``gap`` wide). ``lines``: pen-plotter line art in ``ink``, strokes only,
+    the hidden lines cut.
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    output: Literal["filled", "lines"] = "filled"
+    background: Colour = "#f4ecd8"
+    ink: Colour = "#1d1a16"
+    paper: Colour = "#efe2c0"
+    palette: list[Colour] = Field(default_factory=lambda: list(DEFAULT_PALETTE), min_length=1,
+                                  max_length=16)
+    form_fill: Literal["paper", "palette"] = "paper"
+    cord_width: float | None = Field(default=None, ge=0.05, le=2.0, allow_inf_nan=False,
+                                     description="every band's width; default each element's")
+    outline_width: float = Field(default=0.04, ge=0.005, le=0.2, allow_inf_nan=False,
+                                 description="band edges and form exterior lines")
+    interior_width: float = Field(default=0.025, ge=0.005, le=0.2, allow_inf_nan=False,
+                                  description="form interior lines")
+    gap: float = Field(default=0.08, ge=0.0, le=0.5, allow_inf_nan=False,
+                       description="clear gap around an above element")
+    margin: float = Field(default=0.5, ge=0.0, le=10.0, allow_inf_nan=False)
+
+
+class CompositionGenotype(BaseModel):
+    """``{"elements": [...], "style": {...}, "flip": false}`` (see the module docstring)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    elements: list[CompositionElement] = Field(min_length=1, max_length=MAX_ELEMENTS)
+    style: CompositionStyle = Field(default_factory=CompositionStyle)
+    flip: bool = False
+
