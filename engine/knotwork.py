@@ -8,12 +8,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 
 from engine.crossings import CrossingSolution
 from engine.curves import CordCurve, cord_curves
+from engine.elements.sleeve import sleeve_lines
 from engine.grid import Grid
 from engine.grid_crossings import solve_grid
 from engine.pd import pd_code
@@ -22,6 +24,7 @@ from engine.render import (
     CordInput,
     DepthStyle,
     RenderStyle,
+    SleeveStyle,
     render_png,
     render_svg,
 )
@@ -59,15 +62,23 @@ class Knotwork:
 
     def render_inputs(self) -> list[CordInput]:
         """Per cord: its curve, the arc lengths of its crossings and their states."""
+        st = self.design.style
         out = []
         for cord, curve in zip(self.trace.cords, self.curves, strict=True):
             at = np.flatnonzero(cord.crossing)
+            lines: tuple[Any, ...] = ()
+            if st.sleeves is not None:
+                mapping = {"straight": st.sleeves.straight, "left": st.sleeves.left,
+                           "right": st.sleeves.right}
+                fitted = sleeve_lines(*_half_segments(curve, cord), mapping, st.cord_width)
+                lines = tuple(ln for ln in fitted if not ln.exterior)
             out.append(
                 CordInput(
                     curve=curve.curve,
                     crossing_s=curve.site_s[at],
                     above=self.solution.curve_states(cord.index).copy(),
                     tips=curve.tips,
+                    sleeve_lines=lines,
                 )
             )
         return out
@@ -89,6 +100,31 @@ class Knotwork:
         }
 
 
+def _half_segments(curve: CordCurve, cord: Any) -> tuple[SimpleNamespace, SimpleNamespace]:
+    """The cord's cell segments halved, each half given the turn of its own site.
+
+    Segment k (site k to site k + 1) is split at its middle: the half next to
+    site k gets ``turns[k]`` and the half next to site k + 1 gets
+    ``turns[k + 1]``, so a chevron sits on the two halves round the apex of a
+    turn, pointing into it, and the halves next to a crossing (no turn) carry the
+    plain cord — a chevron centred on the whole segment would fall into the gap
+    cut at the crossing. Returned as the ``(cord_curve, cord)`` pair
+    :func:`engine.elements.sleeve.sleeve_lines` reads: with the turns
+    interleaved with zeros, its rule ``sign(turns[k] + turns[k + 1])`` picks
+    exactly these.
+    """
+    bounds = np.asarray(curve.segment_bounds, dtype=np.float64)
+    mids = (bounds[:-1] + bounds[1:]) / 2
+    halved = np.empty(2 * mids.size + 1)
+    halved[0:-1:2], halved[1::2], halved[-1] = bounds[:-1], mids, bounds[-1]
+    turns = np.zeros(2 * mids.size, dtype=np.int64)
+    turns[0::2] = np.asarray(cord.turns, dtype=np.int64)
+    return (
+        SimpleNamespace(curve=curve.curve, segment_bounds=halved),
+        SimpleNamespace(turns=turns, closed=bool(cord.closed)),
+    )
+
+
 def build(design: DesignGenotype) -> Knotwork:
     """Trace the design's grid and solve its crossings."""
     traced = trace(grid_from_genotype(design.grid))
@@ -97,7 +133,7 @@ def build(design: DesignGenotype) -> Knotwork:
 
 def _render_style(design: DesignGenotype) -> RenderStyle:
     st = design.style
-    art, depth = st.artifacts, st.depth
+    art, depth, sleeves = st.artifacts, st.depth, st.sleeves
     return RenderStyle(
         cord_width=st.cord_width,
         outline_width=st.outline_width,
@@ -123,6 +159,14 @@ def _render_style(design: DesignGenotype) -> RenderStyle:
             above_scale=depth.above_scale,
             below_scale=depth.below_scale,
             line_weight=depth.line_weight,
+        ),
+        sleeves=None
+        if sleeves is None
+        else SleeveStyle(
+            straight=sleeves.straight,
+            left=sleeves.left,
+            right=sleeves.right,
+            interior_width=sleeves.interior_width,
         ),
     )
 

@@ -6,7 +6,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-__all__ = ["Artifacts", "Colour", "Depth", "Style"]
+__all__ = ["Artifacts", "Colour", "Depth", "SleeveName", "Sleeves", "Style"]
 
 #: A colour as ``#rrggbb``; nothing else reaches the SVG.
 Colour = Annotated[str, Field(pattern=r"^#[0-9a-fA-F]{6}$", examples=["#2f6f4f"])]
@@ -48,6 +48,24 @@ class Depth(BaseModel):
     line_weight: float = Field(default=0.3, ge=0.0, le=1.0)
 
 
+#: The built-in sleeves (``engine/elements/data``), by name.
+SleeveName = Literal["plain-cord", "chevron-left", "chevron-right", "double-line"]
+
+
+class Sleeves(BaseModel):
+    """Sleeves along the cords (issue 4): each cell segment of a cord gets the sleeve
+    named for the turn the cord takes there; the sleeves' interior lines are stroked
+    ``interior_width`` wide in the outline colour (their exterior lines are the edges)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    straight: SleeveName = "plain-cord"
+    left: SleeveName = "chevron-left"
+    right: SleeveName = "chevron-right"
+    interior_width: float = Field(default=0.025, ge=0.012, le=0.06,
+                                  description="stroke width of the interior lines, cells")
+
+
 class Style(BaseModel):
     """Drawing parameters, in cell units unless stated.
 
@@ -70,6 +88,9 @@ class Style(BaseModel):
     margin: float = Field(default=0.5, ge=0.0, le=5.0, description="cells around the grid")
     artifacts: Artifacts | None = Field(default=None, description="hand-drawn noise; off if absent")
     depth: Depth | None = Field(default=None, description="depth cue at crossings; off if absent")
+    sleeves: Sleeves | None = Field(
+        default=None, description="sleeves per cell segment; off if absent"
+    )
 
     @model_validator(mode="after")
     def _corners_fit_in_a_cell(self) -> Style:

@@ -24,13 +24,22 @@ from .runs import (
     run_polygons,
     visible_runs,
 )
-from .style import INSULAR_PALETTE, ArtifactStyle, DepthStyle, RenderStyle
+from .sleeves import place_lines, sleeve_strokes
+from .style import (
+    INSULAR_PALETTE,
+    SLEEVE_TURNS,
+    ArtifactStyle,
+    DepthStyle,
+    RenderStyle,
+    SleeveStyle,
+)
 from .svg import render_svg
 
 __all__ = [
     "INSULAR_PALETTE",
     "MAX_PNG_WIDTH",
     "PIECE_OVERLAP",
+    "SLEEVE_TURNS",
     "ArtifactStyle",
     "Band",
     "CordInput",
@@ -42,6 +51,7 @@ __all__ = [
     "RenderStyle",
     "Run",
     "RunPolygon",
+    "SleeveStyle",
     "Span",
     "arrivals",
     "brownian_bridge",
@@ -55,10 +65,12 @@ __all__ = [
     "noise_function",
     "occlusion_cuts",
     "over_strands",
+    "place_lines",
     "profiles",
     "render_png",
     "render_svg",
     "run_polygons",
+    "sleeve_strokes",
     "smootherstep",
     "split_pieces",
     "symmetric_cuts",

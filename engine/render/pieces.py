@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -67,6 +68,10 @@ class CordInput:
         noise_key: which hand-drawn noise the cord gets (with
             ``RenderStyle.artifacts``): its functions are drawn from
             ``default_rng([seed, noise_key])``; None uses the cord's index.
+        sleeve_lines: the interior lines of the sleeves along the cord (objects
+            with ``xy`` (k, 2), ``sigma`` (k,) arc lengths on ``curve`` and
+            ``closed``, e.g. :class:`engine.elements.sleeve.FittedLine`), drawn
+            when ``RenderStyle.sleeves`` is set; empty by default.
 
     Raises:
         GeometryError: if the arrays disagree in shape or order.
@@ -77,6 +82,7 @@ class CordInput:
     above: np.ndarray
     tips: Tips = field(default_factory=Tips.none)
     noise_key: int | None = None
+    sleeve_lines: tuple[Any, ...] = ()
 
     def __post_init__(self) -> None:
         s = np.asarray(self.crossing_s, dtype=np.float64).reshape(-1)

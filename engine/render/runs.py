@@ -100,12 +100,14 @@ class RunPolygon:
         over: ``(stop, start)``: the over-strand ``(cord, arc length)`` whose
             gap boundary each end follows, None at an open end or where no
             over-strand was found (straight end).
+        run: the :class:`Run` the polygon draws (shared by its layers).
     """
 
     layer: str
     state: str
     parts: tuple[np.ndarray, ...]
     over: tuple[tuple[int, float] | None, tuple[int, float] | None] = (None, None)
+    run: Run | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -157,7 +159,9 @@ def profiles(cords: Sequence[CordInput], style: RenderStyle) -> list[Profile]:
             width = width + room * noise(s)
             curve = jitter_curve(curve, jitter, cord.tips.s, room)
         width = np.maximum(width, np.maximum(_MIN_WIDTH * w, outline + 0.01))
-        moved = CordInput(curve, cord.crossing_s, cord.above, cord.tips, cord.noise_key)
+        moved = CordInput(
+            curve, cord.crossing_s, cord.above, cord.tips, cord.noise_key, cord.sleeve_lines
+        )
         out.append(Profile(moved, width, outline))
     return out
 
@@ -373,7 +377,11 @@ class _LayerEdges:
         lo, ro, arc = self.left_at, self.right_at, 0
         for run in self.runs:
             if run.loop:
-                out.append(RunPolygon(self.layer, "loop", (self.band.left.xy, self.band.right.xy)))
+                out.append(
+                    RunPolygon(
+                        self.layer, "loop", (self.band.left.xy, self.band.right.xy), run=run
+                    )
+                )
                 continue
             n = arc
             arc += 1
@@ -385,7 +393,9 @@ class _LayerEdges:
             )
             state = "above" if run.above else "below"
             out.append(
-                RunPolygon(self.layer, state, parts, (self.overs[2 * n], self.overs[2 * n + 1]))
+                RunPolygon(
+                    self.layer, state, parts, (self.overs[2 * n], self.overs[2 * n + 1]), run
+                )
             )
         return out
 

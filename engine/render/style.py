@@ -11,7 +11,14 @@ from dataclasses import dataclass
 
 from engine.errors import CelticError
 
-__all__ = ["INSULAR_PALETTE", "ArtifactStyle", "DepthStyle", "RenderStyle"]
+__all__ = [
+    "INSULAR_PALETTE",
+    "SLEEVE_TURNS",
+    "ArtifactStyle",
+    "DepthStyle",
+    "RenderStyle",
+    "SleeveStyle",
+]
 
 #: Pigments of the insular gospel books (Lindisfarne, Kells), as flat colours.
 INSULAR_PALETTE: tuple[str, ...] = (
@@ -85,6 +92,40 @@ class DepthStyle:
             raise CelticError(f"depth line_weight must be >= 0, got {self.line_weight}")
 
 
+#: The turns a cell segment of a cord can take, each mapped to a sleeve.
+SLEEVE_TURNS: tuple[str, ...] = ("straight", "left", "right")
+
+
+@dataclass(frozen=True)
+class SleeveStyle:
+    """Sleeves along the cords (issue 4; :mod:`engine.render.sleeves`).
+
+    Attributes:
+        straight, left, right: the sleeve (by name) a cell segment gets from the
+            turn the cord takes there.
+        interior_width: stroke width of the sleeves' interior lines, cells (the
+            exterior lines are the band's own outlines).
+    """
+
+    straight: str = "plain-cord"
+    left: str = "chevron-left"
+    right: str = "chevron-right"
+    interior_width: float = 0.025
+
+    def __post_init__(self) -> None:
+        if not self.interior_width > 0:
+            raise CelticError(f"sleeve interior_width must be > 0, got {self.interior_width}")
+        for turn in SLEEVE_TURNS:
+            name = getattr(self, turn)
+            if not isinstance(name, str) or not name:
+                raise CelticError(f"the sleeve for {turn!r} turns must be a name, got {name!r}")
+
+    @property
+    def mapping(self) -> dict[str, str]:
+        """turn → sleeve name, as :func:`engine.elements.sleeve.sleeve_lines` takes it."""
+        return {turn: getattr(self, turn) for turn in SLEEVE_TURNS}
+
+
 @dataclass(frozen=True)
 class RenderStyle:
     """Drawing parameters of a knot.
@@ -105,6 +146,8 @@ class RenderStyle:
         artifacts: hand-drawn noise of widths and line position; None (the
             default) draws exact bands.
         depth: depth cue near crossings; None (the default) draws constant widths.
+        sleeves: how the cords' sleeve lines (``CordInput.sleeve_lines``) are
+            stroked; None (the default) draws none.
 
     Raises:
         CelticError: on a non-positive width, a negative gap or margin, an
@@ -121,6 +164,7 @@ class RenderStyle:
     margin: float = 0.5
     artifacts: ArtifactStyle | None = None
     depth: DepthStyle | None = None
+    sleeves: SleeveStyle | None = None
 
     def __post_init__(self) -> None:
         if not self.cord_width > 0:
@@ -137,6 +181,8 @@ class RenderStyle:
             raise CelticError("artifacts must be an ArtifactStyle or None")
         if self.depth is not None and not isinstance(self.depth, DepthStyle):
             raise CelticError("depth must be a DepthStyle or None")
+        if self.sleeves is not None and not isinstance(self.sleeves, SleeveStyle):
+            raise CelticError("sleeves must be a SleeveStyle or None")
         if not self.palette:
             raise CelticError("palette must hold at least one colour")
         for colour in (*self.palette, self.outline, self.background):

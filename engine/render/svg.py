@@ -18,6 +18,11 @@ Coordinates are cell units. Engine y points up; the writer negates y, and the
 Polylines are thinned to within :data:`SIMPLIFY_TOLERANCE` of the samples and
 numbers written with :data:`DECIMALS` fixed decimals: the same input gives the
 same bytes.
+
+With ``RenderStyle.sleeves`` each run is followed, inside its cord's group, by
+one ``<path class="sleeve">`` stroking the interior lines of the sleeves along
+that run in the outline colour (:mod:`engine.render.sleeves`); without it the
+document is exactly as above.
 """
 
 from __future__ import annotations
@@ -31,6 +36,7 @@ from engine.errors import CelticError
 from .lookup import ranges
 from .pieces import CordInput
 from .runs import RunPolygon, run_polygons
+from .sleeves import sleeve_strokes
 from .style import RenderStyle
 
 __all__ = ["DECIMALS", "PX_PER_CELL", "SIMPLIFY_TOLERANCE", "render_svg"]
@@ -80,16 +86,50 @@ def render_svg(
     ]
     per_cord = run_polygons(cords, style)
     paths = iter(_paths([poly for polygons in per_cord for poly in polygons]))
+    strokes = _sleeve_strokes(cords, style, per_cord)
     for i, polygons in enumerate(per_cord):
         out.append(f'<g class="cord" id="cord-{i}" fill="{style.colour_of(i)}">')
-        for poly in polygons:
+        for n, poly in enumerate(polygons):
             attrs = f' fill="{style.outline}"' if poly.layer == "outline" else ""
             if poly.state == "loop":
                 attrs += ' fill-rule="evenodd"'
             out.append(f'<path class="{poly.layer} {poly.state}"{attrs} d="{next(paths)}"/>')
+            last = n + 1 == len(polygons) or polygons[n + 1].run is not poly.run
+            if strokes is not None and last:
+                out.extend(_sleeve_path(strokes[i].get(id(poly.run), []), style))
         out.append("</g>")
     out.append("</svg>")
     return "\n".join(out) + "\n"
+
+
+def _sleeve_strokes(
+    cords: Sequence[CordInput], style: RenderStyle, per_cord: list[list[RunPolygon]]
+) -> list[dict[int, list[np.ndarray]]] | None:
+    """Per cord, run (by ``id``) → its interior sleeve polylines; None without sleeves."""
+    if style.sleeves is None:
+        return None
+    runs = [list({id(p.run): p.run for p in polygons if p.run is not None}.values())
+            for polygons in per_cord]
+    lines = sleeve_strokes(cords, style, runs)
+    return [{id(r): ln for r, ln in zip(rs, ls, strict=True)} for rs, ls in zip(runs, lines,
+                                                                                strict=True)]
+
+
+def _sleeve_path(lines: list[np.ndarray], style: RenderStyle) -> list[str]:
+    """The ``<path>`` stroking a run's interior sleeve lines, or nothing."""
+    assert style.sleeves is not None
+    subpaths = []
+    for line in lines:
+        pts = _points(line)
+        if len(pts) > 1:
+            subpaths.append(_polyline(pts))
+    if not subpaths:
+        return []
+    return [
+        f'<path class="sleeve" fill="none" stroke="{style.outline}"'
+        f' stroke-width="{_fixed(style.sleeves.interior_width)}" stroke-linecap="round"'
+        f' stroke-linejoin="round" d="{" ".join(subpaths)}"/>'
+    ]
 
 
 def _path(poly: RunPolygon) -> str:

@@ -1,0 +1,154 @@
+"""Sleeves on knotwork designs (issue 4): chevrons on turns, clipped to the runs."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydantic import ValidationError
+from scipy.spatial import cKDTree
+
+from engine.elements.frame import curve_frame
+from engine.knotwork import _render_style, build, render_design_svg
+from engine.render import over_strands, run_polygons, sleeve_strokes
+from schemas.design import DesignGenotype
+from schemas.style import Style
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+CHEVRONS = {"straight": "plain-cord", "left": "chevron-left", "right": "chevron-right"}
+
+
+def _design(name: str, **style) -> DesignGenotype:
+    doc = json.loads((EXAMPLES / f"{name}.json").read_text())
+    doc.setdefault("style", {}).update(style)
+    return DesignGenotype.model_validate(doc)
+
+
+def _distance(pts: np.ndarray, line: np.ndarray) -> np.ndarray:
+    a, d = line[:-1], np.diff(line, axis=0)
+    dd = np.einsum("ij,ij->i", d, d)
+    rel = pts[:, None, :] - a[None]
+    f = np.clip(np.einsum("kij,ij->ki", rel, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    return np.linalg.norm(rel - f[..., None] * d[None], axis=-1).min(axis=1)
+
+
+def _strokes(design: DesignGenotype):
+    knot = build(design)
+    cords = knot.render_inputs()
+    style = _render_style(design)
+    per_cord = run_polygons(cords, style)
+    runs = [list({id(p.run): p.run for p in polys}.values()) for polys in per_cord]
+    return knot, cords, style, sleeve_strokes(cords, style, runs)
+
+
+def test_sleeves_off_is_byte_identical() -> None:
+    plain = render_design_svg(_design("knot-6x4"))
+    assert render_design_svg(_design("knot-6x4", sleeves=None)) == plain
+    assert 'class="sleeve"' not in plain
+    assert _design("knot-6x4").style.sleeves is None
+
+
+@pytest.mark.parametrize("name", ["knot-6x4", "border-2x20", "pointed-4x4"])
+def test_interior_lines_stay_in_the_band_and_out_of_the_gaps(name: str) -> None:
+    design = _design(name, sleeves={**CHEVRONS, "interior_width": 0.02})
+    _, cords, style, strokes = _strokes(design)
+    w, clearance = style.cord_width, style.cut_half_length
+    overs = over_strands(cords, w)
+    total = 0
+    for i, cord in enumerate(cords):
+        centre = np.vstack([cord.curve.xy, cord.curve.xy[:1]])
+        pts = [p for run in strokes[i] for line in run for p in line]
+        if not pts:
+            continue
+        pts = np.array(pts)
+        total += len(pts)
+        own = cord.curve.s[cKDTree(cord.curve.xy).query(pts)[1]]
+        assert _distance(pts, centre).max() < w / 2
+        for k, over in enumerate(overs[i]):
+            if over is None:
+                continue
+            # The gap: within the clearance of the over-cord's centre line, near the
+            # crossing (half the spacing of crossings either way).
+            # Points of this pass of the cord (its own arc length near the crossing's).
+            j, s_o = over
+            ds = np.abs(own - cord.crossing_s[k])
+            ds = np.minimum(ds, cord.curve.length - ds)
+            near = pts[ds < 0.6]
+            t = np.linspace(s_o - 0.35, s_o + 0.35, 281)
+            if near.size:
+                assert _distance(near, cords[j].curve.point_at(t)).min() >= clearance
+    assert total > 0
+
+
+def test_chevrons_exactly_on_turning_segments() -> None:
+    design = _design("knot-6x4", sleeves=CHEVRONS)
+    knot = build(design)
+    cords = knot.render_inputs()
+    for cord, curve, inp in zip(knot.trace.cords, knot.curves, cords, strict=True):
+        bounds = np.asarray(curve.segment_bounds)
+        mids = (bounds[:-1] + bounds[1:]) / 2
+        turning = int(np.count_nonzero(cord.turns))
+        lines = inp.sleeve_lines
+        # plain-cord has no interior lines: every interior line is a chevron arm.
+        assert len(lines) == 2 * 2 * turning
+        for line in lines:
+            assert line.name in ("chevron-in", "chevron-out")
+            middle = float(np.mean(line.sigma))
+            k = int(np.searchsorted(bounds, middle, side="right")) - 1
+            # The half of segment k next to its site: k's own or k + 1's.
+            site = k if middle < mids[k] else (k + 1) % len(cord.turns)
+            turn = int(cord.turns[site])
+            assert turn != 0
+            # The chevron's apex points into the turn: d > 0 for a left turn.
+            apex = line.xy[-1] if line.name == "chevron-in" else line.xy[0]
+            s_apex = line.sigma[-1] if line.name == "chevron-in" else line.sigma[0]
+            p, _, n = curve_frame(curve.curve, np.array([s_apex]))
+            assert np.sign(float((apex - p[0]) @ n[0])) == np.sign(turn)
+
+
+def test_sleeve_paths_follow_their_runs_in_the_groups() -> None:
+    svg = render_design_svg(_design("knot-6x4", sleeves=CHEVRONS))
+    groups = re.findall(r'<g class="cord".*?</g>', svg, flags=re.S)
+    assert len(groups) == len(build(_design("knot-6x4")).trace.cords)
+    sleeves = 0
+    for group in groups:
+        classes = re.findall(r'<path class="([a-z ]+)"', group)
+        for n, c in enumerate(classes):
+            if c == "sleeve":
+                sleeves += 1
+                assert classes[n - 1].startswith("band")  # right after its run's fill
+        assert classes.count("sleeve") <= sum(c.startswith("band") for c in classes)
+    assert sleeves > 0
+    assert 'stroke-linecap="round"' in svg and 'fill="none"' in svg
+
+
+def test_double_line_on_straights_and_determinism() -> None:
+    design = _design("knot-6x4", sleeves={**CHEVRONS, "straight": "double-line"})
+    svg = render_design_svg(design)
+    assert svg == render_design_svg(design)
+    assert svg != render_design_svg(_design("knot-6x4", sleeves=CHEVRONS))
+
+
+def test_hand_drawn_sleeves_stay_in_the_band() -> None:
+    design = _design("knot-6x4", sleeves=CHEVRONS, artifacts={"seed": 3}, depth={})
+    _, cords, style, strokes = _strokes(design)
+    assert render_design_svg(design) == render_design_svg(design)
+    for i, cord in enumerate(cords):
+        pts = np.array([p for run in strokes[i] for line in run for p in line])
+        centre = np.vstack([cord.curve.xy, cord.curve.xy[:1]])
+        assert _distance(pts, centre).max() < style.cord_width / 2
+
+
+def test_style_schema_validates_sleeves() -> None:
+    assert Style().sleeves is None
+    st = Style(sleeves={})
+    assert st.sleeves is not None and st.sleeves.left == "chevron-left"
+    with pytest.raises(ValidationError):
+        Style(sleeves={"left": "no-such-sleeve"})
+    with pytest.raises(ValidationError):
+        Style(sleeves={"interior_width": 0.2})
+    with pytest.raises(ValidationError):
+        Style(sleeves={"colour": "#000000"})
