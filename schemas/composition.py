@@ -50,6 +50,11 @@ def _exactly_one(inline: object, ref: object, name: str) -> None:
         raise ValueError(f"{name}: give exactly one of {name} and {name}_id")
 
 
+#: Largest grid (in cells) a composition places: every crossing of every element
+#: is solved together, so elements stay smaller than a standalone design may be.
+MAX_COMPOSED_CELLS = 48 * 48
+
+
 class DesignElement(BaseModel):
     """A knotwork design placed at ``offset`` (its grid's origin), cords drawn as bands."""
 
@@ -63,6 +68,13 @@ class DesignElement(BaseModel):
     @model_validator(mode="after")
     def _one_design(self) -> DesignElement:
         _exactly_one(self.design, self.design_id, "design")
+        if self.design is not None:
+            g = self.design.grid
+            if g.width * g.height > MAX_COMPOSED_CELLS:
+                raise ValueError(
+                    f"design: a {g.width} × {g.height} grid is too large to compose: "
+                    f"at most {MAX_COMPOSED_CELLS} cells (e.g. 48 × 48) per design"
+                )
         return self
 
 

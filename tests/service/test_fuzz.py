@@ -1,8 +1,9 @@
 """Schemathesis against the service's own OpenAPI document, over real HTTP.
 
 Bounded: ``max_examples`` per operation. Every answer must match the schema
-and none may be a server error — except that a render may honestly run out of
-time (504) or of render slots (503): grids up to 200 × 200 are valid and the
+and none may be a server error — except that a render (or a composition's
+check, which solves every element's crossings together) may honestly run out
+of time (504) or of render slots (503): grids up to 200 × 200 are valid and the
 largest take minutes, so the fuzz server gets a one-second render limit.
 """
 
@@ -66,9 +67,15 @@ def test_api_conforms_and_never_fails(
             case.headers = {**(case.headers or {}), "If-Match": "*"}
     response = case.call(base_url=fuzz_server.url, timeout=30)
     checks = [response_schema_conformance]
+    # Renders, and the checks and summaries of compositions (which solve every
+    # element's crossings together), are bounded by the time limit, not by size alone.
+    bounded = case.operation.path.endswith((".svg", ".png", "/render", "/info")) or (
+        case.operation.path.startswith("/v1/compositions") and case.method in ("POST", "PUT",
+                                                                             "PATCH")
+    )
     limited = (
         response.status_code in (503, 504)
-        and case.operation.path.endswith((".svg", ".png", "/render"))
+        and bounded
         and response.json().get("type") in RENDER_LIMITS
     )
     if not limited:
