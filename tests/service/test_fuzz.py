@@ -9,6 +9,7 @@ largest take minutes, so the fuzz server gets a one-second render limit.
 
 from __future__ import annotations
 
+import os
 import zlib
 from collections.abc import Iterator
 
@@ -52,9 +53,11 @@ def seeded_id(fuzz_server: Server) -> str:
 schema = schemathesis.openapi.from_dict(create_app(Settings(render_timeout_s=1)).openapi())
 
 
+# Derandomized so that CI sees the same requests on every run (a failure there can
+# be reproduced); CELTIC_FUZZ_RANDOM=1 explores new ones.
 @schema.parametrize()
-@settings(max_examples=MAX_EXAMPLES, deadline=None,
-          suppress_health_check=list(HealthCheck))
+@settings(max_examples=MAX_EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck),
+          derandomize=os.environ.get("CELTIC_FUZZ_RANDOM") != "1")
 def test_api_conforms_and_never_fails(
     case: schemathesis.Case, fuzz_server: Server, seeded_id: str
 ) -> None:
