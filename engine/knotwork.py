@@ -143,31 +143,10 @@ def _render_style(design: DesignGenotype) -> RenderStyle:
         outline=st.outline,
         background=st.background,
         margin=st.margin,
-        artifacts=None
-        if art is None
-        else ArtifactStyle(
-            amplitude=art.amplitude,
-            rate=art.rate,
-            loop_length=art.loop_length,
-            jitter=art.jitter,
-            seed=art.seed,
-        ),
-        depth=None
-        if depth is None
-        else DepthStyle(
-            reach=depth.reach,
-            above_scale=depth.above_scale,
-            below_scale=depth.below_scale,
-            line_weight=depth.line_weight,
-        ),
-        sleeves=None
-        if sleeves is None
-        else SleeveStyle(
-            straight=sleeves.straight,
-            left=sleeves.left,
-            right=sleeves.right,
-            interior_width=sleeves.interior_width,
-        ),
+        # The schema's nested objects carry exactly the engine styles' fields.
+        artifacts=None if art is None else ArtifactStyle(**art.model_dump()),
+        depth=None if depth is None else DepthStyle(**depth.model_dump()),
+        sleeves=None if sleeves is None else SleeveStyle(**sleeves.model_dump()),
     )
 
 
