@@ -1,5 +1,6 @@
 """Render: cords → bands → runs → SVG (canonical) → PNG (DESIGN.md §3 step 5)."""
 
+from .cut_ends import cut_boundary
 from .depth import crossing_bumps, depth_cue, line_weight, smootherstep
 from .inflate import Band, Edge, inflate
 from .noise import NoiseFunction, arrivals, brownian_bridge, cord_noise, noise_function
@@ -18,7 +19,6 @@ from .runs import (
     Profile,
     Run,
     RunPolygon,
-    cut_boundary,
     local_clearances,
     profiles,
     run_polygons,

@@ -613,8 +613,8 @@ def test_batch_thinning_keeps_the_vertices_of_thinning_each_part(scene):
 
 @pytest.mark.parametrize("scene", ["two-circles", "figure-eight", "pointed-4x4"])
 def test_batch_cut_ends_are_the_traced_gap_boundary(scene):
+    from engine.render.cut_ends import cut_boundary, trace_ends
     from engine.render.lookup import index_curves
-    from engine.render.runs import cut_boundary, trace_ends
 
     cords, _ = CROSSING_SCENES[scene]()
     index = index_curves([c.curve for c in cords])
