@@ -4,13 +4,12 @@ from .cut_ends import cut_boundary
 from .depth import crossing_bumps, depth_cue, line_weight, smootherstep
 from .inflate import Band, Edge, inflate
 from .noise import NoiseFunction, arrivals, brownian_bridge, cord_noise, noise_function
+from .occlusion import occlusion_cuts, over_strands
 from .pieces import (
     PIECE_OVERLAP,
     CordInput,
     Piece,
     Span,
-    occlusion_cuts,
-    over_strands,
     split_pieces,
     symmetric_cuts,
 )

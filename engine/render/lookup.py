@@ -6,7 +6,7 @@ appends the first sample on every call, O(N) per call on long cords) and a
 prefix count of its *bent* samples (|κ| > 0 or beside a kink), which answers
 "is the curve straight on this arc-length window?" for many windows at once.
 That test decides where the renderer may use the closed forms of a straight
-over-cord (:func:`engine.render.pieces.occlusion_cuts`,
+over-cord (:func:`engine.render.occlusion.occlusion_cuts`,
 :func:`engine.render.runs.run_polygons`) instead of the general search.
 """
 

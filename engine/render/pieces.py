@@ -10,7 +10,7 @@ to cut (:mod:`engine.render.runs`), classed by the piece at their middle.
 
 How much is cut: each edge of the under-cord stops where it comes within
 ``RenderStyle.cut_half_length`` = (w + outline)/2 + gap of the over-cord's
-centre line (:func:`occlusion_cuts`), so the clear gap to the over-cord's
+centre line (:func:`engine.render.occlusion.occlusion_cuts`), so the clear gap to the over-cord's
 outline is ``gap`` even where the strands are curved or cross at an angle.
 Where strands cross straight at 90° this is the arc-length interval
 ``s_c ± cut_half_length`` on both edges (:func:`symmetric_cuts`), the fallback
@@ -19,28 +19,21 @@ when the over-strand cannot be found.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from engine.curves.sampled import SampledCurve
 from engine.curves.tips import Tips
 from engine.errors import GeometryError
 
-from .inflate import Band
-from .lookup import CurveIndex, index_curves, ranges
-from .tips import TIP_REACH
-
 __all__ = [
+    "EDGE_SIDES",
     "PIECE_OVERLAP",
     "CordInput",
     "Piece",
     "Span",
-    "occlusion_cuts",
-    "over_strands",
     "split_pieces",
     "symmetric_cuts",
 ]
@@ -51,7 +44,8 @@ __all__ = [
 PIECE_OVERLAP = 0.02
 
 _MIN_SPAN = 1e-6
-_SIDES = ("left", "right")
+#: The names of a band's two edges, in the order cut arrays index them.
+EDGE_SIDES = ("left", "right")
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,360 +138,6 @@ def symmetric_cuts(cord: CordInput, cut_half_length: float) -> np.ndarray:
     return np.full((cord.crossing_s.size, 2, 2), float(cut_half_length))
 
 
-def over_strands(
-    cords: Sequence[CordInput], width: float, index: Sequence[CurveIndex] | None = None
-) -> list[list[tuple[int, float] | None]]:
-    """The over-strand of every below crossing: ``(cord index, arc length)`` of it.
-
-    The over-strand of a below crossing is the above crossing (of any cord,
-    itself included) nearest to it, within ``width / 2``.
-
-    Args:
-        cords: all cords of the picture.
-        width: the cord width w.
-        index: :func:`engine.render.lookup.index_curves` of the cords' curves,
-            if already built.
-
-    Returns:
-        Per cord, per crossing: the over-strand, or None for an above crossing
-        and for a below crossing without one.
-    """
-    out: list[list[tuple[int, float] | None]] = [[None] * c.crossing_s.size for c in cords]
-    if index is None:
-        index = index_curves([c.curve for c in cords])
-    over_cord = [np.full(int(np.sum(c.above)), j) for j, c in enumerate(cords)]
-    over_s = [c.crossing_s[c.above] for c in cords]
-    if not any(o.size for o in over_cord):
-        return out
-    pts = np.vstack([index[j].point_at(s).reshape(-1, 2) for j, s in enumerate(over_s)])
-    cord_of, s_of = np.concatenate(over_cord), np.concatenate(over_s)
-    tree = cKDTree(pts)
-    for i, cord in enumerate(cords):
-        below = np.flatnonzero(~cord.above)
-        if below.size == 0:
-            continue
-        dist, idx = tree.query(index[i].point_at(cord.crossing_s[below]).reshape(-1, 2))
-        near = dist <= width / 2
-        row = out[i]
-        for k, j, s in zip(
-            below[near].tolist(), cord_of[idx[near]].tolist(), s_of[idx[near]].tolist(),
-            strict=True,
-        ):
-            row[k] = (j, s)
-    return out
-
-
-def occlusion_cuts(
-    cords: Sequence[CordInput],
-    bands: Sequence[Band],
-    clearance: float,
-    width: float,
-    overs: list[list[tuple[int, float] | None]] | None = None,
-    index: Sequence[CurveIndex] | None = None,
-    local: Sequence[np.ndarray] | None = None,
-) -> list[np.ndarray]:
-    """Cuts where each under-cord's edges come within ``clearance`` of the over-cord.
-
-    The over-strand of a below crossing is found by :func:`over_strands`;
-    where there is none the symmetric cut is kept.
-
-    Where both strands are straight (κ = 0 on their samples) over the whole
-    reach of the cut, the distance to the over-cord along each edge is linear
-    in arc length and the cut has a closed form (:func:`_straight_cuts`, all
-    such crossings at once); elsewhere each edge's distance to a dense
-    sampling of the over-cord is searched (:func:`_searched_cuts`, all at once).
-
-    Args:
-        cords: all cords of the picture.
-        bands: their inflated bands, same order (any half-width up to about
-            ``width / 2``: each band's own edges are cut).
-        clearance: distance from the over-cord's centre line at which an
-            under-cord's edge may show again: ``RenderStyle.cut_half_length``.
-        width: the cord width w.
-        overs: the result of :func:`over_strands`, if already known.
-        index: :func:`engine.render.lookup.index_curves` of the cords' curves,
-            if already built.
-        local: per cord, (m,) the clearance at each of its crossings, in place
-            of ``clearance`` (hand-drawn widths: half the over-cord's local
-            outline width plus the gap). The bands' edges then vary in width,
-            so the closed form for straight strands is not used.
-
-    Returns:
-        Per cord, the (m, 2, 2) offsets of :func:`symmetric_cuts`.
-    """
-    if local is None:
-        cuts = [symmetric_cuts(c, clearance) for c in cords]
-    else:
-        cuts = [
-            np.repeat(np.repeat(np.asarray(c, dtype=np.float64)[:, None, None], 2, 1), 2, 2)
-            for c in local
-        ]
-    if index is None:
-        index = index_curves([c.curve for c in cords])
-    if overs is None:
-        overs = over_strands(cords, width, index)
-    rows = [
-        (i, k, o[0], o[1])
-        for i, cord in enumerate(cords)
-        for k, o in enumerate(overs[i])
-        if o is not None and not cord.above[k]
-    ]
-    if not rows:
-        return cuts
-    ii, ks, js = (np.array([r[n] for r in rows], dtype=np.int64) for n in range(3))
-    s_o = np.array([r[3] for r in rows])
-    if local is None:
-        found = _straight_cuts(ii, ks, js, s_o, cords, bands, index, clearance, width)
-        done = ~np.isnan(found[:, 0, 0])
-        for n in np.flatnonzero(done).tolist():
-            cuts[ii[n]][ks[n]] = found[n]
-        rest = np.flatnonzero(~done)
-        row_clearance: float | np.ndarray = clearance
-    else:
-        rest = np.arange(ii.size)
-        c_rows = np.array([local[r[0]][r[1]] for r in rows], dtype=np.float64)
-    if rest.size:
-        if local is not None:
-            row_clearance = c_rows[rest]
-        found = _searched_cuts(
-            ii[rest], ks[rest], js[rest], s_o[rest], cords, bands, index, row_clearance, width
-        )
-        for n, i, k in zip(range(rest.size), ii[rest].tolist(), ks[rest].tolist(), strict=True):
-            row = found[n]
-            cuts[i][k] = np.where(np.isnan(row), cuts[i][k], row)
-    return cuts
-
-
-def _reaches(clearance: float, width: float) -> tuple[float, float]:
-    # Longest cut looked for along the under-strand: a 90° crossing needs
-    # ``clearance``; shallower ones need more (first try a short window, cheaper).
-    return 1.5 * clearance + width / 2, 2 * (clearance + width)
-
-
-def _by_cord(cord_of: np.ndarray, fn, *arrays: np.ndarray, shape: tuple = ()) -> np.ndarray:
-    """``fn(cord, *arrays[at])`` for each cord's rows ``at``, gathered back in row order."""
-    out = None
-    for c in np.unique(cord_of).tolist():
-        at = cord_of == c
-        value = np.asarray(fn(c, *(a[at] for a in arrays)))
-        if out is None:
-            out = np.empty((cord_of.size, *value.shape[1:]), dtype=value.dtype)
-        out[at] = value
-    return out if out is not None else np.empty((0, *shape))
-
-
-def _straight_cuts(
-    ii: np.ndarray,
-    ks: np.ndarray,
-    js: np.ndarray,
-    s_o: np.ndarray,
-    cords: Sequence[CordInput],
-    bands: Sequence[Band],
-    index: Sequence[CurveIndex],
-    clearance: float,
-    width: float,
-) -> np.ndarray:
-    """Closed-form cuts at the below crossings ``(ii, ks)`` where both strands are straight.
-
-    On a straight over-cord (unit tangent T_o through o) the signed distance of
-    an edge point x is D(x) = T_o × (x − o); on a straight edge, x(u) = e + (u −
-    s_c)·T_u, so D is ``b + a·(u − s_c)`` with a = T_o × T_u, b = D(e): the edge
-    reaches ``clearance`` at (clearance ± sign(a)·b)/|a| before and after s_c,
-    what the search finds up to its sampling error (≈1e-5). Straight means
-    κ = 0 on every sample the search would look at: the under-strand within
-    the cut (and off any sharpened tip), the over-strand within the reach of
-    the over-line's samples.
-
-    Returns:
-        (n, 2, 2) cut offsets, NaN where a crossing is not straight.
-    """
-    reach = _reaches(clearance, width)[0]
-    span = reach + width
-    s_c = np.array([cords[i].crossing_s[k] for i, k in zip(ii.tolist(), ks.tolist(), strict=True)])
-    out = np.full((ii.size, 2, 2), np.nan)
-    ok = _by_cord(js, lambda j, s: index[j].straight(s - span, s + span), s_o)
-    ok &= _by_cord(ii, lambda i, s: _off_tips(cords[i], s, reach), s_c)
-    n = np.flatnonzero(ok)
-    if n.size == 0:
-        return out
-    o = _by_cord(js[n], lambda j, s: index[j].point_at(s).reshape(-1, 2), s_o[n])
-    t_o = _by_cord(js[n], lambda j, s: index[j].tangent_at(s), s_o[n])
-    t_u = _by_cord(ii[n], lambda i, s: index[i].tangent_at(s), s_c[n])
-    a = t_o[:, 0] * t_u[:, 1] - t_o[:, 1] * t_u[:, 0]
-    sign, slope = np.sign(a), np.abs(a)
-    good = slope > 0.5
-    result = np.empty((n.size, 2, 2))
-    for side, name in enumerate(_SIDES):
-        e = _by_cord(ii[n], lambda i, s, name=name: bands[i].points_at(name, s), s_c[n])
-        b = t_o[:, 0] * (e[:, 1] - o[:, 1]) - t_o[:, 1] * (e[:, 0] - o[:, 0])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            result[:, side, 0] = (clearance + sign * b) / slope
-            result[:, side, 1] = (clearance - sign * b) / slope
-        good &= np.abs(b) < clearance - 0.02
-    good &= np.all(result < reach - 0.05, axis=(1, 2))
-    # The under-strand is straight from the crossing to the farthest cut end.
-    far = np.where(good, np.max(result, axis=(1, 2)), 0.0) + 0.02
-    good &= _by_cord(ii[n], lambda i, s, f: index[i].straight(s - f, s + f), s_c[n], far)
-    out[n[good]] = result[good]
-    return out
-
-
-def _off_tips(cord: CordInput, s_c: np.ndarray, reach: float) -> np.ndarray:
-    """Whether each arc length is clear of the cord's sharpened tips (edges unmodified)."""
-    tips = cord.tips.s
-    if not len(tips):
-        return np.ones(s_c.shape, dtype=bool)
-    gap = np.abs(s_c[:, None] - tips[None, :])
-    if cord.curve.closed:
-        length = cord.curve.length
-        gap = np.minimum(gap % length, length - gap % length)
-    return np.all(gap > reach + TIP_REACH + 0.05, axis=1)
-
-
-def _searched_cuts(
-    ii: np.ndarray,
-    ks: np.ndarray,
-    js: np.ndarray,
-    s_o: np.ndarray,
-    cords: Sequence[CordInput],
-    bands: Sequence[Band],
-    index: Sequence[CurveIndex],
-    clearance: float | np.ndarray,
-    width: float,
-) -> np.ndarray:
-    """The cuts at the below crossings ``(ii, ks)``, searched along each edge (any strands).
-
-    Per crossing, each edge's samples within the reach are measured against a
-    dense sampling of the over-cord around ``s_o`` and the cut put where the
-    distance first reaches ``clearance`` walking away from the crossing
-    (:func:`_first_clear`); what is not found within the first reach is looked
-    for within the second. All crossings are measured in one k-d tree, each
-    crossing's points lifted to its own height (a third coordinate, so the
-    distances within a crossing are exactly the planar ones).
-
-    ``clearance`` is one value for all crossings or one per crossing (n,).
-
-    Returns:
-        (n, 2, 2) cut offsets, NaN where none was found (the symmetric cut stays).
-    """
-    s_c = np.array([cords[i].crossing_s[k] for i, k in zip(ii.tolist(), ks.tolist(), strict=True)])
-    out = np.full((ii.size, 2, 2), np.nan)
-    per_row = np.ndim(clearance) > 0
-    widest = float(np.max(clearance)) if per_row else float(clearance)
-    spacing = width / 64  # over-line sampling: distance error ≤ spacing²/(8·clearance)
-    todo = np.arange(ii.size)
-    for reach in _reaches(widest, width):
-        if todo.size == 0:
-            break
-        span = reach + width
-        n_line = int(np.ceil(2 * span / spacing)) + 1
-        t = np.linspace(s_o[todo] - span, s_o[todo] + span, n_line, axis=1)
-        line = _by_cord(js[todo], lambda j, tt: index[j].point_at(tt), t)  # (m, n_line, 2)
-        lift = 16.0 * (2 * span + widest + 1.0)  # farther than any two points of a crossing
-        c_todo = np.asarray(clearance)[todo] if per_row else clearance
-        height = lift * np.arange(todo.size, dtype=np.float64)
-        tree = cKDTree(
-            np.concatenate([line.reshape(-1, 2), np.repeat(height, n_line)[:, None]], axis=1),
-            balanced_tree=False,  # faster to build; the nearest distances are the same
-            compact_nodes=False,
-        )
-        for side, name in enumerate(_SIDES):
-            u, xy, owner = _windows(ii[todo], s_c[todo], reach, bands, name)
-            d, _ = tree.query(np.concatenate([xy, height[owner][:, None]], axis=1))
-            for direction in (0, 1):
-                missing = np.isnan(out[todo, side, direction])
-                found = _first_clear_many(
-                    u, d, owner, s_c[todo], c_todo, before=direction == 0, rows=todo.size
-                )
-                fill = missing & ~np.isnan(found)
-                out[todo[fill], side, direction] = found[fill]
-        todo = todo[np.any(np.isnan(out[todo]), axis=(1, 2))]
-    return out
-
-
-def _windows(
-    ii: np.ndarray, s_c: np.ndarray, reach: float, bands: Sequence[Band], side: str
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``Band.window(side, s_c - reach, s_c + reach)`` of every row, concatenated.
-
-    Returns:
-        ``(u, xy, owner)``: arc lengths, points and the row each belongs to.
-    """
-    us, xys, owners = [], [], []
-    for i in np.unique(ii).tolist():
-        rows = np.flatnonzero(ii == i)
-        band = bands[i]
-        u, xy = band._periodic(side)
-        a, b = s_c[rows] - reach, s_c[rows] + reach
-        shift = np.floor(a / band.length) * band.length if band.closed else np.zeros_like(a)
-        lo = np.searchsorted(u, a - shift, side="left")
-        hi = np.searchsorted(u, b - shift, side="right")
-        count = np.maximum(hi - lo, 0)
-        at = ranges(lo, count)
-        owner = np.repeat(rows, count)
-        us.append(u[at] + np.repeat(shift, count))
-        xys.append(xy[at])
-        owners.append(owner)
-    u, xy, owner = np.concatenate(us), np.concatenate(xys), np.concatenate(owners)
-    order = np.argsort(owner, kind="stable")  # rows in order, each in arc-length order
-    return u[order], xy[order], owner[order]
-
-
-def _first_clear_many(
-    u: np.ndarray,
-    d: np.ndarray,
-    owner: np.ndarray,
-    s_c: np.ndarray,
-    clearance: float | np.ndarray,
-    before: bool,
-    rows: int,
-) -> np.ndarray:
-    """:func:`_first_clear` of every row (grouped by ``owner``, ``u`` ascending); NaN for None.
-
-    ``clearance`` is one value or one per row.
-    """
-    c = np.broadcast_to(np.asarray(clearance, dtype=np.float64), (rows,))
-    side = u <= s_c[owner] if before else u >= s_c[owner]
-    idx = np.flatnonzero(side)
-    if before:  # walking away from s_c: each row's samples reversed
-        idx = idx[np.lexsort((-u[idx], owner[idx]))]
-    uu, dd, oo = u[idx], d[idx], owner[idx]
-    out = np.full(rows, np.nan)
-    if idx.size == 0:
-        return out
-    count = np.bincount(oo, minlength=rows)
-    start = np.cumsum(count) - count
-    position = np.arange(idx.size) - start[oo]
-    clear = dd >= c[oo]
-    first_clear = np.full(rows, np.iinfo(np.int64).max)
-    np.minimum.at(first_clear, oo[clear], position[clear])
-    has = (count >= 2) & (first_clear < count)
-    has[has] &= dd[start[has]] < c[has]
-    r = np.flatnonzero(has)
-    q = start[r] + first_clear[r]
-    f = (c[r] - dd[q - 1]) / (dd[q] - dd[q - 1])
-    out[r] = np.abs(uu[q - 1] + f * (uu[q] - uu[q - 1]) - s_c[r])
-    return out
-
-
-def _first_clear(
-    u: np.ndarray, d: np.ndarray, s_c: float, clearance: float, before: bool
-) -> float | None:
-    """Offset from ``s_c`` to where ``d`` first reaches ``clearance``, walking away from it."""
-    side = u <= s_c if before else u >= s_c
-    uu, dd = u[side], d[side]
-    if before:
-        uu, dd = uu[::-1], dd[::-1]
-    if uu.size < 2 or dd[0] >= clearance:
-        return None
-    clear = np.flatnonzero(dd >= clearance)
-    if clear.size == 0:
-        return None
-    q = clear[0]
-    f = (clearance - dd[q - 1]) / (dd[q] - dd[q - 1])
-    return float(abs(uu[q - 1] + f * (uu[q] - uu[q - 1]) - s_c))
-
-
 def split_pieces(
     cord: CordInput,
     cut_half_length: float,
@@ -511,7 +151,7 @@ def split_pieces(
         cut_half_length: half the arc length removed around each below crossing
             when ``cuts`` is not given.
         overlap: arc length by which adjacent pieces overlap.
-        cuts: (m, 2, 2) per-edge cut offsets, from :func:`occlusion_cuts`.
+        cuts: (m, 2, 2) per-edge cut offsets, from :func:`engine.render.occlusion.occlusion_cuts`.
 
     Returns:
         One :class:`Piece` per crossing (ordered by ``crossing``), or a single

@@ -5,7 +5,7 @@ A cord is drawn as nested filled bands: the outline band of half-width
 so the rim left visible at each side is the outline, centred on the parallel
 curves at ±w/2. Each of the four offset curves is cut on its own where it
 comes within ``cut_half_length`` of the over-cord's centre line
-(:func:`engine.render.pieces.occlusion_cuts`), and both bands end on the gap
+(:func:`engine.render.occlusion.occlusion_cuts`), and both bands end on the gap
 boundary, the parallel curve of the over-cord at that distance
 (:func:`engine.render.cut_ends.cut_boundary`), so there is no line across a
 cut end and no corner of either band pokes into the gap.
@@ -41,7 +41,8 @@ from .depth import depth_cue, line_weight, smootherstep
 from .inflate import Band, Edge, inflate
 from .lookup import index_curves
 from .noise import CLIP, cord_noise, jitter_curve
-from .pieces import CordInput, Span, occlusion_cuts, over_strands
+from .occlusion import occlusion_cuts, over_strands
+from .pieces import CordInput, Span
 from .style import RenderStyle
 from .tips import sharpen_tips
 

@@ -29,7 +29,8 @@ import numpy as np
 from engine.elements.frame import curve_frame
 
 from .lookup import index_curves
-from .pieces import CordInput, over_strands
+from .occlusion import over_strands
+from .pieces import CordInput
 from .runs import Run, local_clearances, profiles
 from .style import RenderStyle
 

@@ -633,7 +633,7 @@ def test_batch_cut_ends_are_the_traced_gap_boundary(scene):
 def test_straight_crossing_closed_form_matches_the_search(angle):
     """At a crossing of straight strands the closed-form cut is what the search finds."""
     from engine.render.lookup import index_curves
-    from engine.render.pieces import _searched_cuts, _straight_cuts
+    from engine.render.occlusion import _searched_cuts, _straight_cuts
 
     def straight(direction: np.ndarray) -> SampledCurve:  # through (2, 2), κ = 0 exactly
         s = np.linspace(0.0, 4.0, 401)
