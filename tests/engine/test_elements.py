@@ -33,7 +33,7 @@ from engine.elements import (
 from engine.elements.frame import curve_frame
 from engine.elements.lines import Line, line_from_dict, line_to_dict
 from engine.elements.render import outline_loops, s_curve, straight_curve
-from engine.elements.svg_import import parse_path
+from engine.elements.svg_path import parse_path
 from engine.errors import CelticError, GeometryError
 from engine.grid import Grid
 from engine.tracer import trace
