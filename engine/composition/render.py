@@ -37,6 +37,7 @@ from engine.render.png import MAX_PNG_WIDTH
 from schemas.composition import CompositionGenotype
 
 from .build import Composition, build_composition
+from .order import PaintOrder, over_pieces, paint_order
 from .pieces import PIECE_OVERLAP, Line, PieceGeometry, half_width, strand_halo, strand_pieces
 
 __all__ = [
@@ -158,44 +159,36 @@ def _piece_paths(comp: Composition, piece: PieceGeometry) -> list[str]:
 def _filled(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]]) -> str:
     st = comp.genotype.style
     view = _bounds(pieces, st.margin)
+    order = paint_order(comp, pieces)
+    covers = {e.over for e in order.edges}
     out = _head(view)
     out.append(f'<rect class="background" x="{_f(view[0])}" y="{_f(view[1])}" '
                f'width="{_f(view[2])}" height="{_f(view[3])}" fill="{st.background}"/>')
     out.append('<g class="pass below">')
-    for row in pieces:
-        for p in row:
-            if p.state != "above":
-                out.extend(_piece_paths(comp, p))
-    out.append("</g>")
-    out.append('<g class="pass above">')
-    for row in pieces:
-        for p in row:
-            if p.state == "above":
-                d = _region_d(p.halo)
-                if d:
-                    out.append(f'<path class="halo" fill="{st.background}" '
-                               f'fill-rule="evenodd" d="{d}"/>')
-                out.extend(_piece_paths(comp, p))
+    below = True
+    for pid in order.order:
+        p = pieces[pid[0]][pid[1]]
+        haloed = p.state == "above" or pid in covers
+        if haloed and below:
+            out.append("</g>")
+            out.append('<g class="pass above">')
+            below = False
+        if haloed:
+            d = _region_d(p.halo)
+            if d:
+                out.append(f'<path class="halo" fill="{st.background}" '
+                           f'fill-rule="evenodd" d="{d}"/>')
+        out.extend(_piece_paths(comp, p))
+    if below:
+        out.append("</g>")
+        out.append('<g class="pass above">')
     out.append("</g>")
     out.append("</svg>")
     return "\n".join(out) + "\n"
 
 
-def _over_pieces(comp: Composition) -> dict[tuple[int, int], tuple[int, int]]:
-    """(strand, crossing index) of every below pass → (strand, crossing index) over it."""
-    sol = comp.knot.solution
-    pc, pi = sol.pass_curve.tolist(), sol.pass_intersection.tolist()
-    start = sol.curve_start.tolist()
-    passes: dict[int, list[tuple[int, int]]] = {}
-    for p, (c, i) in enumerate(zip(pc, pi, strict=True)):
-        passes.setdefault(i, []).append((c, p - start[c]))
-    out = {}
-    for p, (c, i) in enumerate(zip(pc, pi, strict=True)):
-        if not sol.above[p]:
-            me = (c, p - start[c])
-            other = next(q for q in passes[i] if q != me)
-            out[me] = other
-    return out
+#: Kept for callers of the old private name.
+_over_pieces = over_pieces
 
 
 def _mask_interval(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]],
@@ -230,20 +223,26 @@ def _mask_interval(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]],
 
 
 def cut_lines(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]], *,
-              outline_width: float, gap: float,
+              outline_width: float, gap: float, order: PaintOrder | None = None,
               ) -> list[list[tuple[int, Line, BaseGeometry]]]:
     """Per strand: every line of every piece and what is left of it once hidden parts are cut.
 
     A strand's lines are cut by the halo of the over-strand at each of its below
     crossings (over the over-piece's interval, widened where it is short: see
     :func:`_mask_interval`), except a piece's lines by its own halo (a strand
-    passing over itself).
+    passing over itself) and the lines of a piece the paint order puts over
+    that over-piece. A piece under others where outlines overlap without a
+    crossing (:mod:`.order`) is cut by their halos too, consecutive
+    over-pieces of one strand taken as one stretch so no sliver is left
+    between them.
 
     Returns:
         Per strand, ``(piece index, line, visible)`` with ``line`` the piece's
         part of a source line and ``visible`` a (multi)line string.
     """
-    over = _over_pieces(comp)
+    over = over_pieces(comp)
+    if order is None:
+        order = paint_order(comp, pieces)
     out = []
     for si, row in enumerate(pieces):
         reach = half_width(comp.strands[si]) + outline_width + gap
@@ -255,10 +254,13 @@ def cut_lines(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]], *,
             # the over-piece's ends, so the mask must not reach past them.
             lo, hi = _mask_interval(comp, pieces, (oj, ok), 0.0 if oj == si else reach)
             halo = strand_halo(comp.strands[oj], lo, hi, outline_width=outline_width, gap=gap)
-            masks.append((pieces[oj][ok], halo))
+            masks.append(((oj, ok), halo))
         kept = []
         for pi, piece in enumerate(row):
-            cut = [m for owner, m in masks if owner is not piece and not m.is_empty]
+            me = (si, pi)
+            cut = [m for owner, m in masks
+                   if owner != me and not order.is_over(me, owner) and not m.is_empty]
+            cut.extend(_overlap_masks(comp, pieces, order, me, outline_width, gap))
             mask = shapely.union_all(cut) if cut else None
             for ln in piece.lines:
                 xy = np.vstack([ln.xy, ln.xy[:1]]) if ln.closed else ln.xy
@@ -269,6 +271,31 @@ def cut_lines(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]], *,
                     geom = geom.difference(mask)
                 kept.append((pi, ln, geom))
         out.append(kept)
+    return out
+
+
+def _overlap_masks(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]],
+                   order: PaintOrder, me: tuple[int, int], outline_width: float,
+                   gap: float) -> list[BaseGeometry]:
+    """Halos of the pieces over ``me`` by an overlap edge, one per stretch of a strand."""
+    by_strand: dict[int, list[int]] = {}
+    for e in order.edges:
+        if e.under == me and e.reason != "crossing":
+            by_strand.setdefault(e.over[0], []).append(e.over[1])
+    out = []
+    for j in sorted(by_strand):
+        ks = sorted(set(by_strand[j]))
+        runs = [[ks[0]]]
+        for k in ks[1:]:
+            if k == runs[-1][-1] + 1:
+                runs[-1].append(k)
+            else:
+                runs.append([k])
+        for run in runs:
+            a, b = pieces[j][run[0]].a, pieces[j][run[-1]].b
+            halo = strand_halo(comp.strands[j], a, b, outline_width=outline_width, gap=gap)
+            if not halo.is_empty:
+                out.append(halo)
     return out
 
 

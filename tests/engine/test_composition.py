@@ -18,6 +18,7 @@ from engine.composition import (
     render_composition_svg,
     strand_pieces,
 )
+from engine.composition.order import paint_order
 from engine.composition.render import _over_pieces
 from engine.elements import builtin_form
 from engine.elements.form import form_to_dict
@@ -115,6 +116,7 @@ def test_lines_output_has_no_fills_and_cuts_hidden_lines():
     pieces = strand_pieces(comp, outline_width=0.04, gap=0.08)
     kept = cut_lines(comp, pieces, outline_width=0.04, gap=0.08)
     over = _over_pieces(comp)
+    order = paint_order(comp, pieces)
     checked = 0
     for (si, k), (oj, ok) in over.items():
         outline = pieces[oj][ok].outline
@@ -123,6 +125,8 @@ def test_lines_output_has_no_fills_and_cuts_hidden_lines():
         for pi, _, geom in kept[si]:
             if (si, pi) == (oj, ok):
                 continue  # the over-piece's own lines (a snake passing over itself)
+            if order.is_over((si, pi), (oj, ok)):
+                continue  # a neighbour the overlap rule puts over the over-piece
             vis = geom.intersection(near)
             if vis.is_empty:
                 continue

@@ -1,0 +1,405 @@
+"""Which piece hides which where outlines overlap without their centre lines crossing.
+
+The solver decides over/under only where centre lines cross. Bodies also
+overlap where they do not cross: a serpent's wide head laid across another's
+body, two coils lying side by side closer than their width, a shallow crossing
+whose overlap runs on past the halfway point into the neighbouring pieces.
+Without a rule these paint in arbitrary order and one is sliced by the other's
+halo. This module finds every such overlap and orders it.
+
+**Interaction.** Two pieces interact where the halo of one meets the outline
+of the other (an STRtree over the halos proposes the pairs; shapely measures
+the region). Neighbouring pieces of one strand never interact (they join);
+the two pieces of a crossing are ordered by the crossing.
+
+**Zones.** Interacting pairs of the same two strands whose regions touch form
+one *zone*, decided once, so a body lying over another is over it all along
+the overlap — not over for one piece and sliced under by the next.
+
+**The rule** (how a Celtic artist reads alternation): an alternating cord
+undulates in depth — up at every crossing it passes over, down at every one
+it passes under, level halfway between, where its state changes. So each
+strand has a *height* h(σ): +1 at its above crossings, −1 at its below
+crossings, linear between (0 halfway); beyond the last crossing of an open
+strand it levels out to 0 over half the strand's mean crossing spacing (a
+head or tail rests on the page); a strand without crossings lies at 0. Where
+pieces overlap, the higher cord is over:
+
+1. a zone that holds a crossing takes that crossing's order throughout
+   (a shallow crossing's long overlap stays one crossing);
+2. where both strands are space curves whose depths z (DESIGN.md §2: +z
+   towards the viewer) differ by more than ``depth_tol`` on average over the
+   zone, the nearer is over;
+3. otherwise the strand with the greater area-weighted mean height over the
+   zone is over — a cord rising to an over-crossing lies over one sinking
+   into an under-crossing, so the overlap continues the local alternation of
+   both (above over below; of two above pieces the one nearer its crossing;
+   of two below pieces the one farther from its);
+4. ties (|Δh| < 0.05): a form over a band (a creature lies on the ribbon),
+   then the later element over the earlier, then the higher strand index;
+   within one strand the part farther along it (a form's head end) is over.
+
+**Painter's order.** The orders are edges "over → under" between pieces;
+crossing edges never form a cycle (an above piece only ever covers below
+pieces). Zone edges are added strongest first (|Δ| × area), each skipped if it
+would close a cycle (counted as ``dropped``). A topological sort that always
+takes the smallest (pass, strand, piece) available keeps the old two-pass
+order wherever no overlap edge says otherwise, so compositions without such
+overlaps draw byte for byte as before.
+"""
+
+from __future__ import annotations
+
+import heapq
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import shapely
+from scipy.spatial import cKDTree
+from shapely.geometry.base import BaseGeometry
+
+from .build import Composition
+from .pieces import PieceGeometry
+
+__all__ = ["Edge", "PaintOrder", "over_pieces", "paint_order", "strand_height"]
+
+#: Interaction regions smaller than this (cells²) are ignored.
+AREA_EPS = 1e-4
+#: Mean height differences below this are ties.
+HEIGHT_TIE = 0.05
+#: Spacing (cells) of the points an overlap's heights are averaged over.
+SPACING = 0.05
+#: Default tolerance of a depth difference (cells) before depth decides.
+DEPTH_TOL = 0.05
+
+PieceId = tuple[int, int]
+
+
+@dataclass(frozen=True)
+class Edge:
+    """``over`` is drawn over ``under`` (both (strand, piece index)).
+
+    ``reason``: ``"crossing"``, ``"zone"`` (a zone holding a crossing), ``"depth"``,
+    ``"height"`` or ``"tie"``; ``strength`` orders the zone edges (|Δ| × area).
+    """
+
+    over: PieceId
+    under: PieceId
+    reason: str
+    strength: float = float("inf")
+
+
+@dataclass(frozen=True, eq=False)
+class PaintOrder:
+    """The pieces in painting order and the over/under edges that fix it."""
+
+    order: tuple[PieceId, ...]
+    edges: tuple[Edge, ...]
+    dropped: tuple[Edge, ...]
+    over: dict[PieceId, tuple[PieceId, ...]] = field(default_factory=dict)
+
+    def covers(self, piece: PieceId) -> bool:
+        """Whether ``piece`` is drawn over anything (and so needs its halo)."""
+        return any(e.over == piece for e in self.edges)
+
+    def is_over(self, a: PieceId, b: PieceId) -> bool:
+        """Whether an edge puts ``a`` directly over ``b``."""
+        return a in self.over.get(b, ())
+
+    def overlaps(self) -> list[Edge]:
+        """The edges that do not come from a crossing."""
+        return [e for e in self.edges if e.reason != "crossing"]
+
+
+def over_pieces(comp: Composition) -> dict[PieceId, PieceId]:
+    """(strand, crossing index) of every below pass → (strand, crossing index) over it."""
+    sol = comp.knot.solution
+    pc, pi = sol.pass_curve.tolist(), sol.pass_intersection.tolist()
+    start = sol.curve_start.tolist()
+    passes: dict[int, list[PieceId]] = {}
+    for p, (c, i) in enumerate(zip(pc, pi, strict=True)):
+        passes.setdefault(i, []).append((c, p - start[c]))
+    out = {}
+    for p, (c, i) in enumerate(zip(pc, pi, strict=True)):
+        if not sol.above[p]:
+            me = (c, p - start[c])
+            out[me] = next(q for q in passes[i] if q != me)
+    return out
+
+
+def strand_height(comp: Composition, strand: int, sigma: np.ndarray) -> np.ndarray:
+    """h(σ) of the module docstring: +1 over, −1 under, linear between, level at the ends."""
+    sigma = np.asarray(sigma, dtype=np.float64)
+    cs = comp.crossing_s(strand)
+    if cs.size == 0:
+        return np.zeros(sigma.shape)
+    v = np.where(comp.states(strand), 1.0, -1.0)
+    curve = comp.strands[strand].curve
+    length = curve.length
+    if curve.closed:
+        xs = np.concatenate([cs[-1:] - length, cs, cs[:1] + length])
+        vs = np.concatenate([v[-1:], v, v[:1]])
+        return np.interp(np.mod(sigma, length), xs, vs)
+    half = 0.5 * float(np.mean(np.diff(cs))) if cs.size > 1 else 0.5
+    h = np.interp(sigma, cs, v)
+    before = np.clip(1.0 - (cs[0] - sigma) / half, 0.0, 1.0)
+    after = np.clip(1.0 - (sigma - cs[-1]) / half, 0.0, 1.0)
+    return np.where(sigma < cs[0], v[0] * before, np.where(sigma > cs[-1], v[-1] * after, h))
+
+
+def _depth_at(comp: Composition, strand: int, sigma: np.ndarray) -> float | None:
+    """Mean depth z of ``strand`` at ``sigma``; None for a plane curve."""
+    curve = comp.strands[strand].curve
+    if curve.depth is None:
+        return None
+    if curve.closed:
+        grid = np.append(curve.s, curve.length)
+        z = np.append(curve.depth, curve.depth[0])
+        return float(np.mean(np.interp(np.mod(sigma, curve.length), grid, z)))
+    return float(np.mean(np.interp(sigma, curve.s, curve.depth)))
+
+
+def _sigmas_near(comp: Composition, piece: PieceGeometry, points: np.ndarray) -> np.ndarray:
+    """σ of the centre-line samples of ``piece``'s interval nearest each of ``points``."""
+    curve = comp.strands[piece.strand].curve
+    s = curve.s
+    if curve.closed:
+        s = np.mod(s - piece.a, curve.length) + piece.a
+        inside = s <= piece.b
+    else:
+        inside = (s >= piece.a) & (s <= piece.b)
+    if not inside.any():
+        return np.full(len(points), 0.5 * (piece.a + piece.b))
+    _, idx = cKDTree(curve.xy[inside]).query(points)
+    return s[inside][idx]
+
+
+def _region_points(region: BaseGeometry, fallback: BaseGeometry) -> np.ndarray:
+    """Points spread over the boundary of ``region`` (every :data:`SPACING`)."""
+    geom = region if not region.is_empty else fallback
+    pts = shapely.get_coordinates(shapely.segmentize(geom.boundary, SPACING))
+    if len(pts) == 0:
+        pts = np.asarray(geom.representative_point().coords)
+    return pts
+
+
+def _adjacent(comp: Composition, a: PieceId, b: PieceId, counts: Sequence[int]) -> bool:
+    if a[0] != b[0]:
+        return False
+    n = counts[a[0]]
+    gap = abs(a[1] - b[1])
+    if comp.strands[a[0]].curve.closed:
+        gap = min(gap, n - gap)
+    return gap <= 1
+
+
+@dataclass
+class _Pair:
+    p: PieceId  # lower (strand, piece)
+    q: PieceId
+    region: BaseGeometry
+    area: float
+    sp_all: np.ndarray  # σ on p's strand nearest points of the region
+    sq_all: np.ndarray
+    crossing: PieceId | None = None  # the over piece, for a crossing pair
+
+    @property
+    def sp(self) -> float:
+        return float(np.mean(self.sp_all))
+
+    @property
+    def sq(self) -> float:
+        return float(np.mean(self.sq_all))
+
+
+def _pairs(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]],
+           crossing_over: dict[frozenset, PieceId]) -> list[_Pair]:
+    flat = [p for row in pieces for p in row]
+    ids = [(p.strand, k) for row in pieces for k, p in enumerate(row)]
+    counts = [len(row) for row in pieces]
+    tree = shapely.STRtree([p.halo for p in flat])
+    left, right = tree.query([p.outline for p in flat], predicate="intersects")
+    seen = set()
+    out = []
+    for u, v in zip(left.tolist(), right.tolist(), strict=True):
+        if u == v:
+            continue
+        key = (min(u, v), max(u, v))
+        if key in seen:
+            continue
+        seen.add(key)
+        a, b = ids[key[0]], ids[key[1]]
+        over = crossing_over.get(frozenset((a, b)))
+        if over is None and _adjacent(comp, a, b, counts):
+            continue
+        pa, pb = flat[key[0]], flat[key[1]]
+        region = shapely.union(pa.halo.intersection(pb.outline), pb.halo.intersection(pa.outline))
+        area = float(region.area)
+        if area < AREA_EPS and over is None:
+            continue
+        pts = _region_points(region, pa.outline.intersection(pb.outline))
+        out.append(_Pair(a, b, region, area, _sigmas_near(comp, pa, pts),
+                         _sigmas_near(comp, pb, pts), over))
+    return out
+
+
+def _zones(pairs: Sequence[_Pair]) -> list[list[int]]:
+    """Indices of pairs grouped: same two strands, regions touching."""
+    parent = list(range(len(pairs)))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    by_strands: dict[tuple[int, int], list[int]] = {}
+    for i, pr in enumerate(pairs):
+        by_strands.setdefault((pr.p[0], pr.q[0]), []).append(i)
+    for group in by_strands.values():
+        if len(group) < 2:
+            continue
+        regions = [pairs[i].region.buffer(1e-6) for i in group]
+        tree = shapely.STRtree(regions)
+        left, right = tree.query(regions, predicate="intersects")
+        for u, v in zip(left.tolist(), right.tolist(), strict=True):
+            ru, rv = find(group[u]), find(group[v])
+            if ru != rv:
+                parent[max(ru, rv)] = min(ru, rv)
+    zones: dict[int, list[int]] = {}
+    for i in range(len(pairs)):
+        zones.setdefault(find(i), []).append(i)
+    return [zones[k] for k in sorted(zones)]
+
+
+def _sigma_distance(pr: _Pair, cp: _Pair) -> float:
+    """How far apart along their strands two pairs of the same two strands lie."""
+    straight = abs(pr.sp - cp.sp) + abs(pr.sq - cp.sq)
+    if pr.p[0] != pr.q[0]:
+        return straight
+    return min(straight, abs(pr.sp - cp.sq) + abs(pr.sq - cp.sp))
+
+
+def _tie_over_p(comp: Composition, pr: _Pair) -> bool:
+    """Rule 4: whether p is over q in a tie."""
+    a, b = comp.strands[pr.p[0]], comp.strands[pr.q[0]]
+    if a.kind != b.kind:
+        return a.kind == "form"
+    if pr.p[0] != pr.q[0]:
+        return (a.element, pr.p[0]) > (b.element, pr.q[0])
+    return pr.sp > pr.sq
+
+
+def _decide(comp: Composition, pairs: Sequence[_Pair], zone: Sequence[int],
+            depth_tol: float) -> list[Edge]:
+    crossings = [i for i in zone if pairs[i].crossing is not None]
+    rest = [i for i in zone if pairs[i].crossing is None]
+    out = []
+    for i in crossings:
+        pr = pairs[i]
+        under = pr.q if pr.crossing == pr.p else pr.p
+        out.append(Edge(pr.crossing, under, "crossing"))
+    if not rest:
+        return out
+    if crossings:
+        for i in rest:
+            pr = pairs[i]
+            near = min(crossings, key=lambda c: (_sigma_distance(pr, pairs[c]),
+                                                 pairs[c].region.distance(pr.region), c))
+            cp = pairs[near]
+            if pr.p[0] != pr.q[0]:
+                p_over = cp.crossing[0] == pr.p[0]  # type: ignore[index]
+            else:
+                o_s = cp.sp if cp.crossing == cp.p else cp.sq
+                u_s = cp.sq if cp.crossing == cp.p else cp.sp
+                p_over = abs(pr.sp - o_s) + abs(pr.sq - u_s) <= abs(pr.sp - u_s) + abs(pr.sq - o_s)
+            over, under = (pr.p, pr.q) if p_over else (pr.q, pr.p)
+            out.append(Edge(over, under, "zone", 1e6 + pairs[i].area))
+        return out
+    area = np.array([pairs[i].area for i in rest])
+    weight = area / max(float(area.sum()), 1e-12)
+    zp = [_depth_at(comp, pairs[i].p[0], pairs[i].sp_all) for i in rest]
+    zq = [_depth_at(comp, pairs[i].q[0], pairs[i].sq_all) for i in rest]
+    reason, diff = "tie", 0.0
+    if all(z is not None for z in zp + zq):
+        dz = float(np.dot(weight, np.array(zp, dtype=float) - np.array(zq, dtype=float)))
+        if abs(dz) > depth_tol:
+            reason, diff = "depth", dz
+    if reason == "tie":
+        hp = np.array([strand_height(comp, pairs[i].p[0], pairs[i].sp_all).mean() for i in rest])
+        hq = np.array([strand_height(comp, pairs[i].q[0], pairs[i].sq_all).mean() for i in rest])
+        dh = float(np.dot(weight, hp - hq))
+        if abs(dh) >= HEIGHT_TIE:
+            reason, diff = "height", dh
+    if reason == "tie":
+        p_over = _tie_over_p(comp, pairs[rest[0]])
+    else:
+        p_over = diff > 0
+    strength = (abs(diff) if reason != "tie" else 0.0) * float(area.sum())
+    for i in rest:
+        pr = pairs[i]
+        over, under = (pr.p, pr.q) if p_over else (pr.q, pr.p)
+        out.append(Edge(over, under, reason, strength))
+    return out
+
+
+def _reaches(succ: dict[PieceId, set[PieceId]], start: PieceId, goal: PieceId) -> bool:
+    stack, seen = [start], {start}
+    while stack:
+        v = stack.pop()
+        if v == goal:
+            return True
+        for w in succ.get(v, ()):
+            if w not in seen:
+                seen.add(w)
+                stack.append(w)
+    return False
+
+
+def paint_order(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]], *,
+                depth_tol: float = DEPTH_TOL) -> PaintOrder:
+    """Every piece's place in the painter's order, overlaps without crossings ordered.
+
+    See the module docstring for the rule.
+    """
+    crossing_over = {frozenset((under, over)): over for under, over in over_pieces(comp).items()}
+    pairs = _pairs(comp, pieces, crossing_over)
+    found = {frozenset((pr.p, pr.q)) for pr in pairs}
+    edges: list[Edge] = [Edge(over, under, "crossing") for key, over in crossing_over.items()
+                         if key not in found for under in key if under != over]
+    for zone in _zones(pairs):
+        edges.extend(_decide(comp, pairs, zone, depth_tol))
+    edges.sort(key=lambda e: (e.reason != "crossing", -e.strength, e.over, e.under))
+    # under → over: "must be drawn before" successors.
+    succ: dict[PieceId, set[PieceId]] = {}
+    kept, dropped = [], []
+    for e in edges:
+        if e.reason != "crossing" and _reaches(succ, e.over, e.under):
+            dropped.append(e)
+            continue
+        succ.setdefault(e.under, set()).add(e.over)
+        kept.append(e)
+    indeg: dict[PieceId, int] = {}
+    for e in kept:
+        indeg[e.over] = indeg.get(e.over, 0) + 1
+
+    def key(pid: PieceId) -> tuple[int, int, int]:
+        return (int(pieces[pid[0]][pid[1]].state == "above"), pid[0], pid[1])
+
+    ready = [key(pid) for pid in ((s, k) for s, row in enumerate(pieces)
+                                  for k in range(len(row))) if indeg.get(pid, 0) == 0]
+    heapq.heapify(ready)
+    order = []
+    while ready:
+        _, s, k = heapq.heappop(ready)
+        order.append((s, k))
+        for w in sorted(succ.get((s, k), ())):
+            indeg[w] -= 1
+            if indeg[w] == 0:
+                heapq.heappush(ready, key(w))
+    over: dict[PieceId, list[PieceId]] = {}
+    for e in kept:
+        over.setdefault(e.under, []).append(e.over)
+    return PaintOrder(tuple(order), tuple(kept), tuple(dropped),
+                      {k: tuple(sorted(v)) for k, v in over.items()})
