@@ -7,6 +7,19 @@ crossings are solved to alternate along every curve — open curves included —
 (:func:`engine.crossings.solve_crossings`, raising
 :class:`engine.errors.CrossingConflict` for an impossible tangle), and the
 curves are inflated and drawn with real gaps (:mod:`engine.render`).
+
+**Depth.** Space curves (a curvature guide with torsion, a spline with z)
+carry a depth z per sample, +z towards the viewer (DESIGN.md §2,
+``SampledCurve.depth``). Where both strands of a crossing have a depth and
+they differ by more than ``depth_tol``, the nearer strand goes over
+(:func:`solve_with_depth`): depth wins there, alternation decides the rest.
+The alternating solution is solved first as usual; each connected group of
+curves (whose states can only flip together) is then flipped if that makes
+more of its depth-decided crossings agree with the depth; the crossings that
+still disagree are set by depth, so alternation breaks only there. When the
+crossings have no alternating solution at all, the depth-decided crossings
+are taken out of the alternation and the rest solved alone. ``flip`` inverts
+the depth-decided states too (the knot seen from behind).
 """
 
 from __future__ import annotations
@@ -15,13 +28,20 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from engine.crossings import CrossingSolution, solve_crossings
 from engine.curves.sampled import SampledCurve
-from engine.intersect import Intersections, find_intersections, solver_input
+from engine.errors import CrossingConflict
+from engine.intersect import Intersections, SolverInput, find_intersections, solver_input
 from engine.render import CordInput, RenderStyle, render_svg
 
-__all__ = ["Interlace", "interlace", "interlace_svg"]
+__all__ = ["DEPTH_TOL", "Interlace", "crossing_depths", "interlace", "interlace_svg",
+           "solve_with_depth"]
+
+#: Depth difference (cells) above which depth, not alternation, decides a crossing.
+DEPTH_TOL = 0.05
 
 
 @dataclass(frozen=True, eq=False)
@@ -39,6 +59,8 @@ class Interlace:
     intersections: Intersections
     solution: CrossingSolution
     crossing_s: tuple[np.ndarray, ...]
+    #: how many crossings depth set against the alternating solution
+    depth_overrides: int = 0
 
     def cord_inputs(self) -> list[CordInput]:
         """The renderer's input: each curve with its crossings and states."""
@@ -54,10 +76,13 @@ class Interlace:
         return float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
 
 
-def interlace(curves: Sequence[SampledCurve], *, flip: bool = False) -> Interlace:
+def interlace(curves: Sequence[SampledCurve], *, flip: bool = False,
+              depth_tol: float = DEPTH_TOL) -> Interlace:
     """Find and solve the crossings of ``curves``.
 
-    Each curve's first pass is above unless ``flip``; the rest follows.
+    Each curve's first pass is above unless ``flip``; the rest follows. Where
+    two space curves cross at depths more than ``depth_tol`` apart, the nearer
+    is over (see the module docstring).
 
     Raises:
         CrossingConflict: when no alternating assignment exists (names the
@@ -66,9 +91,96 @@ def interlace(curves: Sequence[SampledCurve], *, flip: bool = False) -> Interlac
     curves = tuple(curves)
     found = find_intersections(curves)
     inputs = solver_input(found, curves)
+    solution, overrides = solve_with_depth(curves, found, inputs, flip=flip, tol=depth_tol)
+    return Interlace(curves, found, solution, tuple(inputs.crossing_s), overrides)
+
+
+def crossing_depths(curves: Sequence[SampledCurve], found: Intersections) -> np.ndarray:
+    """(m, 2) depth z of both passes of every intersection (NaN on a plane curve)."""
+    z = np.full((len(found), 2), np.nan)
+    for c, curve in enumerate(curves):
+        if curve.depth is None:
+            continue
+        grid, depth = curve.s, curve.depth
+        if curve.closed:
+            grid, depth = np.append(grid, curve.length), np.append(depth, depth[0])
+        for k in (0, 1):
+            at = found.curve[:, k] == c
+            z[at, k] = np.interp(found.s[at, k], grid, depth)
+    return z
+
+
+def solve_with_depth(curves: Sequence[SampledCurve], found: Intersections,
+                     inputs: SolverInput, *, flip: bool = False,
+                     tol: float = DEPTH_TOL) -> tuple[CrossingSolution, int]:
+    """Alternating states, with depth deciding where two depths differ by more than ``tol``.
+
+    Returns:
+        The solution and how many crossings depth set against alternation.
+
+    Raises:
+        CrossingConflict: when even without the depth-decided crossings the
+            rest has no alternating solution.
+    """
     first = [not flip] * len(curves)
-    solution = solve_crossings(inputs.sequences, inputs.closed, first_above=first)
-    return Interlace(curves, found, solution, tuple(inputs.crossing_s))
+    z = crossing_depths(curves, found)
+    dz = z[:, 0] - z[:, 1]
+    decisive = np.isfinite(dz) & (np.abs(dz) > tol)
+    want = (dz > 0) != flip  # pass 0 above
+    if not decisive.any():
+        return solve_crossings(inputs.sequences, inputs.closed, first_above=first), 0
+    try:
+        sol = solve_crossings(inputs.sequences, inputs.closed, first_above=first)
+    except CrossingConflict:
+        sol = _solve_without(inputs, decisive, first)
+        if sol is None:
+            raise
+    above = sol.above.copy()
+    # The first pass of an intersection met in pass order is its pass 0.
+    inter = sol.pass_intersection
+    order = np.argsort(inter, kind="stable")
+    p0, p1 = order[0::2], order[1::2]
+    ids = inter[p0]
+    dec = decisive[ids]
+    # Flip whole groups of curves (their states can only flip together) to agree.
+    n = len(curves)
+    cc = found.curve
+    graph = coo_matrix((np.ones(len(found)), (cc[:, 0], cc[:, 1])), shape=(n, n))
+    _, group = connected_components(graph, directed=False)
+    agree = above[p0] == want[ids]
+    score = np.zeros(group.max() + 1)
+    np.add.at(score, group[sol.pass_curve[p0][dec]], np.where(agree[dec], 1.0, -1.0))
+    flip_group = score < 0
+    above ^= flip_group[group[sol.pass_curve]]
+    wrong = dec & (above[p0] != want[ids])
+    above[p0[dec]] = want[ids[dec]]
+    above[p1[dec]] = ~want[ids[dec]]
+    fixed = CrossingSolution(sol.pass_curve, sol.pass_intersection, above, sol.curve_start,
+                             sol.curve_count)
+    return fixed, int(wrong.sum())
+
+
+def _solve_without(inputs: SolverInput, decisive: np.ndarray,
+                   first: list[bool]) -> CrossingSolution | None:
+    """The alternating solution of the crossings depth does not decide, as a full solution.
+
+    Depth-decided passes get a placeholder state (set by the caller).
+    """
+    rest = [[x for x in seq if not decisive[x]] for seq in inputs.sequences]
+    try:
+        part = solve_crossings(rest, inputs.closed, first_above=first)
+    except CrossingConflict:
+        return None
+    pc, pi, above = [], [], []
+    for c, seq in enumerate(inputs.sequences):
+        states = iter(part.curve_states(c).tolist())
+        for x in seq:
+            pc.append(c)
+            pi.append(x)
+            above.append(False if decisive[x] else next(states))
+    counts = np.array([len(s) for s in inputs.sequences], dtype=np.int64)
+    return CrossingSolution(np.array(pc, dtype=np.int64), np.array(pi, dtype=np.int64),
+                            np.array(above, dtype=bool), np.cumsum(counts) - counts, counts)
 
 
 def interlace_svg(knot: Interlace, style: RenderStyle) -> str:

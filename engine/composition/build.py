@@ -2,9 +2,11 @@
 
 The crossings of every strand — design cords, guide curves, the symmetry of
 every posed form, open curves included — are found and solved to alternate
-along every strand (:mod:`engine.intersect`, :func:`engine.crossings.solve_crossings`,
+along every strand (:mod:`engine.intersect`, :func:`engine.bands.solve_with_depth`,
 as :func:`engine.bands.interlace` does, less the touching of an open strand's
-ends). Where no alternating solution exists (the seed's tangle case)
+ends). Where two space curves (guides with depth z, forms posed on them)
+cross at depths more than a tolerance apart the nearer goes over and
+alternation decides the rest. Where no alternating solution exists (the seed's tangle case)
 :class:`engine.errors.CompositionConflict`
 names the elements and intersections in conflict.
 """
@@ -18,8 +20,7 @@ from typing import Any
 import numpy as np
 from pydantic import ValidationError
 
-from engine.bands import Interlace
-from engine.crossings import solve_crossings
+from engine.bands import Interlace, solve_with_depth
 from engine.curves.sampled import SampledCurve
 from engine.errors import CelticError, CompositionConflict, CrossingConflict
 from engine.intersect import Intersections, SolverInput, find_intersections, solver_input
@@ -95,11 +96,10 @@ def build_composition(genotype: Mapping[str, Any] | CompositionGenotype) -> Comp
     found = _crossings(curves)
     inputs = solver_input(found, curves)
     try:
-        solution = solve_crossings(inputs.sequences, inputs.closed,
-                                   first_above=[not genotype.flip] * len(curves))
+        solution, overrides = solve_with_depth(curves, found, inputs, flip=genotype.flip)
     except CrossingConflict as exc:
         raise _conflict(exc, strands, found, inputs) from None
-    knot = Interlace(tuple(curves), found, solution, tuple(inputs.crossing_s))
+    knot = Interlace(tuple(curves), found, solution, tuple(inputs.crossing_s), overrides)
     return Composition(genotype, strands, knot)
 
 

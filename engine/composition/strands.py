@@ -65,7 +65,7 @@ def curve_portion(curve: SampledCurve, s0: float, s1: float) -> SampledCurve:
     """The portion ``[s0, s1]`` of ``curve`` as an open curve, arc length from 0.
 
     A closed curve's arc length wraps (``s1 - s0`` at most its length). The
-    portion is resampled at the curve's own spacing.
+    portion is resampled at the curve's own spacing; a space curve keeps its depth.
 
     Raises:
         GeometryError: if the portion is empty or leaves an open curve.
@@ -92,8 +92,12 @@ def curve_portion(curve: SampledCurve, s0: float, s1: float) -> SampledCurve:
         sk = np.mod(sig - curve.s[0], curve.length) + curve.s[0]
     else:
         sk = sig
+    depth = None
+    if curve.depth is not None:
+        z = np.append(curve.depth, curve.depth[0]) if curve.closed else curve.depth
+        depth = np.interp(sk, grid, z)
     return SampledCurve(s=sig - s0, xy=xy, tangent=tan, kappa=np.interp(sk, grid, kap),
-                        closed=False, length=float(s1 - s0))
+                        closed=False, length=float(s1 - s0), depth=depth)
 
 
 def _where(i: int, exc: CelticError) -> CelticError:
