@@ -71,6 +71,8 @@ class Layout:
         from_doc: reads a genome from a document of this shape (default: each path).
         repair: restores rules between genes, in place on a decoded document.
         signature: what documents of this shape share (checked by :meth:`encode`).
+        normalize: the kind's canonical form of a document (defaults filled in), applied
+            before encoding so stored documents that omit defaults still fit.
     """
 
     template: dict[str, Any]
@@ -79,6 +81,7 @@ class Layout:
     from_doc: Callable[[Layout, dict[str, Any]], list[float]] | None = None
     repair: Callable[[dict[str, Any]], None] | None = None
     signature: Callable[[dict[str, Any]], Any] = field(default=lambda doc: None)
+    normalize: Callable[[dict[str, Any]], dict[str, Any]] = field(default=lambda doc: doc)
 
     def __post_init__(self) -> None:
         if not self.genes:
@@ -104,6 +107,10 @@ class Layout:
 
     def encode(self, doc: dict[str, Any]) -> list[float]:
         """The genome of ``doc``. Raises :class:`GenomeError` when its shape differs."""
+        try:
+            doc = self.normalize(doc)
+        except ValueError as exc:  # a pydantic ValidationError
+            raise GenomeError(f"not a valid document: {str(exc).splitlines()[0]}") from exc
         if self.signature(doc) != self.signature(self.template):
             raise GenomeError(f"the document's shape {self.signature(doc)} differs from the "
                               f"job's {self.signature(self.template)}")

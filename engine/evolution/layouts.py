@@ -21,13 +21,31 @@ import copy
 from collections.abc import Sequence
 from typing import Any
 
+from schemas.composition import CompositionGenotype
+from schemas.design import DesignGenotype
 from schemas.evolution import Init
-from schemas.guide import MAX_CURVATURE, MAX_GUIDE_LENGTH
+from schemas.form import FormGenotype
+from schemas.guide import MAX_CURVATURE, MAX_GUIDE_LENGTH, GuideCurveGenotype
+from schemas.sleeve import SleeveGenotype
 from schemas.style import Style
 
 from .genome import Gene, GenomeError, Layout, Path, get_path
 
-__all__ = ["design_layout", "layout_for", "internal_sites"]
+__all__ = ["design_layout", "internal_sites", "layout_for", "normalizer"]
+
+_SCHEMAS = {"designs": DesignGenotype, "guide-curves": GuideCurveGenotype,
+            "sleeves": SleeveGenotype, "forms": FormGenotype,
+            "compositions": CompositionGenotype}
+
+
+def normalizer(kind: str):
+    """The kind's canonical form of a document: validated, defaults filled in, None dropped."""
+    schema = _SCHEMAS[kind]
+
+    def normalize(doc: dict[str, Any]) -> dict[str, Any]:
+        return schema.model_validate(doc).model_dump(mode="json", exclude_none=True)
+
+    return normalize
 
 #: Style genes a designs job evolves unless ``init.style`` fixes them: (low, high).
 STYLE_RANGES = {"cord_width": (0.2, 0.42), "gap": (0.04, 0.14)}
@@ -60,7 +78,7 @@ def design_layout(init: Init, template: dict[str, Any] | None = None) -> Layout:
                              "breaks": list(grid.get("breaks", []))},
                     "style": Style(**style).model_dump(mode="json", exclude_none=True),
                     "flip": False}
-    template = copy.deepcopy(template)
+    template = normalizer("designs")(template)
     w, h = template["grid"]["width"], template["grid"]["height"]
     sites = internal_sites(w, h)
     fixed = set((init.style or {}).keys())
@@ -123,7 +141,7 @@ def design_layout(init: Init, template: dict[str, Any] | None = None) -> Layout:
         st["cord_width"], st["gap"] = round(w_, 6), round(g_, 6)
 
     return Layout(template=template, genes=tuple(genes), to_doc=to_doc, from_doc=from_doc,
-                  repair=repair,
+                  repair=repair, normalize=normalizer("designs"),
                   signature=lambda d: (d["grid"]["width"], d["grid"]["height"]))
 
 
@@ -216,9 +234,14 @@ def layout_for(kind: str, init: Init, template: dict[str, Any] | None) -> Layout
     """The layout of a job: ``template`` is the first initial individual, or None."""
     if kind == "designs":
         return design_layout(init, template)
-    doc = copy.deepcopy(template if template is not None else init.template)
+    doc = template if template is not None else init.template
     if doc is None:
         raise GenomeError("init.template: give a template document or initial ids")
+    try:
+        doc = normalizer(kind)(doc)
+    except ValueError as exc:  # a pydantic ValidationError
+        raise GenomeError(f"init.template: not a valid {kind} document: "
+                          f"{str(exc).splitlines()[0]}") from exc
     if kind == "guide-curves":
         genes = _guide_genes(doc, init)
         repair = None
@@ -239,7 +262,8 @@ def layout_for(kind: str, init: Init, template: dict[str, Any] | None) -> Layout
     def shape(d: dict[str, Any]) -> Any:
         return _shape(d)
 
-    return Layout(template=doc, genes=tuple(genes), repair=repair, signature=shape)
+    return Layout(template=doc, genes=tuple(genes), repair=repair, signature=shape,
+                  normalize=normalizer(kind))
 
 
 def _shape(doc: Any) -> Any:

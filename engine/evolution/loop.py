@@ -121,7 +121,13 @@ def _evaluate(records: list[dict[str, Any]], layout: Layout, spec: JobSpec,
     payloads = [json.dumps({"kind": spec.kind, "terms": terms, "context": dict(context),
                             "docs": [r["doc"] for r in chunk]}, sort_keys=True)
                 for chunk in chunks]
-    for chunk, answer in zip(chunks, mapper(payloads), strict=True):
+    # The map may draw from the global generators in this process (a Dask
+    # scheduler in a LocalCluster picks workers with `random`): keep them out of the run.
+    kept = random.getstate(), np.random.get_state()  # noqa: NPY002 - DEAP reads it
+    answers = mapper(payloads)
+    random.setstate(kept[0])
+    np.random.set_state(kept[1])  # noqa: NPY002 - DEAP reads it
+    for chunk, answer in zip(chunks, answers, strict=True):
         for r, res in zip(chunk, json.loads(answer), strict=True):
             r["costs"], r["error"] = res["costs"], res["error"]
 
@@ -164,13 +170,13 @@ def _enter(state: RunState) -> None:
     version, internal, gauss = state["random_state"]
     random.setstate((version, tuple(internal), gauss))
     name, keys, pos, has_gauss, cached = state["numpy_global_state"]
-    np.random.set_state((name, np.array(keys, dtype=np.uint32), pos, has_gauss, cached))
+    np.random.set_state((name, np.array(keys, dtype=np.uint32), pos, has_gauss, cached))  # noqa: NPY002 - DEAP reads it
 
 
 def _leave(state: RunState) -> None:
     version, internal, gauss = random.getstate()
     state["random_state"] = [version, list(internal), gauss]
-    name, keys, pos, has_gauss, cached = np.random.get_state()
+    name, keys, pos, has_gauss, cached = np.random.get_state()  # noqa: NPY002 - DEAP reads it
     state["numpy_global_state"] = [name, [int(k) for k in keys], int(pos), int(has_gauss),
                                    float(cached)]
 
@@ -184,7 +190,7 @@ def start(spec: JobSpec, layout: Layout, initial: Sequence[dict[str, Any]],
     random genomes are drawn from a numpy Generator seeded with ``spec.seed``.
     """
     random.seed(spec.seed)
-    np.random.seed(spec.seed)
+    np.random.seed(spec.seed)  # noqa: NPY002 - DEAP reads it
     rng = np.random.default_rng(spec.seed)
     t0 = time.perf_counter()
     records = []

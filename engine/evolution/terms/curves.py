@@ -16,6 +16,7 @@ curve into smooth pieces and are not integrated across.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from itertools import pairwise
 
 import numpy as np
 
@@ -31,7 +32,7 @@ def _pieces(curve: SampledCurve) -> list[tuple[np.ndarray, np.ndarray]]:
         s = np.append(s, curve.length)
         k = np.append(k, k[0])
     cuts = [0, *[i + 1 for i in curve.kinks], len(s)]
-    return [(s[a:b], k[a:b]) for a, b in zip(cuts, cuts[1:], strict=False) if b - a >= 2]
+    return [(s[a:b], k[a:b]) for a, b in pairwise(cuts) if b - a >= 2]
 
 
 def _integral(curves: Sequence[SampledCurve], f) -> float:
