@@ -193,7 +193,8 @@ def _residual_segment(start: Pose, kappa1: float, turn: float, b: float, length:
 
 
 def fit_segment(
-    start: Pose, end: Pose, *, turn: float | None = None, tol: float = 1e-10
+    start: Pose, end: Pose, *, turn: float | None = None, tol: float = 1e-10,
+    evolve: bool = True,
 ) -> Segment:
     """Grow the segment that leaves ``start`` and arrives at ``end`` (point, heading, κ).
 
@@ -202,6 +203,8 @@ def fit_segment(
         turn: total heading change; by default ``end.heading − start.heading``
             wrapped into (−π, π] (pass it for turns of π or more).
         tol: largest accepted position residual.
+        evolve: when every Newton start fails, search by CMA-ES
+            (:func:`~.evolved_fit.evolve_segment`, the seed's evolutionary fit).
 
     Returns:
         The :class:`Segment`; its end point and heading match ``end`` to ``tol``.
@@ -235,6 +238,10 @@ def fit_segment(
                 break
         if best is not None and best[0] < tol * 1e-2:
             break
+    if (best is None or best[0] > tol) and evolve:
+        from .evolved_fit import evolve_segment
+
+        return evolve_segment(start, end, turn=turn, tol=tol)
     if best is None or best[0] > tol:
         raise GeometryError(
             f"no standard segment joins {start} to {end} (turn {turn:.4f}): "

@@ -343,3 +343,37 @@ def test_samples_are_consistent(corner: str) -> None:
         th = np.unwrap(np.arctan2(tan[:, 1], tan[:, 0]))
         dth = np.diff(th)[ok] / ds[ok]
         assert np.abs(dth - (kap[1:] + kap[:-1])[ok] / 2).max() < 5e-2  # O(ds² κ'')
+
+
+def test_the_evolutionary_fit_reaches_poses_the_newton_starts_miss():
+    # Found by a random search: every Newton start fails here, CMA-ES succeeds.
+    from engine.curves.dynamics import Pose, fit_segment
+    from engine.curves.evolved_fit import evolve_segment
+    from engine.errors import GeometryError
+
+    a = Pose(0, 0, 2.4386193298129744, -1.6447834294960537)
+    b = Pose(-0.750890588329433, -0.4233384859848448, 0.5411271754406379, 0.324543013039607)
+    with pytest.raises(GeometryError):
+        fit_segment(a, b, evolve=False)
+    seg = fit_segment(a, b)
+    end = seg.end
+    assert math.hypot(end.x - b.x, end.y - b.y) < 1e-9
+    assert abs(math.remainder(end.heading - b.heading, 2 * math.pi)) < 1e-9
+    assert seg.kappa(np.array([1.0]))[0] == pytest.approx(b.kappa)
+    # deterministic, and the global numpy state is left as it was
+    np.random.seed(5)  # noqa: NPY002
+    before = np.random.get_state()[1].copy()  # noqa: NPY002
+    again = evolve_segment(a, b, turn=math.remainder(b.heading - a.heading, 2 * math.pi))
+    assert again == seg
+    assert np.array_equal(np.random.get_state()[1], before)  # noqa: NPY002
+
+
+def test_the_evolutionary_fit_agrees_with_newton_on_a_standard_segment():
+    from engine.curves.dynamics import Pose, fit_segment
+    from engine.curves.evolved_fit import evolve_segment
+
+    a, b = Pose(0, 0, math.pi / 4, 0.0), Pose(0.25, 0.75, 3 * math.pi / 4, 2.5)
+    newton = fit_segment(a, b, evolve=False)
+    cma = evolve_segment(a, b, turn=newton.turn)
+    assert cma.length == pytest.approx(newton.length, abs=1e-9)
+    assert cma.b == pytest.approx(newton.b, abs=1e-6)
