@@ -240,10 +240,18 @@ class _Widths:
 def _band_pieces(si: int, strand: Strand, intervals, states, crossings,
                  w: _Widths) -> list[PieceGeometry]:
     curve, width = strand.curve, strand.width
-    outer = inflate(curve, width + w.outline)
-    inner = inflate(curve, max(width - w.outline, 1e-3))
-    edges = inflate(curve, width)
-    halo = inflate(curve, width + w.outline + 2 * w.gap)
+    if strand.widths is None:
+        outer = inflate(curve, width + w.outline)
+        inner = inflate(curve, max(width - w.outline, 1e-3))
+        edges = inflate(curve, width)
+        halo = inflate(curve, width + w.outline + 2 * w.gap)
+    else:  # drawn by hand: widths and outlines per sample
+        ws = strand.widths
+        ow = w.outline if strand.outlines is None else strand.outlines
+        outer = inflate(curve, ws + ow)
+        inner = inflate(curve, np.maximum(ws - ow, 1e-3))
+        edges = inflate(curve, ws)
+        halo = inflate(curve, ws + ow + 2 * w.gap)
     out = []
     for (a, b), state, k in zip(intervals, states, crossings, strict=True):
         if state == "free" and curve.closed:
@@ -278,7 +286,15 @@ def _form_pieces(si: int, strand: Strand, intervals, states, crossings,
             # (σ of a grown point: that of its nearest outline point of this stretch).
             wide = shapely.union_all([_polygon(clip_ring(xy, sg, a - reach, b + reach))
                                       for xy, sg in loops]).buffer(grow, quad_segs=8)
-            halo = _sigma_clip_region(wide, cKDTree(ring_pts[near]), ring_sig[near], a, b)
+            if strand.hand_drawn:
+                # A hand-drawn outline's width varies, so its nearest point can lie at
+                # another σ: take σ from the centre line (the exact perpendicular cut).
+                cs = strand.curve.s
+                on = (cs >= a - reach) & (cs <= b + reach)
+                tree, sig = cKDTree(strand.curve.xy[on]), cs[on]
+            else:
+                tree, sig = cKDTree(ring_pts[near]), ring_sig[near]
+            halo = _sigma_clip_region(wide, tree, sig, a, b)
         lines = []
         for key, ln in enumerate(posed.lines):
             for xy, closed in clip_polyline(ln.xy, ln.sigma, a, b, ln.closed):
@@ -306,7 +322,7 @@ def _sigma_clip_region(region: BaseGeometry, tree: cKDTree, ring_sig: np.ndarray
 def half_width(strand: Strand) -> float:
     """How far the strand reaches from its centre line (a band's w/2, a form's max |d|)."""
     if strand.posed is None:
-        return strand.width / 2
+        return (strand.width if strand.widths is None else float(strand.widths.max())) / 2
     return float(max(np.abs(ln.d).max() for ln in strand.posed.lines))
 
 

@@ -34,9 +34,11 @@ from shapely.geometry.base import BaseGeometry
 from engine.errors import CelticError
 from engine.render import render_png
 from engine.render.png import MAX_PNG_WIDTH
+from engine.render.style import ArtifactStyle, DepthStyle
 from schemas.composition import CompositionGenotype
 
 from .build import Composition, build_composition
+from .hand import hand_drawn, style_options
 from .order import PaintOrder, over_pieces, paint_order
 from .pieces import PIECE_OVERLAP, Line, PieceGeometry, half_width, strand_halo, strand_pieces
 
@@ -338,8 +340,12 @@ def _lines(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]]) -> str:
 
 
 def render_composition_svg(genotype: Mapping[str, Any] | CompositionGenotype | Composition,
-                           ) -> str:
+                           *, artifacts: ArtifactStyle | None = None,
+                           depth: DepthStyle | None = None) -> str:
     """The canonical phenotype of a composition: one SVG document.
+
+    ``artifacts`` / ``depth``: hand-drawn noise and depth cue on every strand
+    (:mod:`.hand`); by default what the composition style asks for, if anything.
 
     Raises:
         CompositionConflict: when the crossings have no alternating solution.
@@ -347,6 +353,10 @@ def render_composition_svg(genotype: Mapping[str, Any] | CompositionGenotype | C
     """
     comp = genotype if isinstance(genotype, Composition) else build_composition(genotype)
     st = comp.genotype.style
+    if artifacts is None and depth is None:
+        artifacts, depth = style_options(st)
+    comp = hand_drawn(comp, outline_width=st.outline_width, gap=st.gap, artifacts=artifacts,
+                      depth=depth)
     if st.output == "lines":
         return _lines(comp, strand_pieces(comp, outline_width=st.outline_width, gap=st.gap))
     pieces = strand_pieces(comp, outline_width=st.outline_width, gap=st.gap,
@@ -355,10 +365,11 @@ def render_composition_svg(genotype: Mapping[str, Any] | CompositionGenotype | C
 
 
 def render_composition_png(genotype: Mapping[str, Any] | CompositionGenotype | Composition,
-                           size: int) -> bytes:
+                           size: int, *, artifacts: ArtifactStyle | None = None,
+                           depth: DepthStyle | None = None) -> bytes:
     """The composition as a PNG ``size`` pixels wide (line art on its background colour)."""
     comp = genotype if isinstance(genotype, Composition) else build_composition(genotype)
-    svg = render_composition_svg(comp)
+    svg = render_composition_svg(comp, artifacts=artifacts, depth=depth)
     if comp.genotype.style.output == "filled":
         return render_png(svg, size)
     if isinstance(size, bool) or not isinstance(size, int) or not 1 <= size <= MAX_PNG_WIDTH:

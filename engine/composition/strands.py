@@ -42,6 +42,10 @@ class Strand:
         width: the band width (bands only; 0 for forms).
         posed: the posed form (forms only).
         colour: fill colour of the strand in the filled output.
+        widths, outlines: a band's width and outline width per sample of
+            ``curve`` when drawn by hand (:mod:`.hand`); None: ``width`` and the
+            style's outline width throughout.
+        hand_drawn: whether the strand was moved by :mod:`.hand`.
     """
 
     element: int
@@ -51,6 +55,9 @@ class Strand:
     width: float
     posed: PosedForm | None
     colour: str
+    widths: np.ndarray | None = None
+    outlines: np.ndarray | None = None
+    hand_drawn: bool = False
 
 
 def translated(curve: SampledCurve, offset: Sequence[float]) -> SampledCurve:
