@@ -20,6 +20,7 @@ from fastapi.openapi.utils import get_openapi
 from schemas.api import Health
 from service import migrations
 from service.db import Database
+from service.gallery_page import gallery_page_router
 from service.imports import import_router
 from service.kinds import KINDS
 from service.problems import PROBLEM_JSON, BodyLimit, install_handlers
@@ -126,5 +127,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for kind in KINDS.values():
         app.include_router(resource_router(kind, settings))
     app.include_router(render_router(list(KINDS.values()), settings))
+    app.include_router(gallery_page_router())
     app.openapi = lambda: _problem_openapi(app)  # type: ignore[method-assign]
     return app
