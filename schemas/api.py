@@ -26,6 +26,7 @@ from schemas.composition import CompositionGenotype
 from schemas.design import DesignGenotype
 from schemas.form import FormGenotype
 from schemas.guide import GuideCurveGenotype
+from schemas.jobs import Lineage
 from schemas.sleeve import SleeveGenotype
 
 __all__ = [
@@ -145,6 +146,10 @@ class ResourcePublic(ResourceCreate[G], Generic[G]):
     builtin: bool = Field(
         default=False, description="shipped with the service: read-only, copy it to change it"
     )
+    job_id: UUID | None = Field(default=None, description="the evolution job that bred it")
+    generation: int | None = Field(default=None, ge=0, description="its generation in that job")
+    fitness: float | None = Field(default=None, description="0..1, higher is better")
+    lineage: Lineage | None = Field(default=None, description="parents, operator, scores")
 
 
 class ResourcePage(BaseModel, Generic[P]):

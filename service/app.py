@@ -1,7 +1,8 @@
 """The FastAPI application: :func:`create_app` wires settings, store, renderer and routes.
 
 On start-up the data directory is created, the database migrated to the
-latest revision (Alembic), and the renderer and render cache built; on
+latest revision (Alembic), the renderer and render cache built and the job
+supervisor started (it resumes jobs a dead server left running); on
 shut-down they are released.
 """
 
@@ -22,6 +23,9 @@ from service import migrations
 from service.db import Database
 from service.gallery_page import gallery_page_router
 from service.imports import import_router
+from service.job_runner import JobRunner
+from service.job_store import JobStore
+from service.jobs_api import jobs_router
 from service.kinds import KINDS
 from service.problems import PROBLEM_JSON, BodyLimit, install_handlers
 from service.rendering import make_cache, make_renderer
@@ -98,9 +102,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.renderer = make_renderer(settings)
         app.state.render_cache = make_cache(settings)
         await _maybe_await(getattr(app.state.renderer, "start", None))
+        app.state.job_store = JobStore(database)
+        app.state.job_runner = JobRunner(settings, database)
+        await anyio.to_thread.run_sync(app.state.job_runner.start)
         try:
             yield
         finally:
+            await anyio.to_thread.run_sync(app.state.job_runner.close)
             await _maybe_await(getattr(app.state.renderer, "close", None))
             database.dispose()
 
@@ -127,6 +135,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for kind in KINDS.values():
         app.include_router(resource_router(kind, settings))
     app.include_router(render_router(list(KINDS.values()), settings))
+    app.include_router(jobs_router(settings))
     app.include_router(gallery_page_router())
     app.openapi = lambda: _problem_openapi(app)  # type: ignore[method-assign]
     return app

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 from pathlib import Path
+from typing import Literal
 
 from pydantic import Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
@@ -44,6 +45,17 @@ class Settings(BaseSettings):
     max_body_bytes: int = Field(2**20, ge=1, description="largest request body")
     max_render_px: int = Field(4096, ge=MIN_RENDER_PX, description="largest PNG width")
     thumbnail_px: int = Field(256, ge=MIN_RENDER_PX, description="width of thumbnail.png")
+    max_jobs: int = Field(2, ge=1, le=64, description="evolution jobs running at once")
+    max_queued_jobs: int = Field(
+        16, ge=0, description="jobs that may wait beyond those running before POST is refused"
+    )
+    job_map: Literal["pool", "serial"] = Field(
+        "pool", description="where a job's individuals are evaluated: a process pool or serially"
+    )
+    job_processes: int = Field(0, ge=0, description="evaluation processes per job; 0 = cores")
+    dask_scheduler: str | None = Field(
+        None, description="a Dask scheduler address (tcp://host:8786): evaluate jobs there"
+    )
 
     @model_validator(mode="after")
     def _default_database(self) -> Settings:

@@ -60,6 +60,12 @@ class Document:
     updated_at: datetime
     version: int
     builtin: bool = False
+    #: Set on individuals an evolution job kept: its id, their generation, fitness
+    #: and lineage ``{key, parents: [genotype ids], operator, scores, costs}``.
+    job_id: str | None = None
+    generation: int | None = None
+    fitness: float | None = None
+    lineage: dict[str, Any] | None = None
 
     @property
     def etag(self) -> str:
@@ -73,6 +79,10 @@ def _now() -> datetime:
 
 def _aware(t: datetime) -> datetime:
     return t if t.tzinfo else t.replace(tzinfo=UTC)
+
+
+#: The time as the tables store it (naive UTC), and a stored time with its zone.
+now, aware = _now, _aware
 
 
 def encode_cursor(created_at: datetime, id_: str) -> str:
@@ -261,6 +271,7 @@ class Store:
                 tags[gid].append(tag)
         return [
             Document(r.id, r.kind, r.name, tags[r.id], r.genotype, _aware(r.created_at),
-                     _aware(r.updated_at), r.version, bool(r.builtin))
+                     _aware(r.updated_at), r.version, bool(r.builtin), r.job_id, r.generation,
+                     r.fitness, r.lineage)
             for r in rows
         ]

@@ -59,7 +59,7 @@ def test_a_0001_database_upgrades_in_place_at_start_up(tmp_path: Path) -> None:
         srv.stop()
     new_db = Database(url)
     try:
-        assert _revision(new_db) == "0002"
+        assert _revision(new_db) == "0003"
         with new_db.read() as s:
             # The rows migrated from 0001 are the clients' own; the only built-ins are
             # those the service ships (sleeves and forms), seeded after the upgrade.

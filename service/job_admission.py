@@ -1,0 +1,95 @@
+"""Whether a job spec can run: its initial documents, its layout and its size.
+
+:func:`admit` resolves the spec's ``initial`` ids to stored documents of the
+kind (references inline, through the kind's ``prepare``), builds the genome
+layout and checks every document fits it, and bounds the work. Each refusal is
+a 422 problem naming the field (``initial[2]``, ``init.grid.width``) and the
+limit. Used by ``POST /v1/jobs`` and ``celtic evolve --db``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pydantic import ValidationError
+
+from engine.evolution.genome import GenomeError, Layout
+from engine.evolution.layouts import layout_for
+from schemas.evolution import MAX_WORK, JobSpec
+from service.kinds import KINDS
+from service.problems import ProblemException, validation_problems
+from service.store import NotFound, Store
+
+__all__ = ["admit", "resolve_initial", "work_of"]
+
+
+def _refuse(field: str, message: str, limit: Any = None) -> ProblemException:
+    error: dict[str, Any] = {"field": field, "message": message}
+    if limit is not None:
+        error["limit"] = limit
+    return ProblemException(422, f"{field}: {message}", slug="validation", errors=[error])
+
+
+def resolve_initial(spec: JobSpec, store: Store | None) -> list[dict[str, Any]]:
+    """The initial documents of ``spec``, validated, references resolved."""
+    if spec.initial and store is None:
+        raise _refuse("initial", "stored ids need a database")
+    kind = KINDS[spec.kind]
+    docs = []
+    for i, id_ in enumerate(spec.initial):
+        field = f"initial[{i}]"
+        try:
+            stored = store.get(spec.kind, str(id_))  # type: ignore[union-attr]
+        except NotFound:
+            raise _refuse(field, f"no stored {spec.kind} with id {id_}") from None
+
+        def lookup(other: str, ref: str, where: str, field: str = field) -> dict[str, Any]:
+            try:
+                return store.get(other, ref).genotype  # type: ignore[union-attr]
+            except NotFound:
+                raise _refuse(f"{field}.{where}", f"no stored {other} with id {ref}") from None
+
+        try:
+            model = kind.schema.model_validate(stored.genotype)
+        except ValidationError as exc:
+            raise _refuse(field, f"the stored document is not valid: {exc.errors()[0]['msg']}"
+                          ) from None
+        if kind.prepare is not None:
+            model = kind.prepare(model, lookup)
+        docs.append(model.model_dump(mode="json"))
+    return docs
+
+
+def work_of(spec: JobSpec, layout: Layout) -> int:
+    """population × generations × genes (generation 0 counts as one)."""
+    return spec.population * max(1, spec.generations) * len(layout)
+
+
+def admit(spec: JobSpec, store: Store | None) -> tuple[list[dict[str, Any]], Layout]:
+    """The resolved initial documents and the layout, or a 422 :class:`ProblemException`."""
+    docs = resolve_initial(spec, store)
+    kind = KINDS[spec.kind]
+    where = "initial[0]" if docs else ("init" if spec.kind == "designs" else "init.template")
+    try:
+        layout = layout_for(spec.kind, spec.init, docs[0] if docs else None)
+    except GenomeError as exc:
+        raise _refuse(where, str(exc)) from None
+    if not docs:  # a template the spec wrote itself: it must be a document of the kind
+        try:
+            kind.schema.model_validate(layout.template)
+        except ValidationError as exc:
+            prefix = ["init"] if spec.kind == "designs" else ["init", "template"]
+            errors = validation_problems(exc.errors(include_input=False), prefix)
+            raise ProblemException(422, f"{errors[0]['field']}: {errors[0]['message']}",
+                                   slug="validation", errors=errors) from None
+    for i, doc in enumerate(docs):
+        try:
+            layout.encode(doc)
+        except GenomeError as exc:
+            raise _refuse(f"initial[{i}]", f"does not fit the job's layout: {exc}") from None
+    work = work_of(spec, layout)
+    if work > MAX_WORK:
+        raise _refuse("population", f"population × generations × genes = {spec.population} × "
+                      f"{max(1, spec.generations)} × {len(layout)} = {work} is over the limit",
+                      MAX_WORK)
+    return docs, layout

@@ -1,0 +1,253 @@
+"""The evolution job endpoints and the gallery (issue 5).
+
+``POST /v1/jobs`` accepts a spec (202, ``Location``; ``Idempotency-Key``
+replays), ``GET /v1/jobs[/{id}]`` reports status, progress and result,
+``GET /v1/jobs/{id}/events`` streams one server-sent event per generation
+(resumable with ``Last-Event-ID``), ``POST …/cancel`` stops a job within a
+generation and ``POST …/choice`` steers an interactive one. ``GET /v1/gallery``
+lists the individuals jobs kept. The jobs themselves run in worker processes
+(:mod:`service.job_runner`); nothing here computes more than a layout.
+"""
+
+import functools
+from collections.abc import AsyncIterator, Callable
+from typing import Annotated, Any, TypeVar
+from uuid import UUID
+
+import anyio
+import anyio.to_thread
+from fastapi import APIRouter, Depends, Header, Query, Request
+from fastapi.responses import JSONResponse
+from fastapi.sse import EventSourceResponse, ServerSentEvent
+
+from schemas.evolution import JobSpec
+from schemas.jobs import Choice, GalleryPage, JobPublic, JobsPublic
+from service.gallery import MAX_GALLERY_PAGE, gallery_query
+from service.job_admission import admit
+from service.job_store import (
+    FINISHED,
+    IdempotencyConflict,
+    JobStore,
+    NotAwaiting,
+    TooManyJobs,
+)
+from service.problems import ProblemException
+from service.resources import StoreDep, problems, require_json
+from service.settings import Settings
+from service.store import aware
+
+__all__ = ["job_public", "jobs_router"]
+
+#: How often the event stream looks at the job.
+POLL_S = 0.2
+T = TypeVar("T")
+
+
+async def _db(fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
+    """Run a blocking store call in the thread pool."""
+    return await anyio.to_thread.run_sync(functools.partial(fn, *args, **kwargs))
+
+
+def _time(t: Any) -> str | None:
+    return None if t is None else aware(t).isoformat()
+
+
+def job_public(job: dict[str, Any]) -> dict[str, Any]:
+    """The job resource (JSON) of a job row."""
+    state, key_ids = job["checkpoint"], job["key_ids"]
+    population = None
+    if state is not None:
+        population = [key_ids[r["key"]] for r in state["population"] if r["key"] in key_ids]
+    return {
+        "id": job["id"], "kind": job["kind"], "name": job["name"], "status": job["status"],
+        "spec": job["spec"], "progress": job["progress"], "result": job["result"],
+        "awaiting_choice": job["awaiting_choice"], "population": population,
+        "cancel_requested": job["cancel_requested"], "error": job["error"],
+        "timings": job["timings"], "created_at": _time(job["created_at"]),
+        "updated_at": _time(job["updated_at"]), "started_at": _time(job["started_at"]),
+        "finished_at": _time(job["finished_at"]),
+    }
+
+
+def _event(job: dict[str, Any], entry: dict[str, Any] | None) -> dict[str, Any]:
+    return {**(entry or {}), "status": job["status"], "awaiting_choice": job["awaiting_choice"],
+            "error": job["error"]}
+
+
+def jobs_router(settings: Settings) -> APIRouter:
+    """``/v1/jobs`` and ``/v1/gallery``."""
+    router = APIRouter(prefix="/v1", tags=["jobs"])
+    json_only = [Depends(require_json)]
+    max_active = settings.max_jobs + settings.max_queued_jobs
+
+    def job_store(request: Request) -> JobStore:
+        return request.app.state.job_store
+
+    Jobs = Annotated[JobStore, Depends(job_store)]
+
+    def wake(request: Request) -> None:
+        runner = getattr(request.app.state, "job_runner", None)
+        if runner is not None:
+            runner.wake()
+
+    async def load(jobs: JobStore, id_: UUID) -> dict[str, Any]:
+        return await _db(jobs.get, str(id_))
+
+    @router.post(
+        "/jobs", status_code=202, response_model=JobPublic, dependencies=json_only,
+        summary="Start an evolution job",
+        description="Answers 202 Accepted with `Location`; the job runs in a worker process. "
+        "A retried POST with the same `Idempotency-Key` and spec answers the same job; the "
+        "same key with another spec is a 422. Refused (422, naming the limit) when "
+        "population × generations × genes is over the work limit, an `initial[i]` id is "
+        "unknown or does not fit the layout, or "
+        f"{max_active} jobs (CELTIC_MAX_JOBS + CELTIC_MAX_QUEUED_JOBS) are queued or running.",
+        responses=problems(400, 413, 415, 422),
+    )
+    async def create(
+        request: Request, spec: JobSpec, store: StoreDep, jobs: Jobs,
+        idempotency_key: Annotated[str | None, Header(
+            max_length=255, description="a retry with the same key returns the same job")] = None,
+    ) -> JSONResponse:
+        docs, _layout = await _db(admit, spec, store)
+        try:
+            job, _created = await _db(
+                jobs.create, kind=spec.kind, name=spec.name,
+                spec=spec.model_dump(mode="json"), initial_docs=docs,
+                idempotency_key=idempotency_key, max_active=max_active)
+        except IdempotencyConflict:
+            raise ProblemException(
+                422, "Idempotency-Key: this key was used with another spec",
+                slug="idempotency-key-reused",
+                errors=[{"field": "Idempotency-Key", "message": "used before with another spec"}],
+            ) from None
+        except TooManyJobs as exc:
+            raise ProblemException(
+                422, f"too many jobs: {exc.limit} are already queued or running",
+                slug="too-many-jobs",
+                errors=[{"field": "CELTIC_MAX_JOBS", "limit": exc.limit,
+                         "message": "queued and running jobs (+ CELTIC_MAX_QUEUED_JOBS)"}],
+            ) from None
+        wake(request)
+        return JSONResponse(job_public(job), status_code=202,
+                            headers={"Location": f"/v1/jobs/{job['id']}"})
+
+    @router.get("/jobs", response_model=JobsPublic, summary="List jobs",
+                description=f"Newest first; `limit` 1–{MAX_GALLERY_PAGE}, `cursor` from `next`.",
+                responses=problems(422))
+    async def list_(
+        jobs: Jobs,
+        limit: Annotated[int, Query(ge=1, le=MAX_GALLERY_PAGE)] = 20,
+        cursor: Annotated[str | None, Query(max_length=512)] = None,
+    ) -> JSONResponse:
+        page, nxt = await _db(jobs.list, limit=limit, cursor=cursor)
+        return JSONResponse({"data": [job_public(j) for j in page], "next": nxt})
+
+    @router.get("/jobs/{id}", response_model=JobPublic, summary="A job: status, progress, result",
+                responses=problems(404, 422))
+    async def get(id: UUID, jobs: Jobs) -> JSONResponse:
+        return JSONResponse(job_public(await load(jobs, id)))
+
+    async def existing(id: UUID, request: Request) -> dict[str, Any]:
+        return await load(job_store(request), id)
+
+    @router.get(
+        "/jobs/{id}/events", response_class=EventSourceResponse,
+        summary="Server-sent events: one per generation",
+        description="Each event's `id` is the generation and its data that generation's "
+        "logbook entry with the job's status. With `Last-Event-ID` only later generations "
+        "are sent. A last event `end` carries the final status; then the stream closes.",
+        responses=problems(404, 422),
+    )
+    async def events(
+        request: Request, id: UUID, job: Annotated[dict[str, Any], Depends(existing)],
+        last_event_id: Annotated[str | None, Header(alias="Last-Event-ID")] = None,
+    ) -> AsyncIterator[ServerSentEvent]:
+        jobs = job_store(request)
+        try:
+            sent = int(last_event_id) if last_event_id is not None else -1
+        except ValueError:
+            sent = -1
+        waiting = False
+        while True:
+            for entry in job["progress"]["logbook"]:
+                if entry["generation"] > sent:
+                    sent = entry["generation"]
+                    yield ServerSentEvent(id=str(sent), event="generation",
+                                          data=_event(job, entry))
+            if job["status"] in FINISHED:
+                yield ServerSentEvent(event="end", data=_event(job, None))
+                return
+            if job["awaiting_choice"] and not waiting:
+                yield ServerSentEvent(event="awaiting_choice", data=_event(job, None))
+            waiting = job["awaiting_choice"]
+            if await request.is_disconnected():
+                return
+            await anyio.sleep(POLL_S)
+            job = await load(jobs, id)
+
+    @router.post("/jobs/{id}/cancel", status_code=202, response_model=JobPublic,
+                 summary="Cancel a job",
+                 description="A queued or waiting job ends at once; a running one within a "
+                 "generation. 409 when it has already succeeded or failed.",
+                 responses=problems(404, 409, 422))
+    async def cancel(id: UUID, jobs: Jobs) -> JSONResponse:
+        try:
+            job = await _db(jobs.cancel, str(id))
+        except NotAwaiting as exc:
+            raise ProblemException(409, str(exc), slug="job-ended") from None
+        return JSONResponse(job_public(job), status_code=202)
+
+    @router.post(
+        "/jobs/{id}/choice", status_code=202, response_model=JobPublic, dependencies=json_only,
+        summary="Steer an interactive job",
+        description="`parents`: genotype ids of the current population to breed from; "
+        "`ratings`: id → 0..1 (the `designer` fitness term). Ids outside the current "
+        "population are a 422 naming them; 409 unless the job is awaiting a choice.",
+        responses=problems(400, 404, 409, 413, 415, 422),
+    )
+    async def choose(request: Request, id: UUID, body: Choice, jobs: Jobs) -> JSONResponse:
+        job = await load(jobs, id)
+        if not job["awaiting_choice"] or job["checkpoint"] is None:
+            raise ProblemException(409, "the job is not waiting for a choice",
+                                   slug="not-awaiting-choice")
+        keys = {job["key_ids"][r["key"]]: r["key"] for r in job["checkpoint"]["population"]
+                if r["key"] in job["key_ids"]}
+        errors = [{"field": f"parents[{i}]", "message": f"{p} is not in the current population"}
+                  for i, p in enumerate(body.parents) if str(p) not in keys]
+        errors += [{"field": f"ratings.{r}", "message": f"{r} is not in the current population"}
+                   for r in body.ratings if str(r) not in keys]
+        if errors:
+            raise ProblemException(422, f"{errors[0]['field']}: {errors[0]['message']}",
+                                   slug="validation", errors=errors)
+        choice = {"parents": [keys[str(p)] for p in body.parents],
+                  "ratings": {keys[str(r)]: v for r, v in body.ratings.items()}}
+        try:
+            job = await _db(jobs.choose, str(id), choice)
+        except NotAwaiting as exc:
+            raise ProblemException(409, str(exc), slug="not-awaiting-choice") from None
+        wake(request)
+        return JSONResponse(job_public(job), status_code=202)
+
+    @router.get(
+        "/gallery", response_model=GalleryPage, tags=["gallery"],
+        summary="The individuals evolution jobs kept",
+        description="Filter by `kind`, `job`, `generation`; `sort` fitness (best first) or "
+        f"created (newest first); `limit` 1–{MAX_GALLERY_PAGE}; `cursor` from `next`. "
+        "`thumbnail_url` renders on demand and is cached by content hash (ETag).",
+        responses=problems(422),
+    )
+    async def gallery(
+        store: StoreDep,
+        kind: Annotated[str | None, Query(max_length=32)] = None,
+        job: UUID | None = None,
+        generation: Annotated[int | None, Query(ge=0)] = None,
+        sort: Annotated[str, Query(pattern="^(fitness|created)$")] = "fitness",
+        limit: Annotated[int, Query(ge=1, le=MAX_GALLERY_PAGE)] = 24,
+        cursor: Annotated[str | None, Query(max_length=512)] = None,
+    ) -> JSONResponse:
+        page = await _db(gallery_query, store, kind=kind, job=None if job is None else str(job),
+                         generation=generation, sort=sort, limit=limit, cursor=cursor)
+        return JSONResponse(page)
+
+    return router
