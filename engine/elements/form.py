@@ -3,6 +3,19 @@
 :class:`Form` is the engine side of :class:`schemas.form.FormGenotype`:
 anatomy (:class:`engine.elements.lines.Line`\\ s), the symmetry's length,
 segmentation (rigid / stretch intervals covering ``[0, L]``) and pivots.
+
+**Repeating rows.** A stretch segment may carry a *row* of ornaments — the
+scales or chevrons of a serpent's body — that an artist repeats at a constant
+spacing rather than stretches. :func:`ornament_rows` finds them in the anatomy
+as it is (no extra genotype field): inside one stretch segment, the short
+interior lines (each under a third of the segment) grouped into *motifs* by
+overlapping arc-length ranges; when there are at least
+:data:`MIN_ROW_MOTIFS` motifs, all with the same lines (same count, same
+closed flags, same numbers of samples at the same arc-length offsets from the
+motif's centre; the distances d may differ, as a row tapers), evenly spaced to
+within :data:`ROW_SPACING_TOLERANCE`, they form a row with that spacing as
+its period. :func:`engine.elements.pose.pose` repeats a row's motif along the
+posed segment at the period instead of stretching it.
 """
 
 from __future__ import annotations
@@ -18,7 +31,26 @@ from schemas.form import FormGenotype
 
 from .lines import ElementError, Line, line_from_dict, line_to_dict
 
-__all__ = ["Form", "FormSegment", "Pivot", "form_from_dict", "form_to_dict"]
+__all__ = [
+    "MIN_ROW_MOTIFS",
+    "ROW_SPACING_TOLERANCE",
+    "Form",
+    "FormSegment",
+    "Motif",
+    "OrnamentRow",
+    "Pivot",
+    "form_from_dict",
+    "form_to_dict",
+    "ornament_rows",
+]
+
+#: Fewest motifs that make a row (two marks are a pair, not a rhythm).
+MIN_ROW_MOTIFS = 3
+#: Largest departure of a row's spacing from its mean, as a fraction of it.
+ROW_SPACING_TOLERANCE = 0.05
+#: A motif line is shorter than this fraction of its segment.
+_SHORT = 1.0 / 3.0
+_TOL = 1e-6
 
 
 @dataclass(frozen=True)
@@ -127,3 +159,84 @@ def form_to_dict(form: Form, decimals: int = 5) -> dict[str, Any]:
         "segments": [seg(g) for g in form.segments],
         "pivots": [piv(p) for p in form.pivots],
     }
+
+
+@dataclass(frozen=True)
+class Motif:
+    """One ornament of a row: ``lines`` (indices into ``Form.lines``) over ``[start, end]``."""
+
+    lines: tuple[int, ...]
+    start: float
+    end: float
+
+    @property
+    def centre(self) -> float:
+        return 0.5 * (self.start + self.end)
+
+
+@dataclass(frozen=True)
+class OrnamentRow:
+    """A row of like motifs in stretch segment ``segment``, ``period`` apart on average."""
+
+    segment: int
+    motifs: tuple[Motif, ...]
+    period: float
+
+    @property
+    def lines(self) -> tuple[int, ...]:
+        """Every line index of the row, in form order."""
+        return tuple(sorted(i for m in self.motifs for i in m.lines))
+
+
+def _motifs(form: Form, seg: FormSegment) -> list[Motif]:
+    tol = _TOL * max(1.0, form.length)
+    cand = []
+    for i, ln in enumerate(form.lines):
+        a, b = ln.s_range
+        if ln.exterior or a < seg.start - tol or b > seg.end + tol:
+            continue
+        if b - a < _SHORT * seg.length:
+            cand.append((a, b, i))
+    cand.sort()
+    groups: list[list[tuple[float, float, int]]] = []
+    for a, b, i in cand:
+        if groups and a <= max(g[1] for g in groups[-1]) + tol:
+            groups[-1].append((a, b, i))
+        else:
+            groups.append([(a, b, i)])
+    return [Motif(tuple(sorted(i for _, _, i in g)), min(a for a, _, _ in g),
+                  max(b for _, b, _ in g)) for g in groups]
+
+
+def _alike(form: Form, motifs: list[Motif], tol: float) -> bool:
+    """Same lines (count, closed, samples, arc-length offsets from the centre) in every motif."""
+    first = motifs[0]
+    for m in motifs[1:]:
+        if len(m.lines) != len(first.lines):
+            return False
+        for i, j in zip(first.lines, m.lines, strict=True):
+            u, v = form.lines[i], form.lines[j]
+            if u.closed != v.closed or u.s.shape != v.s.shape:
+                return False
+            if not np.allclose(u.s - first.centre, v.s - m.centre, atol=tol):
+                return False
+    return True
+
+
+def ornament_rows(form: Form) -> tuple[OrnamentRow, ...]:
+    """The repeating rows of ``form``'s stretch segments (see the module docstring)."""
+    rows = []
+    for k, seg in enumerate(form.segments):
+        if seg.kind != "stretch":
+            continue
+        motifs = _motifs(form, seg)
+        if len(motifs) < MIN_ROW_MOTIFS:
+            continue
+        gaps = np.diff([m.centre for m in motifs])
+        period = float(gaps.mean())
+        if period <= 0.0 or np.abs(gaps - period).max() > ROW_SPACING_TOLERANCE * period:
+            continue
+        if not _alike(form, motifs, 1e-3 * period):
+            continue
+        rows.append(OrnamentRow(k, tuple(motifs), period))
+    return tuple(rows)

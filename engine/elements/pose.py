@@ -10,6 +10,24 @@ Arc lengths along the symmetry and distances from it are therefore preserved
 exactly in rigid segments; their shape is undistorted (all mutual distances
 kept) only where the guide curve is straight, since on a bend the normals fan
 out or converge.
+
+A stretch segment's *ornament row* (:func:`engine.elements.form.ornament_rows`:
+a serpent's scales) is not stretched but repeated, as an artist would draw it:
+the first and last motifs keep their distances from the segment's ends (so
+the rhythm runs on into the rigid parts beside it; shrunk only when the
+segment is compressed) and the span between them gets as many motifs as fit
+at the row's period (× ``scale``), ``round(span / period) + 1`` of them
+spread evenly, so their spacing stays within half a period's share of the
+nominal one and a longer body carries more of them. Each motif is
+rigid — its points keep their arc-length offsets from the motif's centre and
+their distances, times ``scale`` — and takes its shape (the distances d) from
+the nominal motifs at the same place of the stretched body, interpolated
+between the two nearest, so a row that tapers with the body still does
+(beyond the nominal first or last motif: that motif's shape). A body whose
+width changes is best segmented so that its taper is rigid and only its
+even part stretches, as the built-in serpent is.
+Motif lines are named after the nominal line they copy, ``".k"`` added for
+the k-th motif of the posed row.
 """
 
 from __future__ import annotations
@@ -23,10 +41,11 @@ import numpy as np
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 
-from .form import Form, form_from_dict
+from .form import Form, OrnamentRow, form_from_dict, ornament_rows
 from .frame import curve_frame
+from .lines import Line
 
-__all__ = ["PosedForm", "PosedLine", "pose"]
+__all__ = ["PosedForm", "PosedLine", "pose", "row_centres"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -133,8 +152,14 @@ def pose(
     knots_s = form.bounds
     knots_sigma = s0 + np.concatenate([[0.0], np.cumsum(seg_len)])
     step = spacing / max(1.0, factor)
-    lines = []
-    for line in form.lines:
+    rows = {row.lines[0]: row for row in ornament_rows(form)}
+    in_rows = {i for row in rows.values() for i in row.lines}
+    lines: list[PosedLine] = []
+    for i, line in enumerate(form.lines):
+        if i in rows:
+            lines.extend(_posed_row(form, rows[i], curve, knots_s, knots_sigma, scale, spacing))
+        if i in in_rows:
+            continue
         pts = line.points(step)
         sig = np.interp(pts[:, 0], knots_s, knots_sigma)
         p, _, n = curve_frame(curve, sig)
@@ -142,3 +167,50 @@ def pose(
         lines.append(PosedLine(p + d[:, None] * n, pts[:, 0], sig, d, line.exterior,
                                line.closed, line.name))
     return PosedForm(form, curve, s0, s1, scale, knots_s, knots_sigma, tuple(lines))
+
+
+def row_centres(form: Form, row: OrnamentRow, knots_sigma: np.ndarray, scale: float,
+                ) -> np.ndarray:
+    """σ of the centre of every motif of ``row`` on ``form`` posed with knots σ(s).
+
+    The first and last motifs keep their distances (× ``scale``) from the
+    segment's ends, so the rhythm runs on into the rigid neighbours; only a
+    compressed segment shrinks them (never below half a motif). The motifs in
+    between spread evenly at about the row's period.
+    """
+    seg = form.segments[row.segment]
+    g0, g1 = float(knots_sigma[row.segment]), float(knots_sigma[row.segment + 1])
+    first, last = row.motifs[0], row.motifs[-1]
+    shrink = min(1.0, (g1 - g0) / (scale * seg.length))
+    a = scale * max((first.centre - seg.start) * shrink, first.centre - first.start)
+    b = scale * max((seg.end - last.centre) * shrink, last.end - last.centre)
+    span = (g1 - g0) - a - b
+    intervals = int(np.floor(span / (scale * row.period) + 0.5)) if span > 0.0 else 0
+    if intervals == 0:
+        return np.array([(g0 + a + g1 - b) / 2.0])
+    return g0 + a + span * np.arange(intervals + 1) / intervals
+
+
+def _posed_row(form: Form, row: OrnamentRow, curve: SampledCurve, knots_s: np.ndarray,
+               knots_sigma: np.ndarray, scale: float, spacing: float) -> list[PosedLine]:
+    """The row's motifs repeated at its period along the posed segment (module docstring)."""
+    centres = np.array([m.centre for m in row.motifs])
+    out = []
+    for k, at in enumerate(row_centres(form, row, knots_sigma, scale).tolist()):
+        # The nominal place of this motif on the stretched body, as an index into the row.
+        t = float(np.interp(np.interp(at, knots_sigma, knots_s), centres,
+                            np.arange(len(centres))))
+        j = min(int(t), len(centres) - 2)
+        f = t - j
+        for a, b in zip(row.motifs[j].lines, row.motifs[j + 1].lines, strict=True):
+            u, v = form.lines[a], form.lines[b]
+            rel = (1.0 - f) * (u.s - centres[j]) + f * (v.s - centres[j + 1])
+            motif = Line(rel, (1.0 - f) * u.d + f * v.d, u.exterior, u.closed)
+            pts = motif.points(spacing)
+            sig = at + scale * pts[:, 0]
+            p, _, n = curve_frame(curve, sig)
+            d = scale * pts[:, 1]
+            s = np.interp(sig, knots_sigma, knots_s)
+            name = f"{u.name}.{k}" if u.name else None
+            out.append(PosedLine(p + d[:, None] * n, s, sig, d, u.exterior, u.closed, name))
+    return out

@@ -30,6 +30,7 @@ from engine.elements import (
     segment_turns,
     sleeve_lines,
 )
+from engine.elements.form import ornament_rows
 from engine.elements.frame import curve_frame
 from engine.elements.lines import Line, line_from_dict, line_to_dict
 from engine.elements.render import outline_loops, s_curve, straight_curve
@@ -263,6 +264,16 @@ def test_sleeve_mapping_is_configurable():
 # ------------------------------------------------------------------ posing
 
 
+def _unrepeated(posed, form):
+    """(posed line, form line) for every line not in an ornament row, in form order."""
+    rows = {i for row in ornament_rows(form) for i in row.lines}
+    mine = [ln for i, ln in enumerate(form.lines) if i not in rows]
+    names = [ln.name for ln in mine]
+    got = [pl for pl in posed.lines if pl.name in names]
+    assert [pl.name for pl in got] == names
+    return list(zip(got, mine, strict=True))
+
+
 def test_pose_on_a_straight_guide_keeps_rigid_parts_undistorted():
     form = builtin_form("serpent")
     curve = straight_curve(13.0)
@@ -278,7 +289,7 @@ def test_pose_on_a_straight_guide_keeps_rigid_parts_undistorted():
     assert sum(ln for g, ln in zip(form.segments, lens, strict=True)
                if g.kind == "stretch") == pytest.approx(12.0 - form.rigid_length)
     # the head is a translated copy of the genotype: all mutual distances unchanged
-    for pl, line in zip(posed.lines, form.lines, strict=True):
+    for pl, line in _unrepeated(posed, form):
         if line.s.min() >= head.start:
             ref = np.column_stack([pl.s, pl.d])
             assert np.allclose(pl.xy - pl.xy[0], ref - ref[0], atol=1e-9)
@@ -302,7 +313,7 @@ def test_pose_on_a_curved_guide_preserves_arc_length_and_distance(curve):
     posed = pose(form, curve, 0.3, 11.3)
     head = form.segment("head")
     s_head = posed.sigma(head.start)
-    for pl, line in zip(posed.lines, form.lines, strict=True):
+    for pl, line in _unrepeated(posed, form):
         if line.s.min() < head.start:
             continue
         # arc positions along the symmetry are unchanged within the head ...
@@ -329,6 +340,86 @@ def test_pose_wraps_on_a_closed_curve():
     for pl in posed.lines:
         r = np.hypot(pl.xy[:, 0], pl.xy[:, 1])
         assert np.allclose(r, 2.0 - pl.d, atol=1e-5)  # N points to the centre (left)
+
+
+# ------------------------------------------------------------------ ornament rows
+
+
+def _scales(posed):
+    """σ of every scale's point (its d = 0 end) and every scale arm's drawn length."""
+    arms = [pl for pl in posed.lines if pl.name and pl.name.startswith("scale-")]
+    tips = np.unique(np.round([pl.sigma[np.argmin(np.abs(pl.d))] for pl in arms], 9))
+    length = np.array([np.hypot(*np.diff(pl.xy, axis=0).T).sum() for pl in arms])
+    return tips, length
+
+
+def test_serpent_has_one_row_of_scales_and_the_bird_none():
+    serpent = builtin_form("serpent")
+    (row,) = ornament_rows(serpent)
+    assert serpent.segments[row.segment].name == "body"
+    assert len(row.motifs) == 8 and row.period == pytest.approx(0.34)
+    assert {serpent.lines[i].name for i in row.lines} == {
+        f"scale-{k}{x}" for k in range(4, 12) for x in "ab"}
+    assert ornament_rows(builtin_form("bird")) == ()
+
+
+@pytest.mark.parametrize("make", [straight_curve, lambda n: s_curve(n, bend=1.4)],
+                         ids=["straight", "s-curve"])
+@pytest.mark.parametrize("scale", [1.0, 0.55])
+def test_scales_repeat_at_their_spacing_on_long_bodies(make, scale):
+    form = builtin_form("serpent")
+    period = scale * ornament_rows(form)[0].period
+    counts = []
+    for k in (1.0, 3.0):
+        length = k * scale * form.length
+        tips, arms = _scales(pose(form, make(length), scale=scale))
+        # Every scale, tail to neck and across both joins, 0.34 apart (within 2 %):
+        # not stretched k times.
+        gaps = np.diff(tips)
+        assert np.abs(gaps / period - 1.0).max() < 0.02, (k, gaps.min(), gaps.max())
+        # From the tail's first scale to the neck's last one, as on the genotype.
+        assert tips[0] == pytest.approx(1.67 * scale)
+        assert tips[-1] == pytest.approx(length - (8.0 - 6.09) * scale)
+        # Every scale keeps its drawn size: the arms are as long as on the nominal body
+        # (to the few per cent a bend adds to the outer arm).
+        nominal = scale * np.hypot(0.17, 0.1265)
+        assert arms.max() < 1.06 * nominal and np.median(arms) > 0.95 * nominal
+        counts.append(tips.size)
+    assert counts[0] == 14
+    # Three times the serpent: the longer body carries as many more as fit at the spacing.
+    added = 2 * form.length * scale / period
+    assert abs(counts[1] - counts[0] - added) <= 1.0
+
+
+def test_repeated_scales_stay_inside_the_bands():
+    form = builtin_form("serpent")
+    posed = pose(form, s_curve(24.0, bend=1.4))
+    band = next(pl for pl in posed.lines if pl.name == "band-back")
+    for pl in posed.lines:
+        if pl.name and pl.name.startswith("scale-"):
+            reach = np.interp(pl.sigma, band.sigma, band.d)
+            assert np.all(np.abs(pl.d) <= reach + 1e-4)
+
+
+def test_a_compressed_body_has_fewer_scales_at_the_same_spacing():
+    form = builtin_form("serpent")
+    posed = pose(form, straight_curve(0.8 * form.length))
+    tips, _ = _scales(posed)
+    body = posed.sigma(np.array([2.78, 5.495]))
+    inside = tips[(tips > body[0]) & (tips < body[1])]
+    assert 3 <= inside.size < 8
+    assert np.abs(np.diff(inside) / 0.34 - 1.0).max() < 0.1
+
+
+def test_an_uneven_row_is_stretched_as_before():
+    doc = builtin_forms()["serpent"]
+    for ln in doc["lines"]:
+        if ln["name"] in ("scale-7a", "scale-7b"):
+            ln["s"] = [v + 0.06 for v in ln["s"]]  # one scale out of step
+    form = form_from_dict(doc)
+    assert ornament_rows(form) == ()
+    posed = pose(form, straight_curve(3 * form.length))
+    assert sum(1 for pl in posed.lines if pl.name.startswith("scale-")) == 28
 
 
 # ------------------------------------------------------------------ SVG import
