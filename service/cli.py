@@ -1,7 +1,7 @@
 """The ``celtic`` command line.
 
-``celtic render`` draws a design to SVG or PNG and ``celtic info`` describes its
-knot. A design comes from a JSON file (``-`` for standard input), from
+``celtic render`` draws a design to SVG or PNG, ``celtic info`` describes its
+knot and ``celtic evolve`` runs an evolution job without the server. A design comes from a JSON file (``-`` for standard input), from
 ``--grid``/``--break`` options, or both (options override the file). Bad input
 ends with one line on standard error naming the problem and exit status 2.
 """
@@ -19,6 +19,7 @@ from pydantic import ValidationError
 
 from engine.errors import CelticError
 from schemas.design import DesignGenotype
+from service.evolve_cli import add_evolve_parser, evolve
 
 __all__ = ["main"]
 
@@ -79,7 +80,15 @@ def _parser() -> argparse.ArgumentParser:
     serve.add_argument("--port", type=int, default=8000, help="port to listen on")
     serve.add_argument("--db", metavar="PATH-or-URL",
                        help="SQLite file or SQLAlchemy URL (default: data/celtic.db)")
+    add_evolve_parser(sub)
     return parser
+
+
+def _read_text(name: str) -> str:
+    try:
+        return sys.stdin.read() if name == "-" else Path(name).read_text()
+    except OSError as exc:
+        raise UsageError(f"cannot read {name}: {exc.strerror}") from None
 
 
 def _load_design(args: argparse.Namespace) -> DesignGenotype:
@@ -130,6 +139,9 @@ def _serve(args: argparse.Namespace) -> None:
 def _run(args: argparse.Namespace) -> None:
     if args.command == "serve":
         _serve(args)
+        return
+    if args.command == "evolve":
+        evolve(args, _read_text, UsageError)
         return
     from engine.knotwork import build, render_design_png, render_design_svg
 
