@@ -33,7 +33,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from schemas.api import MAX_PAGE_SIZE
 from schemas.evolution import MAX_GENERATIONS
 from service.kinds import KINDS
-from service.problems import validation_problems
+from service.problems import problem_response, validation_problems
 from service.store import InvalidCursor, NotFound
 
 __all__ = ["GalleryQuery", "gallery_page_router"]
@@ -145,8 +145,20 @@ def _page(template: str, code: int, **context: Any) -> HTMLResponse:
     return HTMLResponse(body, status_code=code, headers=_headers(nonce))
 
 
-def _error(status: int, heading: str, problems: list[dict[str, Any]],
-           q: GalleryQuery | None, raw: dict[str, str]) -> HTMLResponse:
+def _wants_json(request: Request) -> bool:
+    """Whether the client asked for JSON and not for HTML (an API client, not a browser)."""
+    accept = request.headers.get("accept", "")
+    return "json" in accept and "text/html" not in accept
+
+
+def _error(request: Request, status: int, heading: str, problems: list[dict[str, Any]],
+           q: GalleryQuery | None, raw: dict[str, str]) -> Response:
+    """The error page, or for a client asking for JSON the problem document."""
+    if _wants_json(request):
+        first = problems[0]
+        return problem_response(status, f"{first['field']}: {first['message']}",
+                                slug="validation" if status == 422 else "not-found",
+                                errors=problems)
     return _page("gallery_error.html", status, status=status, heading=heading,
                  problems=problems, q=q or GalleryQuery(), raw=raw)
 
@@ -156,21 +168,21 @@ def gallery_page_router() -> APIRouter:
     router = APIRouter(tags=["gallery"])
 
     @router.get("/gallery", response_class=HTMLResponse, include_in_schema=False)
-    async def gallery(request: Request) -> HTMLResponse:
+    async def gallery(request: Request) -> Response:
         raw = {k: v for k, v in request.query_params.items() if v.strip()}
         try:
             q = GalleryQuery.model_validate(raw)
         except ValidationError as exc:
-            return _error(422, "These filters cannot be read",
+            return _error(request, 422, "These filters cannot be read",
                           validation_problems(exc.errors(include_input=False)), None, raw)
         try:
             page = await anyio.to_thread.run_sync(
                 functools.partial(_query, request.app.state.store, q))
         except InvalidCursor as exc:
-            return _error(422, "This page of the gallery cannot be found",
+            return _error(request, 422, "This page of the gallery cannot be found",
                           [{"field": "cursor", "message": str(exc)}], q, raw)
         except NotFound as exc:
-            return _error(404, "Nothing by that name",
+            return _error(request, 404, "Nothing by that name",
                           [{"field": "job", "message": f"no job with id {exc}"}], q, raw)
         cards = [_card(item) for item in page.get("data", [])]
         nxt = page.get("next")
