@@ -1,7 +1,8 @@
 """The ``celtic`` command line.
 
 ``celtic render`` draws a design to SVG or PNG, ``celtic info`` describes its
-knot and ``celtic evolve`` runs an evolution job without the server. A design comes from a JSON file (``-`` for standard input), from
+knot and ``celtic evolve`` runs an evolution job without the server. A design
+comes from a JSON file (``-`` for standard input), from
 ``--grid``/``--break`` options, or both (options override the file). Bad input
 ends with one line on standard error naming the problem and exit status 2.
 """

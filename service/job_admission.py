@@ -72,16 +72,16 @@ def admit(spec: JobSpec, store: Store | None) -> tuple[list[dict[str, Any]], Lay
     where = "initial[0]" if docs else ("init" if spec.kind == "designs" else "init.template")
     try:
         layout = layout_for(spec.kind, spec.init, docs[0] if docs else None)
+        if not docs:  # a template the spec wrote itself: it must be a document of the kind
+            kind.schema.model_validate(layout.template)
     except GenomeError as exc:
         raise _refuse(where, str(exc)) from None
-    if not docs:  # a template the spec wrote itself: it must be a document of the kind
-        try:
-            kind.schema.model_validate(layout.template)
-        except ValidationError as exc:
-            prefix = ["init"] if spec.kind == "designs" else ["init", "template"]
-            errors = validation_problems(exc.errors(include_input=False), prefix)
-            raise ProblemException(422, f"{errors[0]['field']}: {errors[0]['message']}",
-                                   slug="validation", errors=errors) from None
+    except ValidationError as exc:
+        prefix = ["initial", 0] if docs else (
+            ["init"] if spec.kind == "designs" else ["init", "template"])
+        errors = validation_problems(exc.errors(include_input=False), prefix)
+        raise ProblemException(422, f"{errors[0]['field']}: {errors[0]['message']}",
+                               slug="validation", errors=errors) from None
     for i, doc in enumerate(docs):
         try:
             layout.encode(doc)

@@ -153,6 +153,7 @@ class JobRunner:
             self.jobs.release([(job_id, owner)])
             return
         self._workers[job_id] = _Worker(process, owner)
+        self.jobs.started(job_id, owner, process.pid)
         log.info("job %s started in worker pid %s", job_id, process.pid)
 
     def _reap(self) -> None:

@@ -258,6 +258,13 @@ class JobStore:
                     out.append(row.id)
         return out
 
+    def started(self, id_: str, owner: str, worker_pid: int) -> None:
+        """Note the worker process running a claimed job."""
+        with self.db.write() as s:
+            s.execute(update(JobRow).where(JobRow.id == id_, JobRow.owner == owner)
+                      .values(worker_pid=worker_pid)
+                      .execution_options(synchronize_session=False))
+
     def release(self, held: Iterable[tuple[str, str]]) -> None:
         """Queue again the ``(job id, owner)`` jobs given up (the server is shutting down)."""
         with self.db.write() as s:

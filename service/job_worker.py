@@ -159,6 +159,8 @@ def main(config_text: str) -> None:
         batches = batches_for(mapper, spec.lambda_)
         state, known, choice = job["checkpoint"], set(job["key_ids"]), job["choice"]
         timings = dict(job["timings"] or {})
+        if state is not None and not spec.interactive:  # a restart: say where from
+            timings["resumed_from"] = [*timings.get("resumed_from", []), state["generation"]]
         while True:
             check()
             t0 = time.perf_counter()

@@ -83,7 +83,8 @@ class JobRow(Base):
     and no owner. ``checkpoint`` is the engine's run state after the last stored
     generation (JSON), ``key_ids`` maps the run's record keys to the genotype ids
     they were stored under. ``owner`` is the token of the worker holding the job,
-    ``owner_pid``/``owner_host`` the server that started it and ``lease_until``
+    ``owner_pid``/``owner_host`` the server that started it, ``worker_pid`` the
+worker process and ``lease_until``
     when its claim lapses unless renewed.
     """
 
@@ -113,6 +114,7 @@ class JobRow(Base):
     owner: Mapped[str | None] = mapped_column(String(64))
     owner_pid: Mapped[int | None] = mapped_column(Integer)
     owner_host: Mapped[str | None] = mapped_column(String(255))
+    worker_pid: Mapped[int | None] = mapped_column(Integer)
     lease_until: Mapped[datetime | None] = mapped_column(DateTime())
     attempts: Mapped[int] = mapped_column(Integer, server_default="0")
     created_at: Mapped[datetime] = mapped_column(DateTime())

@@ -46,6 +46,7 @@ def upgrade() -> None:
         sa.Column("owner", sa.String(64), nullable=True),
         sa.Column("owner_pid", sa.Integer(), nullable=True),
         sa.Column("owner_host", sa.String(255), nullable=True),
+        sa.Column("worker_pid", sa.Integer(), nullable=True),
         sa.Column("lease_until", sa.DateTime(), nullable=True),
         sa.Column("attempts", sa.Integer(), nullable=False, server_default="0"),
         sa.Column("created_at", sa.DateTime(), nullable=False),
