@@ -25,7 +25,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from schemas.design import DesignGenotype
 from schemas.form import FormGenotype
 from schemas.guide import MAX_COORDINATE, MAX_GUIDE_LENGTH, GuideCurveGenotype
-from schemas.style import DEFAULT_PALETTE, Colour
+from schemas.style import DEFAULT_PALETTE, Artifacts, Colour, Depth
 
 __all__ = [
     "MAX_ELEMENTS",
@@ -151,6 +151,9 @@ class CompositionStyle(BaseModel):
     gap: float = Field(default=0.08, ge=0.0, le=0.5, allow_inf_nan=False,
                        description="clear gap around an above element")
     margin: float = Field(default=0.5, ge=0.0, le=10.0, allow_inf_nan=False)
+    artifacts: Artifacts | None = Field(
+        default=None, description="hand-drawn noise on bands and forms; off if absent")
+    depth: Depth | None = Field(default=None, description="depth cue at crossings; off if absent")
 
 
 class CompositionGenotype(BaseModel):
