@@ -12,8 +12,10 @@ refused, and opens the next generation once the job has bred and scored it.
 Everything a client supplies is escaped (Jinja2 autoescaping). The page loads
 nothing from elsewhere; its Content-Security-Policy allows images, fetches and
 forms to this origin only, and the inline style and script by a fresh nonce.
-Bad query parameters answer a 422 page naming the field (404 for a job or
-cursor the gallery does not know), never a 500.
+Bad query parameters (a cursor the gallery did not hand out among them) answer
+a 422 page naming the field — or the problem document to a client that asks for
+JSON — never a 500. An unknown job is an empty gallery; the script says the job
+cannot be read.
 """
 
 from __future__ import annotations
@@ -32,9 +34,10 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from schemas.api import MAX_PAGE_SIZE
 from schemas.evolution import MAX_GENERATIONS
+from service.gallery import gallery_query
 from service.kinds import KINDS
 from service.problems import problem_response, validation_problems
-from service.store import InvalidCursor, NotFound
+from service.store import InvalidCursor
 
 __all__ = ["GalleryQuery", "gallery_page_router"]
 
@@ -100,26 +103,7 @@ def _card(item: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def _stored(store: Any, *, kind: str | None, job: str | None, generation: int | None,
-            sort: str, limit: int, cursor: str | None) -> dict[str, Any]:
-    """Stand-in for ``gallery_query`` until the jobs land: stored documents, newest first."""
-    if job is not None or generation is not None:
-        return {"data": [], "next": None}
-    kind = kind or "designs"
-    docs, _, nxt = store.list(kind, limit=limit, cursor=cursor)
-    return {"data": [
-        {"id": d.id, "kind": kind, "name": d.name, "fitness": None, "scores": {},
-         "generation": None, "job": None, "parents": [], "operator": None,
-         "thumbnail_url": f"/v1/{kind}/{d.id}/thumbnail.png",
-         "render_url": f"/v1/{kind}/{d.id}/render.svg", "created_at": d.created_at.isoformat()}
-        for d in docs], "next": nxt}
-
-
 def _query(store: Any, q: GalleryQuery) -> dict[str, Any]:
-    try:
-        from service.gallery import gallery_query  # the jobs' module
-    except ModuleNotFoundError:
-        gallery_query = _stored
     return gallery_query(store, kind=q.kind, job=str(q.job) if q.job else None,
                          generation=q.generation, sort=q.order, limit=q.limit, cursor=q.cursor)
 
@@ -157,8 +141,7 @@ def _error(request: Request, status: int, heading: str, problems: list[dict[str,
     if _wants_json(request):
         first = problems[0]
         return problem_response(status, f"{first['field']}: {first['message']}",
-                                slug="validation" if status == 422 else "not-found",
-                                errors=problems)
+                                slug="validation", errors=problems)
     return _page("gallery_error.html", status, status=status, heading=heading,
                  problems=problems, q=q or GalleryQuery(), raw=raw)
 
@@ -181,9 +164,6 @@ def gallery_page_router() -> APIRouter:
         except InvalidCursor as exc:
             return _error(request, 422, "This page of the gallery cannot be found",
                           [{"field": "cursor", "message": str(exc)}], q, raw)
-        except NotFound as exc:
-            return _error(request, 404, "Nothing by that name",
-                          [{"field": "job", "message": f"no job with id {exc}"}], q, raw)
         cards = [_card(item) for item in page.get("data", [])]
         nxt = page.get("next")
         return _page("gallery.html", 200, q=q, raw=raw, cards=cards,
