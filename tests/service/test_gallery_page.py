@@ -227,7 +227,6 @@ def test_the_page_shows_the_thumbnails(srv: Server, job: dict, tab: Tab) -> None
     assert "awaiting your choice" in status.inner_text()
     assert HOSTILE in status.inner_text()  # the script put the name in as text, not HTML
     assert tab.page.locator(".pick input:visible").count() == 4
-    tab.page.screenshot(path="/tmp/gallery.png", full_page=True)
     assert tab.errors == []
 
 
