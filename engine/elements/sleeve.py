@@ -13,13 +13,23 @@ the turn the cord takes there (:func:`segment_turns`) through a mapping
 segment to segment (the edges) into single polylines: the guide curve is G2
 and every sleeve's edges sit at the same ``d`` at both ends, so the joined
 edges are continuous with continuous tangents.
+
+**Marks.** A sleeve's interior lines that do not run through the portion —
+a chevron's arms — are grouped into *marks* (lines whose arc-length ranges
+overlap) and drawn as rigid glyphs, the way an artist draws a V on a cord:
+each point ``(s, d)`` of a mark is placed in the cord's frame at the mark's
+centre ``s_c``, ``c(σ_c) + (s − s_c)·(s1 − s0)·T(σ_c) + d·w·N(σ_c)``, so a
+straight arm stays straight and a symmetric V stays symmetric on the tightest
+turn, where following the curve would fan its outer arm out and crush its
+inner one. Each fitted line of a mark carries the mark's number (unique along
+a cord) so a renderer can keep or drop a mark whole.
 """
 
 from __future__ import annotations
 
 import itertools
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -66,7 +76,9 @@ class FittedLine:
     """A sleeve line placed on a curve: points ``xy`` (m, 2), flags, and ``sigma`` (m,).
 
     ``ends`` is ``(d(0), d(1))`` for a line that runs through its whole
-    segment (s from 0 to 1), else ``None``.
+    segment (s from 0 to 1), else ``None``. A line of a mark (module
+    docstring) has the mark's number ``mark`` and ``centre``, the σ of the
+    mark's centre; ``sigma`` of its points is then ``σ_c + (s − s_c)·span``.
     """
 
     xy: np.ndarray
@@ -75,6 +87,8 @@ class FittedLine:
     closed: bool
     name: str | None = None
     ends: tuple[float, float] | None = None
+    mark: int | None = None
+    centre: float | None = None
 
 
 def sleeve_from_dict(doc: Mapping[str, Any] | SleeveGenotype | Sleeve) -> Sleeve:
@@ -118,17 +132,50 @@ def fit_sleeve(
     if not width > 0.0:
         raise GeometryError(f"the cord width must be positive, got {width}")
     span = s1 - s0
+    marks = _marks(sleeve)
+    centres = {m: s0 + c * span for m, c in set(marks.values())}
     out = []
-    for line in sleeve.lines:
+    for i, line in enumerate(sleeve.lines):
         # Sample in cell units: s scaled by the span, d by the width.
         step = spacing / max(span, width)
         pts = line.points(step)
         sigma = s0 + pts[:, 0] * span
+        d = (pts[:, 1] * width)[:, None]
+        if i in marks:
+            m = marks[i][0]
+            at = centres[m]
+            p, t, n = curve_frame(curve, np.array([at]))
+            xy = p + (sigma - at)[:, None] * t + d * n
+            out.append(FittedLine(xy, sigma, line.exterior, line.closed, line.name, None,
+                                  m, float(at)))
+            continue
         p, _, n = curve_frame(curve, sigma)
         through = not line.closed and line.s[0] <= _ENDS and line.s[-1] >= 1.0 - _ENDS
         ends = (float(line.d[0]), float(line.d[-1])) if through else None
-        out.append(FittedLine(p + (pts[:, 1] * width)[:, None] * n, sigma, line.exterior,
-                              line.closed, line.name, ends))
+        out.append(FittedLine(p + d * n, sigma, line.exterior, line.closed, line.name, ends))
+    return out
+
+
+def _marks(sleeve: Sleeve) -> dict[int, tuple[int, float]]:
+    """Line index → (mark number, the mark's centre s) for the interior lines not
+    running through; a mark is a run of such lines with overlapping s ranges."""
+    short = []
+    for i, line in enumerate(sleeve.lines):
+        through = not line.closed and line.s[0] <= _ENDS and line.s[-1] >= 1.0 - _ENDS
+        if not (line.exterior or through):
+            a, b = line.s_range
+            short.append((a, b, i))
+    short.sort()
+    out: dict[int, tuple[int, float]] = {}
+    groups: list[list[tuple[float, float, int]]] = []
+    for a, b, i in short:
+        if groups and a <= max(g[1] for g in groups[-1]) + _ENDS:
+            groups[-1].append((a, b, i))
+        else:
+            groups.append([(a, b, i)])
+    for m, g in enumerate(groups):
+        centre = 0.5 * (min(a for a, _, _ in g) + max(b for _, b, _ in g))
+        out.update({i: (m, centre) for _, _, i in g})
     return out
 
 
@@ -271,8 +318,15 @@ def sleeve_lines(
     bounds = np.asarray(cord_curve.segment_bounds, dtype=np.float64)
     curve = cord_curve.curve
     pieces: list[list[FittedLine]] = []
+    marks = 0
     for k, turn in enumerate(turns):
         sleeve = resolved[turn]
-        pieces.append(fit_sleeve(sleeve, curve, float(bounds[k]), float(bounds[k + 1]), width,
-                                 spacing=spacing))
+        fitted = fit_sleeve(sleeve, curve, float(bounds[k]), float(bounds[k + 1]), width,
+                            spacing=spacing)
+        here = [ln.mark for ln in fitted if ln.mark is not None]
+        if here:
+            fitted = [replace(ln, mark=ln.mark + marks) if ln.mark is not None else ln
+                      for ln in fitted]
+            marks += max(here) + 1
+        pieces.append(fitted)
     return _join(pieces, bool(curve.closed))

@@ -12,11 +12,16 @@ its clearance to the stop cut's crossing minus its clearance, the stroke's
 round cap added — and, where the over-strand of a cut is known, when it is at
 least the clearance (plus the cap) from the over-cord's centre line, the gap
 boundary the band itself ends on. So no interior line enters a gap. A line
-leaving its run is split into several polylines.
+leaving its run is split into several polylines — except the lines of a
+*mark* (a chevron: :mod:`engine.elements.sleeve`), which are kept whole or
+dropped whole with their mark, so a gap never leaves half a V or a sliver of
+an arm.
 
 With a hand-drawn style (artifacts or depth) the lines follow the varying band:
 a point at offset ``d`` from the centre line is placed at
-``c'(σ) + d·w(σ)/w·N'(σ)`` on the profiled centre line ``c'``.
+``c'(σ) + d·w(σ)/w·N'(σ)`` on the profiled centre line ``c'``; a mark moves
+rigidly with the frame at its centre, its offsets across the cord scaled by
+``w(σ_c)/w``.
 """
 
 from __future__ import annotations
@@ -40,15 +45,19 @@ __all__ = ["place_lines", "sleeve_strokes"]
 _OVER_STEP = 0.005
 
 
+#: A placed interior line: points, their σ, closed, and its mark number (None: no mark).
+Placed = tuple[np.ndarray, np.ndarray, bool, int | None]
+
+
 def place_lines(
     cord: CordInput, moved: CordInput | None, width: np.ndarray | None, w: float
-) -> list[tuple[np.ndarray, np.ndarray, bool]]:
-    """The cord's interior sleeve lines as ``(xy, sigma, closed)``.
+) -> list[Placed]:
+    """The cord's interior sleeve lines as ``(xy, sigma, closed, mark)``.
 
     ``moved`` and ``width``: the cord as a hand-drawn profile draws it (its
     centre line and (N,) widths); None for the exact band, which keeps ``xy``.
     """
-    out = []
+    out: list[Placed] = []
     for line in cord.sleeve_lines:
         if getattr(line, "exterior", False):
             continue
@@ -56,15 +65,26 @@ def place_lines(
         sigma = np.asarray(line.sigma, dtype=np.float64)
         if len(xy) < 2:
             continue
+        mark = getattr(line, "mark", None)
+        centre = getattr(line, "centre", None)
         if moved is not None and width is not None:
-            p, _, n = curve_frame(cord.curve, sigma)
-            d = np.einsum("ij,ij->i", xy - p, n)
             curve = moved.curve
             period = curve.length if curve.closed else None
-            scale = np.interp(sigma, curve.s, width, period=period) / w
-            p2, _, n2 = curve_frame(curve, sigma)
-            xy = p2 + (d * scale)[:, None] * n2
-        out.append((xy, sigma, bool(line.closed)))
+            if mark is not None and centre is not None:
+                at = np.array([centre])
+                p, t, n = curve_frame(cord.curve, at)
+                p2, t2, n2 = curve_frame(curve, at)
+                scale = float(np.interp(centre, curve.s, width, period=period)) / w
+                rel = xy - p
+                a, b = rel @ t[0], rel @ n[0]
+                xy = p2 + a[:, None] * t2 + (b * scale)[:, None] * n2
+            else:
+                p, _, n = curve_frame(cord.curve, sigma)
+                d = np.einsum("ij,ij->i", xy - p, n)
+                scale = np.interp(sigma, curve.s, width, period=period) / w
+                p2, _, n2 = curve_frame(curve, sigma)
+                xy = p2 + (d * scale)[:, None] * n2
+        out.append((xy, sigma, bool(line.closed), mark))
     return out
 
 
@@ -93,7 +113,7 @@ def _split(xy: np.ndarray, keep: np.ndarray, closed: bool) -> list[np.ndarray]:
 
 
 def _clip(
-    lines: list[tuple[np.ndarray, np.ndarray, bool]],
+    lines: list[Placed],
     run: Run,
     cord: CordInput,
     overs: list[tuple[int, float] | None],
@@ -103,8 +123,8 @@ def _clip(
 ) -> list[np.ndarray]:
     """The pieces of ``lines`` inside ``run`` and outside its gaps."""
     if run.loop:
-        return [piece for xy, _, closed in lines for piece in _split(xy, np.ones(len(xy), bool),
-                                                                     closed)]
+        return [piece for xy, _, closed, _ in lines
+                for piece in _split(xy, np.ones(len(xy), bool), closed)]
     curve, s = cord.curve, cord.crossing_s
     length = float(curve.length)
     lo, hi = -np.inf, np.inf
@@ -135,8 +155,9 @@ def _clip(
             a, b = max(a, 0.0), min(b, float(oc.length))
         t = np.linspace(a, b, max(2, int(np.ceil((b - a) / _OVER_STEP)) + 1))
         gaps.append((oc.point_at(t), float(clearance[k]) + cap))
-    out = []
-    for xy, sigma, closed in lines:
+    kept = []
+    whole: dict[int, bool] = {}  # mark → every point of every line of it kept
+    for xy, sigma, _closed, mark in lines:
         if curve.closed:
             keep = np.zeros(len(sigma), dtype=bool)
             for turn in (-length, 0.0, length):
@@ -147,7 +168,15 @@ def _clip(
             at = np.flatnonzero(keep)
             if at.size:
                 keep[at] = _distance_to_polyline(xy[at], over_line) >= safe
-        out.extend(_split(xy, keep, closed))
+        if mark is not None:
+            whole[mark] = whole.get(mark, True) and bool(keep.all())
+        kept.append(keep)
+    out = []
+    for (xy, _, closed, mark), keep in zip(lines, kept, strict=True):
+        if mark is None:
+            out.extend(_split(xy, keep, closed))
+        elif whole[mark]:
+            out.append(np.vstack([xy, xy[:1]]) if closed else xy)
     return out
 
 

@@ -83,30 +83,79 @@ def test_interior_lines_stay_in_the_band_and_out_of_the_gaps(name: str) -> None:
     assert total > 0
 
 
+def _marks(lines) -> dict[int, list]:
+    out: dict[int, list] = {}
+    for line in lines:
+        assert line.mark is not None
+        out.setdefault(line.mark, []).append(line)
+    return out
+
+
 def test_chevrons_exactly_on_turning_segments() -> None:
     design = _design("knot-6x4", sleeves=CHEVRONS)
     knot = build(design)
     cords = knot.render_inputs()
+    w = design.style.cord_width
     for cord, curve, inp in zip(knot.trace.cords, knot.curves, cords, strict=True):
         bounds = np.asarray(curve.segment_bounds)
         mids = (bounds[:-1] + bounds[1:]) / 2
         turning = int(np.count_nonzero(cord.turns))
         lines = inp.sleeve_lines
-        # plain-cord has no interior lines: every interior line is a chevron arm.
-        assert len(lines) == 2 * 2 * turning
-        for line in lines:
-            assert line.name in ("chevron-in", "chevron-out")
-            middle = float(np.mean(line.sigma))
-            k = int(np.searchsorted(bounds, middle, side="right")) - 1
+        # plain-cord has no interior lines: every interior line is a chevron arm,
+        # two to a V, one V on each half segment next to a turning site.
+        marks = _marks(lines)
+        assert len(lines) == 2 * 2 * turning and len(marks) == 2 * turning
+        for arms in marks.values():
+            assert {a.name for a in arms} == {"chevron-left-arm", "chevron-right-arm"}
+            centre = arms[0].centre
+            k = int(np.searchsorted(bounds, centre, side="right")) - 1
             # The half of segment k next to its site: k's own or k + 1's.
-            site = k if middle < mids[k] else (k + 1) % len(cord.turns)
+            site = k if centre < mids[k] else (k + 1) % len(cord.turns)
             turn = int(cord.turns[site])
             assert turn != 0
-            # The chevron's apex points into the turn: d > 0 for a left turn.
-            apex = line.xy[-1] if line.name == "chevron-in" else line.xy[0]
-            s_apex = line.sigma[-1] if line.name == "chevron-in" else line.sigma[0]
-            p, _, n = curve_frame(curve.curve, np.array([s_apex]))
-            assert np.sign(float((apex - p[0]) @ n[0])) == np.sign(turn)
+            p, t, n = (v[0] for v in curve_frame(curve.curve, np.array([centre])))
+            apexes = [a.xy[np.argmin(np.abs((a.xy - p) @ n))] for a in arms]
+            ends = [a.xy[np.argmax(np.abs((a.xy - p) @ n))] for a in arms]
+            # One apex, on the centre line, pointing along the cord: ahead of the arms
+            # for a left turn, behind them for a right one (the same V read backwards).
+            assert np.allclose(apexes[0], apexes[1], atol=1e-12)
+            assert abs(float((apexes[0] - p) @ n)) < 1e-9
+            along = [float((apexes[0] - e) @ t) for e in ends]
+            assert all(np.sign(v) == np.sign(turn) for v in along)
+            # Symmetric about the cord, 0.64 cord widths across: proportional to w.
+            across = sorted(float((e - p) @ n) for e in ends)
+            assert across == pytest.approx([-0.32 * w, 0.32 * w], abs=1e-9)
+            assert along[0] == pytest.approx(along[1], abs=1e-12)
+            # Straight arms (a rigid glyph), however tight the turn.
+            for a in arms:
+                u = (a.xy[-1] - a.xy[0]) / np.linalg.norm(a.xy[-1] - a.xy[0])
+                rel = a.xy - a.xy[0]
+                assert np.abs(rel[:, 0] * u[1] - rel[:, 1] * u[0]).max() < 1e-9
+
+
+@pytest.mark.parametrize(("name", "gap", "width"), [
+    ("knot-6x4", 0.04, 0.3), ("border-2x20", 0.0, 0.36), ("pointed-4x4", 0.08, 0.3)])
+def test_chevrons_near_gaps_are_dropped_whole_never_cut(name: str, gap: float,
+                                                        width: float) -> None:
+    # A chevron on every half segment: the ones next to crossings reach into the gaps
+    # (cut line by line, each of these designs left slivers of arms in them).
+    every = {"straight": "chevron-left", "left": "chevron-left", "right": "chevron-right"}
+    design = _design(name, sleeves={**every, "interior_width": 0.02}, gap=gap,
+                     cord_width=width)
+    _, cords, _, strokes = _strokes(design)
+    drawn = placed = 0
+    for i, cord in enumerate(cords):
+        arms = {float(np.round(np.hypot(*np.diff(a.xy, axis=0).T).sum(), 9))
+                for a in cord.sleeve_lines}
+        placed += len(cord.sleeve_lines)
+        for run in strokes[i]:
+            for line in run:
+                length = float(np.hypot(*np.diff(np.asarray(line), axis=0).T).sum())
+                # Every stroke is a whole arm: no sliver of a cut one.
+                assert min(abs(length - a) for a in arms) < 1e-6
+                drawn += 1
+    assert drawn % 2 == 0  # both arms of a V or neither
+    assert 0 < drawn < placed  # some V's fell in gaps and went whole
 
 
 def test_sleeve_paths_follow_their_runs_in_the_groups() -> None:

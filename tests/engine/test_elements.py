@@ -155,13 +155,25 @@ def test_builtins_present_and_valid():
         builtin_form("unicorn")
 
 
-def test_chevrons_point_into_their_turn():
+def test_chevrons_point_along_the_cord_and_mirror_each_other():
     for name, sign in (("chevron-left", 1), ("chevron-right", -1)):
         inner = [ln for ln in builtin_sleeve(name).lines if not ln.exterior]
         assert len(inner) == 2
-        apex = [ln.d[np.argmin(np.abs(ln.s - 0.5))] for ln in inner]
-        ends = [ln.d[np.argmax(np.abs(ln.s - 0.5))] for ln in inner]
-        assert all(np.sign(a) == sign for a in apex) and all(np.sign(e) == -sign for e in ends)
+        apex = [(ln.s[np.argmin(np.abs(ln.d))], ln.d[np.argmin(np.abs(ln.d))]) for ln in inner]
+        ends = [(ln.s[np.argmax(np.abs(ln.d))], ln.d[np.argmax(np.abs(ln.d))]) for ln in inner]
+        # One point on the centre line, the arms' ends either side of it, behind it
+        # (left: the V points forward, +s; right: backward).
+        assert apex[0] == apex[1] and apex[0][1] == 0.0
+        assert sorted(d for _, d in ends) == [-0.32, 0.32]
+        assert all(np.sign(apex[0][0] - s) == sign for s, _ in ends)
+        # Clear of the portion's ends, where the gaps at crossings are.
+        assert all(0.25 <= s <= 0.75 for ln in inner for s in ln.s)
+    # Read backwards (s → 1 − s, d → −d) a left chevron is the right one.
+    backwards = sorted((tuple(np.round(1 - ln.s[::-1], 9)), tuple(-ln.d[::-1]))
+                       for ln in builtin_sleeve("chevron-left").lines if not ln.exterior)
+    right = sorted((tuple(np.round(ln.s, 9)), tuple(ln.d))
+                   for ln in builtin_sleeve("chevron-right").lines if not ln.exterior)
+    assert backwards == right
 
 
 @pytest.mark.parametrize("name", ["serpent", "bird"])
@@ -207,6 +219,26 @@ def test_fit_sleeve_on_a_circle_keeps_offsets():
         if fl.exterior:
             r = np.hypot(fl.xy[:, 0], fl.xy[:, 1])
             assert np.allclose(r, 2.0 - fl.ends[0] * 0.36, atol=1e-6)
+
+
+def test_chevron_marks_are_rigid_on_a_tight_turn():
+    curve = circle(0.3)  # tighter than any knotwork turn
+    w = 0.36
+    fitted = fit_sleeve(builtin_sleeve("chevron-left"), curve, 0.2, 0.5, w)
+    arms = [fl for fl in fitted if not fl.exterior]
+    assert len({fl.mark for fl in arms}) == 1 and all(fl.ends is None for fl in arms)
+    assert arms[0].centre == pytest.approx(0.35)
+    p, t, n = (v[0] for v in curve_frame(curve, np.array([0.35])))
+    for fl in arms:
+        rel = fl.xy - fl.xy[0]
+        u = rel[-1] / np.linalg.norm(rel[-1])
+        assert np.abs(rel[:, 0] * u[1] - rel[:, 1] * u[0]).max() < 1e-12  # straight
+    lengths = [np.linalg.norm(fl.xy[-1] - fl.xy[0]) for fl in arms]
+    assert lengths[0] == pytest.approx(lengths[1], rel=1e-12)  # symmetric, not fanned
+    assert lengths[0] == pytest.approx(np.hypot(0.44 * 0.3, 0.32 * w), rel=1e-9)
+    tip = arms[0].xy[-1]
+    assert np.allclose(tip, arms[1].xy[-1]) and (tip - p) @ n == pytest.approx(0.0, abs=1e-12)
+    assert (tip - p) @ t == pytest.approx(0.22 * 0.3)
 
 
 def test_sleeve_mapping_errors():
