@@ -71,17 +71,26 @@ def admit(spec: JobSpec, store: Store | None) -> tuple[list[dict[str, Any]], Lay
     kind = KINDS[spec.kind]
     where = "initial[0]" if docs else ("init" if spec.kind == "designs" else "init.template")
     try:
+        # A template the spec wrote itself must be a document of the kind, before the
+        # layout walks it.
+        if not docs and spec.kind != "designs":
+            kind.schema.model_validate(spec.init.template)
         layout = layout_for(spec.kind, spec.init, docs[0] if docs else None)
-        if not docs:  # a template the spec wrote itself: it must be a document of the kind
+        if not docs:
             kind.schema.model_validate(layout.template)
     except GenomeError as exc:
         raise _refuse(where, str(exc)) from None
     except ValidationError as exc:
-        prefix = ["initial", 0] if docs else (
+        prefix: list[Any] = ["initial", 0] if docs else (
             ["init"] if spec.kind == "designs" else ["init", "template"])
+        if exc.title == "Style" and not docs:  # init.style, checked on its own
+            prefix = ["init", "style"]
         errors = validation_problems(exc.errors(include_input=False), prefix)
         raise ProblemException(422, f"{errors[0]['field']}: {errors[0]['message']}",
                                slug="validation", errors=errors) from None
+    except (KeyError, IndexError, TypeError, ValueError, AttributeError) as exc:
+        # e.g. init.grid {"width": "six"}: the layout cannot be built from it.
+        raise _refuse(where, f"cannot build the job's genome from it ({exc!r})") from None
     for i, doc in enumerate(docs):
         try:
             layout.encode(doc)

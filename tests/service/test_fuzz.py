@@ -72,9 +72,11 @@ def test_api_conforms_and_never_fails(
     checks = [response_schema_conformance]
     # Renders, and the checks and summaries of compositions (which solve every
     # element's crossings together), are bounded by the time limit, not by size alone.
+    # So are the checks of guide curves: a lattice walk of 4096 steps takes about the
+    # fuzz server's one second to build on a loaded machine.
     bounded = case.operation.path.endswith((".svg", ".png", "/render", "/info")) or (
-        case.operation.path.startswith("/v1/compositions") and case.method in ("POST", "PUT",
-                                                                             "PATCH")
+        case.operation.path.startswith(("/v1/compositions", "/v1/guide-curves"))
+        and case.method in ("POST", "PUT", "PATCH")
     )
     limited = (
         response.status_code in (503, 504)
