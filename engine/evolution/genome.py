@@ -36,16 +36,23 @@ class GenomeError(CelticError):
 
 @dataclass(frozen=True)
 class Gene:
-    """One evolvable number: ``low ≤ value ≤ high``; ``choice`` genes are integers."""
+    """One evolvable number: ``low ≤ value ≤ high``; ``choice`` genes are integers,
+    and a real gene with a ``step`` takes only multiples of it from ``low``."""
 
     path: Path
     low: float
     high: float
     choice: bool = False
+    step: float | None = None
 
     def clip(self, value: float) -> float:
         v = min(max(float(value), self.low), self.high)
-        return float(round(v)) if self.choice else v
+        if self.choice:
+            return float(round(v))
+        if self.step is not None:
+            v = min(self.low + round((v - self.low) / self.step) * self.step, self.high)
+            return round(v, 9)
+        return v
 
 
 def get_path(doc: Any, path: Path) -> Any:

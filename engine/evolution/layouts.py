@@ -47,8 +47,11 @@ def normalizer(kind: str):
 
     return normalize
 
-#: Style genes a designs job evolves unless ``init.style`` fixes them: (low, high).
-STYLE_RANGES = {"cord_width": (0.2, 0.42), "gap": (0.04, 0.14)}
+#: Style genes a designs job evolves unless ``init.style`` fixes them: (low, high, step).
+#: The steps keep the number of distinct styles small, so the standard segments fitted
+#: for one style (cached) serve many individuals; 0.02 cells is below what the eye
+#: tells apart at thumbnail size.
+STYLE_RANGES = {"cord_width": (0.2, 0.42, 0.02), "gap": (0.04, 0.14, 0.02)}
 #: Largest 2·w + outline + gap (the style's "corners fit in a cell").
 CELL_BUDGET = 0.92
 
@@ -83,9 +86,9 @@ def design_layout(init: Init, template: dict[str, Any] | None = None) -> Layout:
     sites = internal_sites(w, h)
     fixed = set((init.style or {}).keys())
     genes: list[Gene] = [Gene(("site", x, y), 0, 2, choice=True) for x, y in sites]
-    for name, (lo, hi) in STYLE_RANGES.items():
+    for name, (lo, hi, step) in STYLE_RANGES.items():
         if name not in fixed:
-            genes.append(Gene(("style", name), lo, hi))
+            genes.append(Gene(("style", name), lo, hi, step=step))
     if "corner" not in fixed:
         genes.append(Gene(("style", "corner"), 0, 1, choice=True))
     genes.append(Gene(("flip",), 0, 1, choice=True))
@@ -131,13 +134,18 @@ def design_layout(init: Init, template: dict[str, Any] | None = None) -> Layout:
         w_ = st.get("cord_width", defaults.cord_width)
         o_ = st.get("outline_width", defaults.outline_width)
         g_ = st.get("gap", defaults.gap)
-        excess = 2 * w_ + o_ + g_ - CELL_BUDGET
-        if excess > 0 and "gap" not in fixed:
-            cut = min(excess, max(0.0, g_ - STYLE_RANGES["gap"][0]))
-            g_ -= cut
-            excess -= cut
-        if excess > 0 and "cord_width" not in fixed:
-            w_ -= excess / 2
+        # Narrow the gap, then the cord, a step at a time (repaired styles stay on the
+        # grid of steps) until the corners fit.
+        for name in ("gap", "cord_width"):
+            lo, _hi, step = STYLE_RANGES[name]
+            while name not in fixed and 2 * w_ + o_ + g_ > CELL_BUDGET + 1e-9:
+                value = g_ if name == "gap" else w_
+                if value - step < lo - 1e-9:
+                    break
+                if name == "gap":
+                    g_ = round(g_ - step, 9)
+                else:
+                    w_ = round(w_ - step, 9)
         st["cord_width"], st["gap"] = round(w_, 6), round(g_, 6)
 
     return Layout(template=template, genes=tuple(genes), to_doc=to_doc, from_doc=from_doc,

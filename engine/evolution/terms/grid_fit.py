@@ -18,13 +18,13 @@ from collections.abc import Sequence
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, Polygon, box
+from shapely.geometry import LineString, MultiLineString, Polygon, box
 
 from engine.chain import CHAIN_VECTORS
 from engine.curves.sampled import SampledCurve
 
 __all__ = ["band_union", "clearance_cost", "endpoint_cost", "fill_cost", "mirror_segments",
-           "segment_distance", "site_errors"]
+           "site_errors"]
 
 
 def site_errors(curves: Sequence, cords: Sequence) -> tuple[np.ndarray, np.ndarray]:
@@ -83,26 +83,14 @@ def mirror_segments(width: int, height: int, breaks: Sequence[tuple[int, int, st
     return np.asarray(segs, dtype=np.float64)
 
 
-def segment_distance(points: np.ndarray, segments: np.ndarray, chunk: int = 4096) -> np.ndarray:
-    """(N,) distance from each point to the nearest of the segments."""
-    a, b = segments[:, 0], segments[:, 1]
-    ab = b - a
-    ab2 = np.maximum((ab * ab).sum(axis=1), 1e-300)
-    out = np.empty(len(points))
-    for i in range(0, len(points), chunk):
-        p = points[i:i + chunk, None, :]
-        t = np.clip(((p - a) * ab).sum(axis=2) / ab2, 0.0, 1.0)
-        d = p - (a + t[..., None] * ab)
-        out[i:i + chunk] = np.sqrt((d * d).sum(axis=2)).min(axis=1)
-    return out
-
-
 def clearance_cost(curves: Sequence[SampledCurve], segments: np.ndarray, reach: float) -> float:
     """max(0, 1 − d_min / reach): d_min the centre lines' closest approach to a mirror."""
-    pts = np.vstack([c.xy for c in curves if len(c)])
-    if len(pts) == 0 or len(segments) == 0:
+    lines = [LineString(np.vstack([c.xy, c.xy[:1]]) if c.closed else c.xy)
+             for c in curves if len(c) >= 2]
+    if not lines or len(segments) == 0:
         return 0.0
-    d = float(segment_distance(pts, segments).min())
+    # GEOS finds the closest approach between the two sets of segments exactly.
+    d = float(shapely.distance(MultiLineString(lines), MultiLineString(list(segments))))
     return max(0.0, 1.0 - d / reach)
 
 
