@@ -96,7 +96,7 @@ def _cost(segments: list[Segment], kmax: float) -> float:
     return sum(s.smoothness() for s in segments) + 1e6 * over
 
 
-@lru_cache(maxsize=64)
+@lru_cache(maxsize=512)  # an evolving population visits many styles
 def corner_curvatures(cord_width: float, h: float) -> tuple[float, float, float]:
     """(K_single, K_end, K_chain) for apex clearance ``h`` and cord width ``w``.
 
@@ -138,7 +138,7 @@ def corner_curvatures(cord_width: float, h: float) -> tuple[float, float, float]
     return k_single, k_end, k_chain
 
 
-@lru_cache(maxsize=64)
+@lru_cache(maxsize=512)
 def tip_curvature(cord_width: float, h_tip: float) -> float:
     """K_tip minimising ∫κ'² ds of the crossing → tip piece, with |κ| ≤ 2/w.
 
