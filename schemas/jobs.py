@@ -124,7 +124,7 @@ class Choice(BaseModel):
 
 
 class GalleryItem(BaseModel):
-    """An evolved individual, ready to show."""
+    """A stored genotype, ready to show (evolved ones carry fitness and lineage)."""
 
     id: UUID
     kind: str
@@ -136,6 +136,7 @@ class GalleryItem(BaseModel):
     parents: list[UUID]
     operator: str | None
     thumbnail_url: str
+    thumbnail_2x_url: str = Field(description="a thumbnail twice as wide, for dense screens")
     render_url: str
     created_at: datetime
 

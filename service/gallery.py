@@ -1,10 +1,11 @@
-"""The gallery: the individuals evolution jobs kept, best (or newest) first.
+"""The gallery: stored genotypes, best (or newest) first.
 
 :func:`gallery_query` is the one query behind ``GET /v1/gallery`` and the HTML
-gallery page: filters by kind, job and generation, sorts by fitness
-(descending, ties by id) or creation time (newest first), and pages by keyset —
-the cursor is the position after the last item, so pages never skip or repeat
-while new individuals arrive. Only evolved genotypes (with a job) are listed.
+gallery page: filters by kind, job, generation and — within a job — its current
+population; sorts by fitness (descending, ties by id) or creation time (newest
+first), and pages by keyset — the cursor is the position after the last item, so
+pages never skip or repeat while new individuals arrive. Genotypes stored by
+hand (or built in) have no fitness: they sort after every evolved one.
 """
 
 from __future__ import annotations
@@ -16,15 +17,19 @@ import uuid
 from datetime import datetime
 from typing import Any, Literal
 
-from sqlalchemy import and_, or_, select
+from sqlalchemy import and_, func, or_, select
 
 from service.db import Database
-from service.models import GenotypeRow
+from service.models import GenotypeRow, JobRow
 from service.store import InvalidCursor, Store, aware
 
 __all__ = ["MAX_GALLERY_PAGE", "gallery_item", "gallery_query"]
 
 MAX_GALLERY_PAGE = 100
+#: Thumbnail width (px) offered for high-density screens, beside the plain thumbnail.
+HIGH_DENSITY_PX = 512
+#: The fitness key of genotypes without one (below every score in (0, 1]).
+NO_FITNESS = -1.0
 Sort = Literal["fitness", "created"]
 
 
@@ -56,21 +61,27 @@ def gallery_item(row: GenotypeRow) -> dict[str, Any]:
             "scores": lineage.get("scores", {}), "generation": row.generation,
             "job": row.job_id, "parents": lineage.get("parents", []),
             "operator": lineage.get("operator"), "thumbnail_url": f"{base}/thumbnail.png",
+            "thumbnail_2x_url": f"{base}/render.png?size={HIGH_DENSITY_PX}",
             "render_url": f"{base}/render.svg", "created_at": aware(row.created_at).isoformat()}
 
 
 def gallery_query(store_or_db: Store | Database, *, kind: str | None = None,
                   job: str | None = None, generation: int | None = None,
-                  sort: Sort = "fitness", limit: int = 24,
+                  current: bool = False, sort: Sort = "fitness", limit: int = 24,
                   cursor: str | None = None) -> dict[str, Any]:
     """``{"data": [gallery items], "next": cursor or None}``.
+
+    ``current`` (with ``job``) keeps only the job's current population — what a
+    designer may pick parents from.
 
     Raises :class:`~service.store.InvalidCursor` for a cursor of another sort or
     not ours (the API answers 422 naming ``cursor``).
     """
     db = store_or_db.db if isinstance(store_or_db, Store) else store_or_db
     limit = max(1, min(int(limit), MAX_GALLERY_PAGE))
-    where = [GenotypeRow.job_id.is_not(None)]
+    where = []
+    if current and job is not None:
+        where.append(GenotypeRow.id.in_(_current_population(db, str(job))))
     if kind is not None:
         where.append(GenotypeRow.kind == kind)
     if job is not None:
@@ -78,9 +89,9 @@ def gallery_query(store_or_db: Store | Database, *, kind: str | None = None,
     if generation is not None:
         where.append(GenotypeRow.generation == generation)
     if sort == "fitness":
-        # Evolved rows always have a fitness; nulls last keeps the order total anyway.
-        key = GenotypeRow.fitness
-        order = [key.desc().nulls_last(), GenotypeRow.id.desc()]
+        # A total order over rows with and without a fitness, so keyset paging holds.
+        key = func.coalesce(GenotypeRow.fitness, NO_FITNESS)
+        order = [key.desc(), GenotypeRow.id.desc()]
     else:
         key = GenotypeRow.created_at
         order = [key.desc(), GenotypeRow.id.desc()]
@@ -94,6 +105,18 @@ def gallery_query(store_or_db: Store | Database, *, kind: str | None = None,
     nxt = None
     if len(rows) > limit:
         last = page[-1]
-        value = last.fitness if sort == "fitness" else last.created_at.isoformat()
+        value = ((NO_FITNESS if last.fitness is None else last.fitness) if sort == "fitness"
+                 else last.created_at.isoformat())
         nxt = _encode(sort, value, last.id)
     return {"data": [gallery_item(r) for r in page], "next": nxt}
+
+
+def _current_population(db: Database, job: str) -> list[str]:
+    """Genotype ids of a job's current population (none for an unknown job)."""
+    with db.read() as s:
+        row = s.get(JobRow, job)
+        if row is None or not row.checkpoint:
+            return []
+        key_ids = row.key_ids or {}
+        return [key_ids[r["key"]] for r in row.checkpoint.get("population", [])
+                if r["key"] in key_ids]

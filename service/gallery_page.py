@@ -63,6 +63,7 @@ class GalleryQuery(BaseModel):
     kind: Literal[tuple(KINDS)] | None = None  # type: ignore[valid-type]
     job: UUID | None = None
     generation: int | None = Field(None, ge=0, le=MAX_GENERATIONS)
+    current: bool | None = Field(None, description="with job: only its current population")
     sort: Literal["fitness", "created"] | None = None
     cursor: str | None = Field(None, min_length=1, max_length=512)
     limit: int = Field(DEFAULT_LIMIT, ge=1, le=MAX_PAGE_SIZE)
@@ -98,6 +99,7 @@ def _card(item: dict[str, Any]) -> dict[str, Any]:
         **item,
         "title": kind.title if kind else item.get("kind", ""),
         "thumbnail_url": _local(item.get("thumbnail_url")),
+        "thumbnail_2x_url": _local(item.get("thumbnail_2x_url")),
         "render_url": _local(item.get("render_url")),
         "scores": item.get("scores") or {},
     }
@@ -105,7 +107,8 @@ def _card(item: dict[str, Any]) -> dict[str, Any]:
 
 def _query(store: Any, q: GalleryQuery) -> dict[str, Any]:
     return gallery_query(store, kind=q.kind, job=str(q.job) if q.job else None,
-                         generation=q.generation, sort=q.order, limit=q.limit, cursor=q.cursor)
+                         generation=q.generation, current=bool(q.current), sort=q.order,
+                         limit=q.limit, cursor=q.cursor)
 
 
 def _headers(nonce: str) -> dict[str, str]:

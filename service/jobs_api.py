@@ -231,8 +231,10 @@ def jobs_router(settings: Settings) -> APIRouter:
 
     @router.get(
         "/gallery", response_model=GalleryPage, tags=["gallery"],
-        summary="The individuals evolution jobs kept",
-        description="Filter by `kind`, `job`, `generation`; `sort` fitness (best first) or "
+        summary="Stored genotypes with their thumbnails, best or newest first",
+        description="Filter by `kind`, `job`, `generation`, and `current=true` (with `job`) "
+        "for the job's current population; `sort` fitness (best first; genotypes without a "
+        "fitness last) or "
         f"created (newest first); `limit` 1–{MAX_GALLERY_PAGE}; `cursor` from `next`. "
         "`thumbnail_url` renders on demand and is cached by content hash (ETag).",
         responses=problems(422),
@@ -242,12 +244,14 @@ def jobs_router(settings: Settings) -> APIRouter:
         kind: Annotated[str | None, Query(max_length=32)] = None,
         job: UUID | None = None,
         generation: Annotated[int | None, Query(ge=0)] = None,
+        current: bool = False,
         sort: Annotated[str, Query(pattern="^(fitness|created)$")] = "fitness",
         limit: Annotated[int, Query(ge=1, le=MAX_GALLERY_PAGE)] = 24,
         cursor: Annotated[str | None, Query(max_length=512)] = None,
     ) -> JSONResponse:
         page = await _db(gallery_query, store, kind=kind, job=None if job is None else str(job),
-                         generation=generation, sort=sort, limit=limit, cursor=cursor)
+                         generation=generation, current=current, sort=sort, limit=limit,
+                         cursor=cursor)
         return JSONResponse(page)
 
     return router

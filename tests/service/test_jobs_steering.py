@@ -120,7 +120,8 @@ def test_gallery_pages_by_fitness_and_time_with_filters(c: httpx.Client) -> None
     assert first["render_url"] == f"/v1/designs/{first['id']}/render.svg"
     assert c.get(first["thumbnail_url"]).headers["content-type"] == "image/png"
     assert set(first) == {"id", "kind", "name", "fitness", "scores", "generation", "job",
-                          "parents", "operator", "thumbnail_url", "render_url", "created_at"}
+                          "parents", "operator", "thumbnail_url", "thumbnail_2x_url",
+                          "render_url", "created_at"}
     gen0 = c.get("/v1/gallery", params={"job": job["id"], "generation": 0, "limit": 100}
                  ).json()["data"]
     assert len(gen0) == 6 and {g["generation"] for g in gen0} == {0}
@@ -138,3 +139,45 @@ def test_gallery_pages_by_fitness_and_time_with_filters(c: httpx.Client) -> None
     _problem(c.get("/v1/gallery", params={"cursor": "x"}), 422)
     _problem(c.get("/v1/gallery", params={"sort": "beauty"}), 422)
     _problem(c.get("/v1/gallery", params={"limit": 1000}), 422)
+
+
+def test_the_gallery_shows_a_jobs_current_population(c: httpx.Client) -> None:
+    job = post_job(c, {**SMALL, "interactive": True, "seed": 12})
+    waiting = wait_for(c, job["id"], lambda j: j["awaiting_choice"])
+    population = waiting["population"]
+    r = c.post(f"/v1/jobs/{job['id']}/choice", json={"parents": population[:2]})
+    assert r.status_code == 202, r.text
+    after = wait_for(c, job["id"], lambda j: j["awaiting_choice"] or finished(j))
+    current = c.get("/v1/gallery", params={"job": job["id"], "current": "true",
+                                           "limit": 100}).json()["data"]
+    assert sorted(i["id"] for i in current) == sorted(after["population"])
+    everyone = c.get("/v1/gallery", params={"job": job["id"], "limit": 100}).json()["data"]
+    assert len(everyone) > len(current)
+    c.post(f"/v1/jobs/{job['id']}/cancel")
+
+
+def test_hand_made_genotypes_are_in_the_gallery_after_evolved_ones(c: httpx.Client) -> None:
+    made = c.post("/v1/designs", json={"name": "by hand", "genotype": {
+        "grid": {"width": 2, "height": 3}}})
+    assert made.status_code == 201, made.text
+    hand = made.json()["id"]
+    newest = c.get("/v1/gallery", params={"sort": "created", "kind": "designs",
+                                          "limit": 1}).json()["data"][0]
+    assert newest["id"] == hand and newest["fitness"] is None and newest["job"] is None
+    seen, cursor = [], None
+    while True:
+        page = c.get("/v1/gallery", params={"kind": "designs", "limit": 7,
+                                            **({"cursor": cursor} if cursor else {})}).json()
+        seen += page["data"]
+        cursor = page["next"]
+        if cursor is None:
+            break
+    assert len({i["id"] for i in seen}) == len(seen)
+    fitness = [i["fitness"] for i in seen]
+    rated = [f for f in fitness if f is not None]
+    assert rated == sorted(rated, reverse=True)
+    assert fitness.index(None) == len(rated)  # every unrated one after every rated one
+    assert hand in {i["id"] for i in seen}
+    big = c.get(newest["thumbnail_2x_url"])
+    assert big.status_code == 200 and big.headers["content-type"] == "image/png"
+    assert int.from_bytes(big.content[16:20], "big") == 512  # the PNG's IHDR width
