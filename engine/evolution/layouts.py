@@ -50,8 +50,10 @@ def normalizer(kind: str):
 #: Style genes a designs job evolves unless ``init.style`` fixes them: (low, high, step).
 #: The steps keep the number of distinct styles small, so the standard segments fitted
 #: for one style (cached) serve many individuals; 0.02 cells is below what the eye
-#: tells apart at thumbnail size.
-STYLE_RANGES = {"cord_width": (0.2, 0.42, 0.02), "gap": (0.04, 0.14, 0.02)}
+#: tells apart at thumbnail size. Cords stop at 0.38: wider ones, though the style
+#: allows them, crowd a crossing that sits next to a tight loop until its gap closes
+#: into a black sliver (seen at 0.42, gap 0.04).
+STYLE_RANGES = {"cord_width": (0.2, 0.38, 0.02), "gap": (0.04, 0.14, 0.02)}
 #: Largest 2·w + outline + gap (the style's "corners fit in a cell").
 CELL_BUDGET = 0.92
 
