@@ -105,8 +105,9 @@ def _half_segments(curve: CordCurve, cord: Any) -> tuple[SimpleNamespace, Simple
 
     Segment k (site k to site k + 1) is split at its middle: the half next to
     site k gets ``turns[k]`` and the half next to site k + 1 gets
-    ``turns[k + 1]``, so a chevron sits on the two halves round the apex of a
-    turn, pointing into it, and the halves next to a crossing (no turn) carry the
+    ``turns[k + 1]``, so a chevron sits on each of the two halves round the apex of
+    a turn, pointing along the cord (seed Figure 7; the left and right sleeves
+    point opposite ways), and the halves next to a crossing (no turn) carry the
     plain cord — a chevron centred on the whole segment would fall into the gap
     cut at the crossing. Returned as the ``(cord_curve, cord)`` pair
     :func:`engine.elements.sleeve.sleeve_lines` reads: with the turns
