@@ -308,8 +308,13 @@ def _decide(comp: Composition, pairs: Sequence[_Pair], zone: Sequence[int],
             near = min(crossings, key=lambda c: (_sigma_distance(pr, pairs[c]),
                                                  pairs[c].region.distance(pr.region), c))
             cp = pairs[near]
+            cu = cp.q if cp.crossing == cp.p else cp.p
             if pr.p[0] != pr.q[0]:
                 p_over = cp.crossing[0] == pr.p[0]  # type: ignore[index]
+            elif cp.crossing in (pr.p, pr.q) or cu in (pr.p, pr.q):
+                # A piece of the crossing itself keeps its side all along the zone (no
+                # σ matching, which is ambiguous where a form's head meets its tail).
+                p_over = pr.p == cp.crossing or pr.q == cu
             else:
                 o_s = cp.sp if cp.crossing == cp.p else cp.sq
                 u_s = cp.sq if cp.crossing == cp.p else cp.sp

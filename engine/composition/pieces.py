@@ -8,10 +8,18 @@ piece holds one crossing and takes its state. A piece's geometry:
   exterior outline (the exterior lines chained into a loop, each point keeping
   its σ) clipped to ``a ≤ σ ≤ b`` — straight chords close the cut ends;
 * **halo** — the outline grown by ``gap`` (plus half an outline stroke)
-  sideways, cut flat at the same σ ends, so it never eats into the strand's
-  own neighbouring pieces;
+  sideways, cut flat across the centre line (along its normals, where the
+  outline's own cut chords lie), so it never eats into the strand's own
+  neighbouring pieces;
 * **lines** — its line art: a band's two edges, a form's lines, clipped to
   ``[a, b]``.
+
+Adjacent pieces overlap by ``overlap`` in σ (no seams between their fills).
+A piece's halo is cut at the interval *without* that overlap, so the
+anti-aliased end of a halo always lies under its own piece's fill; a band's
+fill reaches ``overlap`` further than its ink rim, so the rim's end lies under
+it too. So a band's or form's fill is not crossed by pale (halo) or dark (rim)
+hairlines where its pieces abut.
 
 All of this is plain geometry in cell units, y up; :mod:`.render` draws it.
 """
@@ -23,10 +31,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from scipy.spatial import cKDTree
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
+from engine.curves.sampled import SampledCurve
+from engine.elements.frame import curve_frame
 from engine.elements.pose import PosedForm
 from engine.render.inflate import inflate
 
@@ -238,7 +247,7 @@ class _Widths:
 
 
 def _band_pieces(si: int, strand: Strand, intervals, states, crossings,
-                 w: _Widths) -> list[PieceGeometry]:
+                 w: _Widths, cores=None, fills=None) -> list[PieceGeometry]:
     curve, width = strand.curve, strand.width
     if strand.widths is None:
         outer = inflate(curve, width + w.outline)
@@ -253,13 +262,17 @@ def _band_pieces(si: int, strand: Strand, intervals, states, crossings,
         edges = inflate(curve, ws)
         halo = inflate(curve, ws + ow + 2 * w.gap)
     out = []
-    for (a, b), state, k in zip(intervals, states, crossings, strict=True):
+    for (a, b), (ha, hb), (fa, fb), state, k in zip(intervals, cores or intervals,
+                                                    fills or intervals, states, crossings,
+                                                    strict=True):
         if state == "free" and curve.closed:
             o, f, h = _band_annulus(outer), _band_annulus(inner), _band_annulus(halo)
             left, right = edges.slice(0.0, curve.length)
             lines = (Line(left, True, True, key=0), Line(right, True, True, key=1))
         else:
-            o, f, h = _band_ring(outer, a, b), _band_ring(inner, a, b), _band_ring(halo, a, b)
+            # Halo ⊂ ink ⊂ fill in σ: each cut end lies under the next layer or the
+            # neighbour's same colour, never where two anti-aliased edges coincide.
+            o, f, h = _band_ring(outer, a, b), _band_ring(inner, fa, fb), _band_ring(halo, ha, hb)
             left, right = edges.slice(a, b)
             lines = (Line(left, True, key=0), Line(right, True, key=1))
         out.append(PieceGeometry(si, k, a, b, state, o, f, h, lines))
@@ -267,34 +280,33 @@ def _band_pieces(si: int, strand: Strand, intervals, states, crossings,
 
 
 def _form_pieces(si: int, strand: Strand, intervals, states, crossings,
-                 w: _Widths) -> list[PieceGeometry]:
+                 w: _Widths, cores=None) -> list[PieceGeometry]:
     posed = strand.posed
     assert posed is not None
     loops = form_outline(posed)
-    ring_pts = np.vstack([xy for xy, _ in loops]) if loops else np.zeros((0, 2))
     ring_sig = np.concatenate([s for _, s in loops]) if loops else np.zeros(0)
     grow = w.gap + w.outline / 2
     reach = 2.0 * grow + 0.05
+    half = half_width(strand)
     out = []
-    for (a, b), state, k in zip(intervals, states, crossings, strict=True):
+    for (a, b), (ha, hb), state, k in zip(intervals, cores or intervals, states, crossings,
+                                          strict=True):
         polys = [_polygon(clip_ring(xy, sg, a, b)) for xy, sg in loops]
         outline = shapely.union_all(polys) if polys else Polygon()
         halo: BaseGeometry = outline
-        near = (ring_sig >= a - reach) & (ring_sig <= b + reach)
+        near = (ring_sig >= ha - reach) & (ring_sig <= hb + reach)
         if grow > 0 and near.any():
-            # Grown from the outline a little beyond [a, b], then cut flat at a and b
-            # (σ of a grown point: that of its nearest outline point of this stretch).
-            wide = shapely.union_all([_polygon(clip_ring(xy, sg, a - reach, b + reach))
+            # Grown from the outline a little beyond the core [ha, hb], then cut flat
+            # there along the centre line's normals — the lines the outline's own cut
+            # chords lie on (each point of a posed line is c(σ) + d·N(σ)). Not by the
+            # σ of a grown point's nearest outline point: where the outline widens or
+            # narrows (a head, a tail, a hand-drawn wavering edge) the outline's normal
+            # leans and the halo's cut would lean with it, leaving a wedge of halo
+            # across the neighbouring piece's fill: a pale seam.
+            wide = shapely.union_all([_polygon(clip_ring(xy, sg, ha - reach, hb + reach))
                                       for xy, sg in loops]).buffer(grow, quad_segs=8)
-            if strand.hand_drawn:
-                # A hand-drawn outline's width varies, so its nearest point can lie at
-                # another σ: take σ from the centre line (the exact perpendicular cut).
-                cs = strand.curve.s
-                on = (cs >= a - reach) & (cs <= b + reach)
-                tree, sig = cKDTree(strand.curve.xy[on]), cs[on]
-            else:
-                tree, sig = cKDTree(ring_pts[near]), ring_sig[near]
-            halo = _sigma_clip_region(wide, tree, sig, a, b)
+            slab = _normal_slab(strand.curve, ha, hb, half + grow + 0.05)
+            halo = _areal(wide.intersection(slab))
         lines = []
         for key, ln in enumerate(posed.lines):
             for xy, closed in clip_polyline(ln.xy, ln.sigma, a, b, ln.closed):
@@ -303,19 +315,53 @@ def _form_pieces(si: int, strand: Strand, intervals, states, crossings,
     return out
 
 
-def _sigma_clip_region(region: BaseGeometry, tree: cKDTree, ring_sig: np.ndarray,
-                       a: float, b: float) -> BaseGeometry:
-    """``region`` cut flat at σ = a and σ = b, σ of a point: its nearest outline point's."""
-    parts = []
-    for poly in getattr(region, "geoms", [region]):
-        if poly.is_empty or poly.geom_type != "Polygon":
-            continue
-        ring = np.asarray(poly.exterior.coords)[:-1]
-        _, nearest = tree.query(ring)
-        clipped = _polygon(clip_ring(ring, ring_sig[nearest], a, b))
-        for hole in poly.interiors:
-            clipped = clipped.difference(Polygon(hole))
-        parts.append(clipped)
+def _normal_slab(curve: SampledCurve, a: float, b: float, r: float) -> BaseGeometry:
+    """The points within ``r`` of the centre line on its normals at σ ∈ [a, b].
+
+    The union of the quadrilaterals between consecutive normals, on the inside of
+    a turn reaching no further than its centre of curvature; so its ends are the
+    straight normals at σ = a and σ = b: the lines a posed form's outline is cut
+    along (where the guide turns tighter than the form is wide, its outline folds
+    and no cut is clean). At an end of an
+    open curve it runs on ``r`` beyond it (nothing to cut from there: a head's snout,
+    a tail's point keep their halo all round).
+    """
+    cs = curve.s
+    tol = 1e-9 * max(1.0, curve.length)
+    a, b = max(a, float(cs[0])), min(b, float(cs[-1]))
+    if not b > a:
+        return Polygon()
+    sig = np.concatenate([[a], cs[(cs > a) & (cs < b)], [b]])
+    xy, t, n = curve_frame(curve, sig)
+    kap = np.interp(sig, cs, curve.kappa)
+    if not curve.closed and a <= cs[0] + tol:
+        xy, n, kap = np.vstack([xy[:1] - r * t[:1], xy]), np.vstack([n[:1], n]), \
+            np.append(kap[:1], kap)
+    if not curve.closed and b >= cs[-1] - tol:
+        xy, n, kap = np.vstack([xy, xy[-1:] + r * t[-1:]]), np.vstack([n, n[-1:]]), \
+            np.append(kap, kap[-1:])
+    # On the inside of a turn no further than its centre of curvature: beyond it the
+    # normals cross (the slab would fold over onto the curve's other σ).
+    with np.errstate(divide="ignore"):
+        room = np.where(np.abs(kap) > 1e-12, 1.0 / np.abs(kap), np.inf)
+    reach_l = np.where(kap > 0, np.minimum(r, room), r)[:, None]
+    reach_r = np.where(kap < 0, np.minimum(r, room), r)[:, None]
+    left, right = xy + reach_l * n, xy - reach_r * n
+    # Each side separately (centre line to one offset), so a quadrilateral that still
+    # folds is on one side only (made valid).
+    quads = np.concatenate([
+        np.stack([xy[:-1], xy[1:], left[1:], left[:-1], xy[:-1]], axis=1),
+        np.stack([xy[:-1], right[:-1], right[1:], xy[1:], xy[:-1]], axis=1),
+    ])
+    polys = shapely.make_valid(shapely.polygons(quads))
+    return shapely.union_all(polys)
+
+
+def _areal(geom: BaseGeometry) -> BaseGeometry:
+    """The polygons of ``geom`` (an intersection may leave lines and points where it touches)."""
+    if geom.geom_type in ("Polygon", "MultiPolygon"):
+        return geom
+    parts = [g for g in getattr(geom, "geoms", []) if g.geom_type in ("Polygon", "MultiPolygon")]
     return shapely.union_all(parts) if parts else Polygon()
 
 
@@ -342,11 +388,15 @@ def strand_pieces(comp: Composition, *, outline_width: float, gap: float,
     for si, strand in enumerate(comp.strands):
         cs = comp.crossing_s(si)
         intervals = piece_intervals(strand.curve.length, strand.curve.closed, cs, overlap)
+        cores = piece_intervals(strand.curve.length, strand.curve.closed, cs)
+        fills = piece_intervals(strand.curve.length, strand.curve.closed, cs, 2 * overlap)
         if cs.size:
             states: Sequence[str] = ["above" if v else "below" for v in comp.states(si)]
             crossings: Sequence[int] = list(range(cs.size))
         else:
             states, crossings = ["free"], [-1]
-        make = _band_pieces if strand.kind == "band" else _form_pieces
-        out.append(make(si, strand, intervals, states, crossings, w))
+        if strand.kind == "band":
+            out.append(_band_pieces(si, strand, intervals, states, crossings, w, cores, fills))
+        else:
+            out.append(_form_pieces(si, strand, intervals, states, crossings, w, cores))
     return out
