@@ -46,6 +46,7 @@ __all__ = [
     "DECIMALS",
     "PX_PER_CELL",
     "cut_lines",
+    "plotter_strokes",
     "render_composition_png",
     "render_composition_svg",
 ]
@@ -309,15 +310,18 @@ def _strings(geom: BaseGeometry) -> list[np.ndarray]:
     return [a for g in getattr(geom, "geoms", []) for a in _strings(g)]
 
 
-def _lines(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]]) -> str:
+def plotter_strokes(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]]
+                    ) -> list[tuple[int, Line, np.ndarray]]:
+    """The pen strokes of the line art: ``(strand, source line, points)`` in drawing order.
+
+    The visible parts of each source line (:func:`cut_lines`) merged end to end;
+    a stroke shorter than it is wide — what a halo leaves of a line's end, a
+    pen-down dot on a plotter — is dropped.
+    """
     st = comp.genotype.style
-    view = _bounds(pieces, st.margin)
-    out = _head(view)
-    out.append(f'<g class="lines" fill="none" stroke="{st.ink}" stroke-linecap="round" '
-               'stroke-linejoin="round">')
+    out = []
     cuts = cut_lines(comp, pieces, outline_width=st.outline_width, gap=st.gap)
     for si, kept in enumerate(cuts):
-        strand = comp.strands[si]
         by_key: dict[int, tuple[Line, list[np.ndarray]]] = {}
         for _, ln, geom in kept:
             by_key.setdefault(ln.key, (ln, []))[1].extend(_strings(geom))
@@ -328,12 +332,28 @@ def _lines(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]]) -> str:
             merged = shapely.line_merge(MultiLineString(parts)) if len(parts) > 1 \
                 else LineString(parts[0])
             width = st.outline_width if ln.exterior else st.interior_width
-            cls = "exterior" if ln.exterior else "interior"
             for arr in _strings(merged):
-                closed = len(arr) > 3 and np.allclose(arr[0], arr[-1])
-                d = _line_d(arr[:-1] if closed else arr, closed)
-                out.append(f'<path class="{strand.kind} {cls}" data-element="{strand.element}" '
-                           f'data-strand="{si}" stroke-width="{_f(width)}" d="{d}"/>')
+                if len(arr) == 3 and np.allclose(arr[0], arr[-1]):
+                    arr = arr[:2]  # there and back along one segment: the segment
+                if float(np.hypot(*np.diff(arr, axis=0).T).sum()) >= width:
+                    out.append((si, ln, arr))
+    return out
+
+
+def _lines(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]]) -> str:
+    st = comp.genotype.style
+    view = _bounds(pieces, st.margin)
+    out = _head(view)
+    out.append(f'<g class="lines" fill="none" stroke="{st.ink}" stroke-linecap="round" '
+               'stroke-linejoin="round">')
+    for si, ln, arr in plotter_strokes(comp, pieces):
+        strand = comp.strands[si]
+        width = st.outline_width if ln.exterior else st.interior_width
+        cls = "exterior" if ln.exterior else "interior"
+        closed = len(arr) > 3 and np.allclose(arr[0], arr[-1])
+        d = _line_d(arr[:-1] if closed else arr, closed)
+        out.append(f'<path class="{strand.kind} {cls}" data-element="{strand.element}" '
+                   f'data-strand="{si}" stroke-width="{_f(width)}" d="{d}"/>')
     out.append("</g>")
     out.append("</svg>")
     return "\n".join(out) + "\n"

@@ -21,7 +21,7 @@ import pytest
 
 from engine.composition import build_composition, cut_lines, render_composition_svg
 from engine.composition import strand_pieces as pieces_of
-from engine.composition.render import PX_PER_CELL
+from engine.composition.render import PX_PER_CELL, plotter_strokes
 
 vpype = pytest.importorskip("vpype")
 
@@ -96,9 +96,15 @@ def test_pen_length_is_our_geometry(drawn) -> None:
     name, doc, _, read = drawn
     comp = build_composition(doc)
     st = comp.genotype.style
-    cuts = cut_lines(comp, pieces_of(comp, outline_width=st.outline_width, gap=st.gap),
-                     outline_width=st.outline_width, gap=st.gap)
-    ours = sum(geom.length for strand in cuts for _, _, geom in strand)
+    strokes = plotter_strokes(comp, pieces_of(comp, outline_width=st.outline_width,
+                                               gap=st.gap))
+    ours = sum(float(np.hypot(*np.diff(arr, axis=0).T).sum()) for _, _, arr in strokes)
+    cut = sum(geom.length for strand in cut_lines(
+        comp, pieces_of(comp, outline_width=st.outline_width, gap=st.gap),
+        outline_width=st.outline_width, gap=st.gap) for _, _, geom in strand)
+    # Dropping pen-down dots (in 03: eleven, each under 0.025 cells) removes only a
+    # hair of the visible lines.
+    assert 0.0 <= cut - ours < 2e-3 * cut
     theirs = sum(lc.length() for lc in read.layers.values()) / PX_PER_CELL
     # What we write is simplified to 2.5e-4 cells and rounded to 1e-4: it may only
     # shorten a curve by a hair.
@@ -133,9 +139,6 @@ def test_strokes_only(drawn) -> None:
         assert lc.property("vp_color") is not None
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "composition/render.cut_lines keeps the last few thousandths of a cell of a form line "
-    "cut by a halo: a pen-down dot on a plotter (seen on both serpent compositions)"))
 def test_no_pen_down_dots() -> None:
     shortest = []
     for name in ("serpent-on-a-mirror-curve", "tangle-of-serpents"):
