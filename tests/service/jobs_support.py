@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +26,23 @@ SERIAL = {"CELTIC_JOB_MAP": "serial", "CELTIC_RENDER_WORKERS": "1"}
 
 def job_server(workdir: Path, db: Path | None = None, **env: str) -> Server:
     return Server(workdir, db or workdir / "celtic.db", env={**SERIAL, **env}).start()
+
+
+@contextmanager
+def serving(workdir: Path, **env: str) -> Iterator[Server]:
+    """A job server for a module's tests; its log must end without a traceback."""
+    srv = job_server(workdir, **env)
+    try:
+        yield srv
+    finally:
+        srv.stop()
+    assert "Traceback" not in srv.output(), srv.output()
+
+
+@contextmanager
+def client_of(srv: Server) -> Iterator[httpx.Client]:
+    with httpx.Client(base_url=srv.url, timeout=30) as client:
+        yield client
 
 
 def post_job(c: httpx.Client, spec: dict[str, Any], **headers: str) -> dict[str, Any]:

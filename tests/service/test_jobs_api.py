@@ -16,27 +16,24 @@ from tests.service.conftest import Server
 from tests.service.jobs_support import (
     ISSUE_SPEC,
     assert_same_result,
+    client_of,
     engine_result,
     finished,
-    job_server,
     post_job,
+    serving,
     wait_for,
 )
 
 
 @pytest.fixture(scope="module")
 def jobs_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
-    srv = job_server(tmp_path_factory.mktemp("jobs"))
-    try:
+    with serving(tmp_path_factory.mktemp("jobs")) as srv:
         yield srv
-    finally:
-        srv.stop()
-    assert "Traceback" not in srv.output(), srv.output()
 
 
 @pytest.fixture
 def c(jobs_server: Server) -> Iterator[httpx.Client]:
-    with httpx.Client(base_url=jobs_server.url, timeout=30) as client:
+    with client_of(jobs_server) as client:
         yield client
 
 

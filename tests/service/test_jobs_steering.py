@@ -12,7 +12,7 @@ import httpx
 import pytest
 
 from tests.service.conftest import Server
-from tests.service.jobs_support import finished, job_server, post_job, wait_for
+from tests.service.jobs_support import client_of, finished, post_job, serving, wait_for
 
 SMALL = {"kind": "designs", "population": 6, "generations": 2, "seed": 11,
          "init": {"grid": {"width": 3, "height": 3}}, "fitness": {"grid_fit": 1.0,
@@ -21,18 +21,14 @@ SMALL = {"kind": "designs", "population": 6, "generations": 2, "seed": 11,
 
 @pytest.fixture(scope="module")
 def srv(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
-    s = job_server(tmp_path_factory.mktemp("steer"), CELTIC_MAX_JOBS="1",
-                   CELTIC_MAX_QUEUED_JOBS="1")
-    try:
+    with serving(tmp_path_factory.mktemp("steer"), CELTIC_MAX_JOBS="1",
+                 CELTIC_MAX_QUEUED_JOBS="1") as s:
         yield s
-    finally:
-        s.stop()
-    assert "Traceback" not in s.output(), s.output()
 
 
 @pytest.fixture
 def c(srv: Server) -> Iterator[httpx.Client]:
-    with httpx.Client(base_url=srv.url, timeout=30) as client:
+    with client_of(srv) as client:
         yield client
 
 
