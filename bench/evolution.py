@@ -42,21 +42,22 @@ def timed(job: JobSpec, mapper, batches: int) -> tuple[float, int, str, dict]:
 
 
 def shares(job: JobSpec) -> dict[str, float]:
-    """Share of profiled own time by where the code lives: DEAP, our fitness code
-    (engine: geometry and terms), and the rest (numpy, scipy, shapely, json …)."""
+    """Shares of a profiled serial run: DEAP's own code (operators and selection;
+    it calls little but ``random``), our fitness code (``evaluate_batch`` with
+    everything it calls: geometry, terms, numpy, shapely), and the rest of the
+    loop (decoding genomes, bookkeeping)."""
     prof = cProfile.Profile()
     prof.enable()
     timed(job, SerialMap(), 1)
     prof.disable()
     stats = pstats.Stats(prof).stats  # type: ignore[attr-defined]
-    buckets = {"deap": 0.0, "engine": 0.0, "schemas": 0.0, "other": 0.0}
-    for (path, _line, _fn), (_cc, _nc, tottime, _ct, _callers) in stats.items():
-        key = ("deap" if f"{os.sep}deap{os.sep}" in path else
-               "engine" if f"{os.sep}engine{os.sep}" in path else
-               "schemas" if f"{os.sep}schemas{os.sep}" in path else "other")
-        buckets[key] += tottime
-    total = sum(buckets.values())
-    return {k: v / total for k, v in buckets.items()}
+    total = sum(tt for (_cc, _nc, tt, _ct, _callers) in stats.values())
+    deap = sum(tt for (path, _l, _f), (_cc, _nc, tt, _ct, _c) in stats.items()
+               if f"{os.sep}deap{os.sep}" in path)
+    fitness = sum(ct for (path, _l, fn), (_cc, _nc, _tt, ct, _c) in stats.items()
+                  if fn == "evaluate_batch" and path.endswith("evaluate.py"))
+    return {"deap": deap / total, "fitness code": fitness / total,
+            "rest of the loop": max(0.0, 1.0 - (deap + fitness) / total)}
 
 
 def main() -> None:
@@ -95,7 +96,7 @@ def main() -> None:
 
     small = spec(args.population, args.profile_generations)
     s = shares(small)
-    print(f"profile of a serial run ({args.profile_generations} generations), own time: "
+    print(f"profile of a serial run ({args.profile_generations} generations): "
           + ", ".join(f"{k} {100 * v:.1f} %" for k, v in s.items()))
 
 
