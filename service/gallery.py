@@ -10,18 +10,14 @@ hand (or built in) have no fitness: they sort after every evolved one.
 
 from __future__ import annotations
 
-import base64
-import binascii
-import json
 import uuid
-from datetime import datetime
 from typing import Any, Literal
 
 from sqlalchemy import and_, func, or_, select
 
 from service.db import Database
 from service.models import GenotypeRow, JobRow
-from service.store import InvalidCursor, Store, aware
+from service.store import Store, aware, pack_cursor, stored_time, unpack_cursor
 
 __all__ = ["MAX_GALLERY_PAGE", "gallery_item", "gallery_query"]
 
@@ -33,24 +29,13 @@ NO_FITNESS = -1.0
 Sort = Literal["fitness", "created"]
 
 
-def _encode(sort: str, value: Any, id_: str) -> str:
-    raw = json.dumps([sort, value, id_]).encode()
-    return base64.urlsafe_b64encode(raw).decode().rstrip("=")
-
-
 def _decode(cursor: str, sort: str) -> tuple[Any, str]:
-    try:
-        raw = base64.urlsafe_b64decode(cursor + "=" * (-len(cursor) % 4))
-        kind, value, id_ = json.loads(raw)
-        if kind != sort:
+    def parse(of: str, value: Any, id_: str) -> tuple[Any, str]:
+        if of != sort:
             raise ValueError
-        if sort == "created":
-            value = datetime.fromisoformat(value).replace(tzinfo=None)
-        else:
-            value = float(value)
-        return value, str(uuid.UUID(id_))
-    except (binascii.Error, ValueError, TypeError, UnicodeDecodeError):
-        raise InvalidCursor(f"not a cursor of this gallery sorted by {sort}") from None
+        return (stored_time(value) if sort == "created" else float(value)), str(uuid.UUID(id_))
+
+    return unpack_cursor(cursor, parse, f"not a cursor of this gallery sorted by {sort}")
 
 
 def gallery_item(row: GenotypeRow) -> dict[str, Any]:
@@ -107,7 +92,7 @@ def gallery_query(store_or_db: Store | Database, *, kind: str | None = None,
         last = page[-1]
         value = ((NO_FITNESS if last.fitness is None else last.fitness) if sort == "fitness"
                  else last.created_at.isoformat())
-        nxt = _encode(sort, value, last.id)
+        nxt = pack_cursor(sort, value, last.id)
     return {"data": [gallery_item(r) for r in page], "next": nxt}
 
 

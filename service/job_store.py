@@ -12,13 +12,11 @@ Jobs are plain dicts of their columns (times naive UTC, as stored).
 
 from __future__ import annotations
 
-import base64
-import binascii
 import hashlib
 import json
 import uuid
 from collections.abc import Callable, Iterable, Sequence
-from datetime import datetime, timedelta
+from datetime import timedelta
 from typing import Any
 
 from sqlalchemy import func, insert, select, update
@@ -26,7 +24,7 @@ from sqlalchemy.exc import IntegrityError
 
 from service.db import Database
 from service.models import GenotypeRow, JobRow, TagRow
-from service.store import InvalidCursor, NotFound, now
+from service.store import NotFound, decode_cursor, encode_cursor, now
 
 __all__ = [
     "ACTIVE",
@@ -107,20 +105,6 @@ def _as_dict(row: JobRow) -> dict[str, Any]:
     return {c.key: getattr(row, c.key) for c in JobRow.__table__.columns}
 
 
-def _encode_cursor(at: datetime, id_: str) -> str:
-    raw = json.dumps([at.isoformat(), id_]).encode()
-    return base64.urlsafe_b64encode(raw).decode().rstrip("=")
-
-
-def _decode_cursor(cursor: str) -> tuple[datetime, str]:
-    try:
-        raw = base64.urlsafe_b64decode(cursor + "=" * (-len(cursor) % 4))
-        at, id_ = json.loads(raw)
-        return datetime.fromisoformat(at).replace(tzinfo=None), str(uuid.UUID(id_))
-    except (binascii.Error, ValueError, TypeError, UnicodeDecodeError):
-        raise InvalidCursor("not a cursor of this listing") from None
-
-
 class JobStore:
     """The jobs of one database."""
 
@@ -186,14 +170,14 @@ class JobStore:
         """One page of jobs, newest first, and the next cursor."""
         q = select(JobRow)
         if cursor is not None:
-            at, after = _decode_cursor(cursor)
+            at, after = decode_cursor(cursor)
             q = q.where((JobRow.created_at < at)
                         | ((JobRow.created_at == at) & (JobRow.id < after)))
         with self.db.read() as s:
             rows = s.scalars(q.order_by(JobRow.created_at.desc(), JobRow.id.desc())
                              .limit(limit + 1)).all()
             jobs = [_as_dict(r) for r in rows[:limit]]
-        nxt = _encode_cursor(jobs[-1]["created_at"], jobs[-1]["id"]) if len(rows) > limit else None
+        nxt = encode_cursor(jobs[-1]["created_at"], jobs[-1]["id"]) if len(rows) > limit else None
         return jobs, nxt
 
     def cancel(self, id_: str) -> dict[str, Any]:

@@ -13,10 +13,10 @@ import base64
 import binascii
 import json
 import uuid
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from datetime import UTC, datetime
-from typing import Any
+from typing import Any, TypeVar
 
 from sqlalchemy import delete, func, insert, select, update
 from sqlalchemy.orm import Session
@@ -24,7 +24,20 @@ from sqlalchemy.orm import Session
 from service.db import Database
 from service.models import GenotypeRow, TagRow
 
-__all__ = ["Document", "InvalidCursor", "NotFound", "ReadOnly", "Store", "VersionMismatch"]
+__all__ = [
+    "Document",
+    "InvalidCursor",
+    "NotFound",
+    "ReadOnly",
+    "Store",
+    "VersionMismatch",
+    "decode_cursor",
+    "encode_cursor",
+    "pack_cursor",
+    "unpack_cursor",
+]
+
+T = TypeVar("T")
 
 
 class NotFound(LookupError):
@@ -85,20 +98,36 @@ def _aware(t: datetime) -> datetime:
 now, aware = _now, _aware
 
 
+def pack_cursor(*position: Any) -> str:
+    """An opaque cursor: a keyset position (JSON values) as URL-safe base64."""
+    raw = json.dumps(position).encode()
+    return base64.urlsafe_b64encode(raw).decode().rstrip("=")
+
+
+def unpack_cursor(cursor: str, parse: Callable[..., T],
+                  message: str = "not a cursor of this listing") -> T:
+    """``parse(*position)`` of a :func:`pack_cursor` cursor; :class:`InvalidCursor`
+    (with ``message``) when it is not one or ``parse`` raises ``ValueError``."""
+    try:
+        raw = base64.urlsafe_b64decode(cursor + "=" * (-len(cursor) % 4))
+        return parse(*json.loads(raw))
+    except (binascii.Error, ValueError, TypeError, UnicodeDecodeError):
+        raise InvalidCursor(message) from None
+
+
+def stored_time(text: str) -> datetime:
+    """A time of a cursor as the tables store it (naive UTC)."""
+    return datetime.fromisoformat(text).replace(tzinfo=None)
+
+
 def encode_cursor(created_at: datetime, id_: str) -> str:
     """An opaque cursor: the keyset position after (created_at, id)."""
-    raw = json.dumps([created_at.replace(tzinfo=None).isoformat(), id_]).encode()
-    return base64.urlsafe_b64encode(raw).decode().rstrip("=")
+    return pack_cursor(created_at.replace(tzinfo=None).isoformat(), id_)
 
 
 def decode_cursor(cursor: str) -> tuple[datetime, str]:
     """The keyset position of a cursor; :class:`InvalidCursor` if it is not ours."""
-    try:
-        raw = base64.urlsafe_b64decode(cursor + "=" * (-len(cursor) % 4))
-        created, id_ = json.loads(raw)
-        return datetime.fromisoformat(created).replace(tzinfo=None), str(uuid.UUID(id_))
-    except (binascii.Error, ValueError, TypeError, UnicodeDecodeError):
-        raise InvalidCursor("not a cursor of this listing") from None
+    return unpack_cursor(cursor, lambda created, id_: (stored_time(created), str(uuid.UUID(id_))))
 
 
 class Store:
