@@ -20,14 +20,13 @@ cannot be read.
 
 from __future__ import annotations
 
-import functools
 import secrets
 from typing import Any, Literal
 from urllib.parse import urlencode
 from uuid import UUID
 
-import anyio.to_thread
 from fastapi import APIRouter, Request, Response
+from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import HTMLResponse
 from jinja2 import Environment, PackageLoader, StrictUndefined, select_autoescape
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
@@ -162,8 +161,7 @@ def gallery_page_router() -> APIRouter:
             return _error(request, 422, "These filters cannot be read",
                           validation_problems(exc.errors(include_input=False)), None, raw)
         try:
-            page = await anyio.to_thread.run_sync(
-                functools.partial(_query, request.app.state.store, q))
+            page = await run_in_threadpool(_query, request.app.state.store, q)
         except InvalidCursor as exc:
             return _error(request, 422, "This page of the gallery cannot be found",
                           [{"field": "cursor", "message": str(exc)}], q, raw)

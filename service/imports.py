@@ -11,6 +11,7 @@ other (201, ``Location``, ``ETag``).
 from typing import Annotated
 
 from fastapi import APIRouter, Query, Request
+from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
 
 from schemas.api import MAX_TAGS, Name, Tag
@@ -18,7 +19,7 @@ from schemas.form import FormGenotype
 from service.kinds import FORMS
 from service.problems import ProblemException
 from service.rendering import run_engine
-from service.resources import StoreDep, _db, problems
+from service.resources import StoreDep, problems
 from service.settings import Settings
 
 __all__ = ["SVG_MEDIA_TYPES", "import_router"]
@@ -64,7 +65,7 @@ def import_router(settings: Settings) -> APIRouter:
             )
         body = await request.body()
         genotype = await run_engine(settings.render_timeout_s, _form_from_svg, body, name)
-        doc = await _db(store.create, FORMS.name, name, sorted(set(tag)), genotype)
+        doc = await run_in_threadpool(store.create, FORMS.name, name, sorted(set(tag)), genotype)
         public = FORMS.public.model_validate(doc.__dict__).model_dump(mode="json")
         return JSONResponse(public, status_code=201,
                             headers={"ETag": doc.etag, "Location": f"/v1/forms/{doc.id}"})

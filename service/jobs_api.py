@@ -9,14 +9,13 @@ lists the individuals jobs kept. The jobs themselves run in worker processes
 (:mod:`service.job_runner`); nothing here computes more than a layout.
 """
 
-import functools
-from collections.abc import AsyncIterator, Callable
-from typing import Annotated, Any, TypeVar
+from collections.abc import AsyncIterator
+from typing import Annotated, Any
 from uuid import UUID
 
 import anyio
-import anyio.to_thread
 from fastapi import APIRouter, Depends, Header, Query, Request
+from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
 from fastapi.sse import EventSourceResponse, ServerSentEvent
 
@@ -40,12 +39,6 @@ __all__ = ["job_public", "jobs_router"]
 
 #: How often the event stream looks at the job.
 POLL_S = 0.2
-T = TypeVar("T")
-
-
-async def _db(fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
-    """Run a blocking store call in the thread pool."""
-    return await anyio.to_thread.run_sync(functools.partial(fn, *args, **kwargs))
 
 
 def _time(t: Any) -> str | None:
@@ -91,7 +84,7 @@ def jobs_router(settings: Settings) -> APIRouter:
             runner.wake()
 
     async def load(jobs: JobStore, id_: UUID) -> dict[str, Any]:
-        return await _db(jobs.get, str(id_))
+        return await run_in_threadpool(jobs.get, str(id_))
 
     @router.post(
         "/jobs", status_code=202, response_model=JobPublic, dependencies=json_only,
@@ -109,9 +102,9 @@ def jobs_router(settings: Settings) -> APIRouter:
         idempotency_key: Annotated[str | None, Header(
             max_length=255, description="a retry with the same key returns the same job")] = None,
     ) -> JSONResponse:
-        docs, _layout = await _db(admit, spec, store)
+        docs, _layout = await run_in_threadpool(admit, spec, store)
         try:
-            job, _created = await _db(
+            job, _created = await run_in_threadpool(
                 jobs.create, kind=spec.kind, name=spec.name,
                 spec=spec.model_dump(mode="json"), initial_docs=docs,
                 idempotency_key=idempotency_key, max_active=max_active)
@@ -140,7 +133,7 @@ def jobs_router(settings: Settings) -> APIRouter:
         limit: Annotated[int, Query(ge=1, le=MAX_GALLERY_PAGE)] = 20,
         cursor: Annotated[str | None, Query(max_length=512)] = None,
     ) -> JSONResponse:
-        page, nxt = await _db(jobs.list, limit=limit, cursor=cursor)
+        page, nxt = await run_in_threadpool(jobs.list, limit=limit, cursor=cursor)
         return JSONResponse({"data": [job_public(j) for j in page], "next": nxt})
 
     @router.get("/jobs/{id}", response_model=JobPublic, summary="A job: status, progress, result",
@@ -193,7 +186,7 @@ def jobs_router(settings: Settings) -> APIRouter:
                  responses=problems(404, 409, 422))
     async def cancel(id: UUID, jobs: Jobs) -> JSONResponse:
         try:
-            job = await _db(jobs.cancel, str(id))
+            job = await run_in_threadpool(jobs.cancel, str(id))
         except NotAwaiting as exc:
             raise ProblemException(409, str(exc), slug="job-ended") from None
         return JSONResponse(job_public(job), status_code=202)
@@ -223,7 +216,7 @@ def jobs_router(settings: Settings) -> APIRouter:
         choice = {"parents": [keys[str(p)] for p in body.parents],
                   "ratings": {keys[str(r)]: v for r, v in body.ratings.items()}}
         try:
-            job = await _db(jobs.choose, str(id), choice)
+            job = await run_in_threadpool(jobs.choose, str(id), choice)
         except NotAwaiting as exc:
             raise ProblemException(409, str(exc), slug="not-awaiting-choice") from None
         wake(request)
@@ -249,9 +242,9 @@ def jobs_router(settings: Settings) -> APIRouter:
         limit: Annotated[int, Query(ge=1, le=MAX_GALLERY_PAGE)] = 24,
         cursor: Annotated[str | None, Query(max_length=512)] = None,
     ) -> JSONResponse:
-        page = await _db(gallery_query, store, kind=kind, job=None if job is None else str(job),
-                         generation=generation, current=current, sort=sort, limit=limit,
-                         cursor=cursor)
+        page = await run_in_threadpool(
+            gallery_query, store, kind=kind, job=None if job is None else str(job),
+            generation=generation, current=current, sort=sort, limit=limit, cursor=cursor)
         return JSONResponse(page)
 
     return router

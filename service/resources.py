@@ -13,13 +13,11 @@ No ``from __future__ import annotations`` here: the endpoints are closures over
 the kind's models and FastAPI must see those classes, not strings.
 """
 
-import functools
-from collections.abc import Callable
-from typing import Annotated, Any, TypeVar, Union
+from typing import Annotated, Any, Union
 from uuid import UUID
 
-import anyio.to_thread
 from fastapi import APIRouter, Depends, Header, Query, Request, Response
+from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel, Field
 
@@ -31,8 +29,6 @@ from service.settings import MIN_RENDER_PX, Settings
 from service.store import Document, NotFound, Store, VersionMismatch
 
 __all__ = ["merge_patch", "render_router", "resource_router"]
-
-T = TypeVar("T")
 
 #: Renders of a stored document may change when it does; revalidate after a minute.
 ID_CACHE = "public, max-age=60"
@@ -69,11 +65,6 @@ def _image(media_type: str, what: str) -> dict[int | str, dict[str, Any]]:
     return {200: {"description": what, "content": {media_type: {}}}}
 
 
-async def _db(fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:
-    """Run a blocking store call in the thread pool."""
-    return await anyio.to_thread.run_sync(functools.partial(fn, *args, **kwargs))
-
-
 async def prepared(kind: Kind, genotype: BaseModel, store: Store) -> BaseModel:
     """The genotype with its references to stored documents resolved (``kind.prepare``).
 
@@ -91,7 +82,7 @@ async def prepared(kind: Kind, genotype: BaseModel, store: Store) -> BaseModel:
                 errors=[{"field": field, "message": f"no stored {other} with this id"}],
             ) from None
 
-    return await _db(kind.prepare, genotype, lookup)
+    return await run_in_threadpool(kind.prepare, genotype, lookup)
 
 
 def get_store(request: Request) -> Store:
@@ -210,7 +201,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         return genotype.model_dump(mode="json")
 
     async def load(store: Store, id_: UUID) -> Document:
-        return await _db(store.get, kind.name, str(id_))
+        return await run_in_threadpool(store.get, kind.name, str(id_))
 
     @router.post(
         "", status_code=201, response_model=Public, dependencies=json_only,
@@ -222,7 +213,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     )
     async def create(body: Create, store: StoreDep) -> JSONResponse:  # type: ignore[valid-type]
         genotype = await checked(body, store)
-        doc = await _db(store.create, kind.name, body.name, body.tags, genotype)
+        doc = await run_in_threadpool(store.create, kind.name, body.name, body.tags, genotype)
         return doc_response(doc, 201, Location=f"/v1/{kind.name}/{doc.id}")
 
     @router.get(
@@ -237,8 +228,8 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         cursor: Annotated[str | None, Query(max_length=512, description="opaque")] = None,
         tag: Annotated[list[Tag], Query(max_length=MAX_TAGS)] = [],  # noqa: B006
     ) -> JSONResponse:
-        docs, count, nxt = await _db(store.list, kind.name, limit=limit, cursor=cursor,
-                                     tags=tag)
+        docs, count, nxt = await run_in_threadpool(
+            store.list, kind.name, limit=limit, cursor=cursor, tags=tag)
         return JSONResponse({"data": [public(d) for d in docs], "count": count, "next": nxt})
 
     @router.get(
@@ -268,8 +259,8 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         else:
             expected = next(iter(versions)) if versions else None
         genotype = await checked(body, store)
-        doc = await _db(store.replace, kind.name, str(id), expected, body.name, body.tags,
-                        genotype)
+        doc = await run_in_threadpool(
+            store.replace, kind.name, str(id), expected, body.name, body.tags, genotype)
         return doc_response(doc)
 
     @router.patch(
@@ -292,8 +283,8 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         )
         new = Create.model_validate(merged)
         genotype = await checked(new, store)
-        doc = await _db(store.replace, kind.name, str(id), expected, new.name, new.tags,
-                        genotype)
+        doc = await run_in_threadpool(
+            store.replace, kind.name, str(id), expected, new.name, new.tags, genotype)
         return doc_response(doc)
 
     @router.delete(
@@ -305,7 +296,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         expected = None
         if _tags_in(if_match):
             expected = _expected(_if_match_versions(if_match), await load(store, id))
-        await _db(store.delete, kind.name, str(id), expected)
+        await run_in_threadpool(store.delete, kind.name, str(id), expected)
         return Response(status_code=204)
 
     @router.get(
