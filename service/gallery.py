@@ -15,7 +15,7 @@ from typing import Any, Literal
 
 from sqlalchemy import and_, func, or_, select
 
-from service.db import Database
+from service.job_store import population_ids
 from service.models import GenotypeRow, JobRow
 from service.store import Store, aware, pack_cursor, stored_time, unpack_cursor
 
@@ -50,7 +50,7 @@ def gallery_item(row: GenotypeRow) -> dict[str, Any]:
             "render_url": f"{base}/render.svg", "created_at": aware(row.created_at).isoformat()}
 
 
-def gallery_query(store_or_db: Store | Database, *, kind: str | None = None,
+def gallery_query(store: Store, *, kind: str | None = None,
                   job: str | None = None, generation: int | None = None,
                   current: bool = False, sort: Sort = "fitness", limit: int = 24,
                   cursor: str | None = None) -> dict[str, Any]:
@@ -62,11 +62,8 @@ def gallery_query(store_or_db: Store | Database, *, kind: str | None = None,
     Raises :class:`~service.store.InvalidCursor` for a cursor of another sort or
     not ours (the API answers 422 naming ``cursor``).
     """
-    db = store_or_db.db if isinstance(store_or_db, Store) else store_or_db
     limit = max(1, min(int(limit), MAX_GALLERY_PAGE))
     where = []
-    if current and job is not None:
-        where.append(GenotypeRow.id.in_(_current_population(db, str(job))))
     if kind is not None:
         where.append(GenotypeRow.kind == kind)
     if job is not None:
@@ -83,7 +80,11 @@ def gallery_query(store_or_db: Store | Database, *, kind: str | None = None,
     if cursor is not None:
         value, after = _decode(cursor, sort)
         where.append(or_(key < value, and_(key == value, GenotypeRow.id < after)))
-    with db.read() as s:
+    with store.db.read() as s:
+        if current and job is not None:  # none for an unknown job or one not started
+            row = s.get(JobRow, str(job))
+            ids = population_ids(row.checkpoint, row.key_ids) if row is not None else None
+            where.append(GenotypeRow.id.in_(ids or []))
         rows = s.scalars(select(GenotypeRow).where(*where).order_by(*order)
                          .limit(limit + 1)).all()
     page = rows[:limit]
@@ -94,14 +95,3 @@ def gallery_query(store_or_db: Store | Database, *, kind: str | None = None,
                  else last.created_at.isoformat())
         nxt = pack_cursor(sort, value, last.id)
     return {"data": [gallery_item(r) for r in page], "next": nxt}
-
-
-def _current_population(db: Database, job: str) -> list[str]:
-    """Genotype ids of a job's current population (none for an unknown job)."""
-    with db.read() as s:
-        row = s.get(JobRow, job)
-        if row is None or not row.checkpoint:
-            return []
-        key_ids = row.key_ids or {}
-        return [key_ids[r["key"]] for r in row.checkpoint.get("population", [])
-                if r["key"] in key_ids]

@@ -35,6 +35,7 @@ __all__ = [
     "NotAwaiting",
     "TooManyJobs",
     "individual_name",
+    "population_ids",
     "spec_hash",
 ]
 
@@ -90,15 +91,23 @@ def progress_of(state: dict[str, Any], generations: int) -> dict[str, Any]:
             "mean": last.get("mean"), "terms": last.get("terms", {}), "logbook": logbook}
 
 
+def _ids(keys: Iterable[str], key_ids: dict[str, str]) -> list[str]:
+    return [key_ids[k] for k in keys if k in key_ids]
+
+
+def population_ids(state: dict[str, Any] | None, key_ids: dict[str, str]) -> list[str] | None:
+    """A run state's current population as genotype ids (None before generation 0)."""
+    return None if state is None else _ids((r["key"] for r in state["population"]), key_ids)
+
+
 def result_ids(state: dict[str, Any] | None, key_ids: dict[str, str]) -> dict[str, Any] | None:
     """A run state's hall of fame, population and Pareto front as genotype ids."""
     if state is None:
         return None
-    ids = lambda keys: [key_ids[k] for k in keys if k in key_ids]  # noqa: E731
     front = state.get("pareto_front")
-    return {"hall_of_fame": ids(r["key"] for r in state["hall_of_fame"]),
-            "population": ids(r["key"] for r in state["population"]),
-            "pareto_front": None if front is None else ids(front)}
+    return {"hall_of_fame": _ids((r["key"] for r in state["hall_of_fame"]), key_ids),
+            "population": population_ids(state, key_ids),
+            "pareto_front": None if front is None else _ids(front, key_ids)}
 
 
 def _as_dict(row: JobRow) -> dict[str, Any]:

@@ -29,6 +29,7 @@ from service.job_store import (
     JobStore,
     NotAwaiting,
     TooManyJobs,
+    population_ids,
 )
 from service.problems import ProblemException
 from service.resources import StoreDep, problems, require_json
@@ -47,14 +48,11 @@ def _time(t: Any) -> str | None:
 
 def job_public(job: dict[str, Any]) -> dict[str, Any]:
     """The job resource (JSON) of a job row."""
-    state, key_ids = job["checkpoint"], job["key_ids"]
-    population = None
-    if state is not None:
-        population = [key_ids[r["key"]] for r in state["population"] if r["key"] in key_ids]
     return {
         "id": job["id"], "kind": job["kind"], "name": job["name"], "status": job["status"],
         "spec": job["spec"], "progress": job["progress"], "result": job["result"],
-        "awaiting_choice": job["awaiting_choice"], "population": population,
+        "awaiting_choice": job["awaiting_choice"],
+        "population": population_ids(job["checkpoint"], job["key_ids"]),
         "cancel_requested": job["cancel_requested"], "error": job["error"],
         "timings": job["timings"], "created_at": _time(job["created_at"]),
         "updated_at": _time(job["updated_at"]), "started_at": _time(job["started_at"]),
