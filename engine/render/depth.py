@@ -33,7 +33,7 @@ import numpy as np
 
 from .style import DepthStyle
 
-__all__ = ["crossing_bumps", "depth_cue", "line_weight", "smootherstep"]
+__all__ = ["crossing_bumps", "depth_cue", "depth_factors", "line_weight", "smootherstep"]
 
 
 def smootherstep(x: np.ndarray | float) -> np.ndarray:
@@ -68,6 +68,23 @@ def crossing_bumps(
     return 1.0 - rest
 
 
+def depth_factors(
+    s: np.ndarray,
+    crossing_s: np.ndarray,
+    above: np.ndarray,
+    length: float,
+    closed: bool,
+    depth: DepthStyle,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(depth_cue, line_weight)`` at arc lengths ``s`` of one cord, A(s) computed once."""
+    above = np.asarray(above, dtype=bool)
+    crossing_s = np.asarray(crossing_s, dtype=np.float64)
+    a = crossing_bumps(s, crossing_s[above], depth.reach, length, closed)
+    b = crossing_bumps(s, crossing_s[~above], depth.reach, length, closed)
+    cue = 1.0 + (depth.above_scale - 1.0) * a + (depth.below_scale - 1.0) * b
+    return cue, 1.0 + depth.line_weight * a
+
+
 def depth_cue(
     s: np.ndarray,
     crossing_s: np.ndarray,
@@ -77,11 +94,7 @@ def depth_cue(
     depth: DepthStyle,
 ) -> np.ndarray:
     """d(s) of the module docstring at arc lengths ``s`` of one cord."""
-    above = np.asarray(above, dtype=bool)
-    crossing_s = np.asarray(crossing_s, dtype=np.float64)
-    a = crossing_bumps(s, crossing_s[above], depth.reach, length, closed)
-    b = crossing_bumps(s, crossing_s[~above], depth.reach, length, closed)
-    return 1.0 + (depth.above_scale - 1.0) * a + (depth.below_scale - 1.0) * b
+    return depth_factors(s, crossing_s, above, length, closed, depth)[0]
 
 
 def line_weight(
@@ -93,7 +106,4 @@ def line_weight(
     depth: DepthStyle,
 ) -> np.ndarray:
     """The outline-width multiplier ``1 + line_weight · A(s)`` at arc lengths ``s``."""
-    above = np.asarray(above, dtype=bool)
-    crossing_s = np.asarray(crossing_s, dtype=np.float64)
-    a = crossing_bumps(s, crossing_s[above], depth.reach, length, closed)
-    return 1.0 + depth.line_weight * a
+    return depth_factors(s, crossing_s, above, length, closed, depth)[1]

@@ -37,7 +37,7 @@ from engine.curves.sampled import SampledCurve
 from engine.curves.tips import Tips
 
 from .cut_ends import trace_ends
-from .depth import depth_cue, line_weight, smootherstep
+from .depth import depth_factors, smootherstep
 from .inflate import Band, Edge, inflate
 from .lookup import index_curves
 from .noise import CLIP, cord_noise, jitter_curve
@@ -146,8 +146,8 @@ def profiles(cords: Sequence[CordInput], style: RenderStyle) -> list[Profile]:
         width = np.full(s.shape, float(w))
         outline = np.full(s.shape, float(ow))
         if style.depth is not None:
-            width = width * depth_cue(*args, style.depth)
-            outline = outline * line_weight(*args, style.depth)
+            cue, weight = depth_factors(*args, style.depth)
+            width, outline = width * cue, outline * weight
         if style.artifacts is not None:
             art = style.artifacts
             key = i if cord.noise_key is None else cord.noise_key
