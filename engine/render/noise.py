@@ -47,6 +47,7 @@ from scipy.interpolate import CubicSpline
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 
+from .depth import smootherstep
 from .style import ArtifactStyle
 
 __all__ = [
@@ -222,11 +223,6 @@ def cord_noise(
     return width, jitter
 
 
-def _smootherstep(x: np.ndarray) -> np.ndarray:
-    x = np.clip(x, 0.0, 1.0)
-    return x * x * x * (x * (6 * x - 15) + 10)
-
-
 def _taper(curve: SampledCurve, fixed: np.ndarray) -> np.ndarray:
     """1 far from the arc lengths ``fixed``, easing (C2) to exactly 0 within _TAPER/4 of them."""
     out = np.ones(len(curve))
@@ -234,7 +230,7 @@ def _taper(curve: SampledCurve, fixed: np.ndarray) -> np.ndarray:
         d = np.abs(curve.s - f)
         if curve.closed:
             d = np.minimum(d, curve.length - d)
-        out *= _smootherstep((d - _TAPER / 4) / (0.75 * _TAPER))
+        out *= smootherstep((d - _TAPER / 4) / (0.75 * _TAPER))
     return out
 
 
