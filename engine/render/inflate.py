@@ -82,16 +82,6 @@ class Band:
         ra, rb = right if right is not None else (a, b)
         return self._slice_edge("left", a, b), self._slice_edge("right", ra, rb)
 
-    def window(self, side: str, a: float, b: float) -> tuple[np.ndarray, np.ndarray]:
-        """The points of edge ``side`` ("left" or "right") with ``a <= u <= b``: ``(u, xy)``.
-
-        ``u`` is returned in the caller's (possibly unrolled) arc lengths.
-        """
-        u, xy, shift = self._located(side, a)
-        lo = np.searchsorted(u, a - shift, side="left")
-        hi = np.searchsorted(u, b - shift, side="right")
-        return u[lo:hi] + shift, xy[lo:hi]
-
     def points_at(self, side: str, u: np.ndarray) -> np.ndarray:
         """Points of edge ``side`` at centre-line arc lengths ``u`` (N,) in ``[0, length]``."""
         uu, xy = self._periodic(side)

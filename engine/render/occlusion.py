@@ -249,7 +249,7 @@ def _searched_cuts(
     Per crossing, each edge's samples within the reach are measured against a
     dense sampling of the over-cord around ``s_o`` and the cut put where the
     distance first reaches ``clearance`` walking away from the crossing
-    (:func:`_first_clear`); what is not found within the first reach is looked
+    (:func:`_first_clear_many`); what is not found within the first reach is looked
     for within the second. All crossings are measured in one k-d tree, each
     crossing's points lifted to its own height (a third coordinate, so the
     distances within a crossing are exactly the planar ones).
@@ -297,7 +297,7 @@ def _searched_cuts(
 def _windows(
     ii: np.ndarray, s_c: np.ndarray, reach: float, bands: Sequence[Band], side: str
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``Band.window(side, s_c - reach, s_c + reach)`` of every row, concatenated.
+    """Every row's points of edge ``side`` with ``s_c - reach <= u <= s_c + reach``, concatenated.
 
     Returns:
         ``(u, xy, owner)``: arc lengths, points and the row each belongs to.
@@ -331,8 +331,12 @@ def _first_clear_many(
     before: bool,
     rows: int,
 ) -> np.ndarray:
-    """:func:`_first_clear` of every row (grouped by ``owner``, ``u`` ascending); NaN for None.
+    """Per row, the offset from ``s_c`` to where ``d`` first reaches ``clearance``.
 
+    Each row's samples (grouped by ``owner``, ``u`` ascending) are walked away
+    from ``s_c``, backwards when ``before``, and the crossing of ``clearance``
+    interpolated between two samples; NaN where a row has fewer than two
+    samples on that side, starts clear, or never gets clear.
     ``clearance`` is one value or one per row.
     """
     c = np.broadcast_to(np.asarray(clearance, dtype=np.float64), (rows,))
@@ -357,21 +361,3 @@ def _first_clear_many(
     f = (c[r] - dd[q - 1]) / (dd[q] - dd[q - 1])
     out[r] = np.abs(uu[q - 1] + f * (uu[q] - uu[q - 1]) - s_c[r])
     return out
-
-
-def _first_clear(
-    u: np.ndarray, d: np.ndarray, s_c: float, clearance: float, before: bool
-) -> float | None:
-    """Offset from ``s_c`` to where ``d`` first reaches ``clearance``, walking away from it."""
-    side = u <= s_c if before else u >= s_c
-    uu, dd = u[side], d[side]
-    if before:
-        uu, dd = uu[::-1], dd[::-1]
-    if uu.size < 2 or dd[0] >= clearance:
-        return None
-    clear = np.flatnonzero(dd >= clearance)
-    if clear.size == 0:
-        return None
-    q = clear[0]
-    f = (clearance - dd[q - 1]) / (dd[q] - dd[q - 1])
-    return float(abs(uu[q - 1] + f * (uu[q] - uu[q - 1]) - s_c))

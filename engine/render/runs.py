@@ -342,15 +342,15 @@ def run_polygons(cords: Sequence[CordInput], style: RenderStyle) -> list[list[Ru
     else:
         end_clearance = np.array([c for _, e in pending for c in e.clearances], dtype=np.float64)
     traced = trace_ends(ends, over_of, index, end_clearance)
-    out: list[list[RunPolygon]] = [[] for _ in cords]
     at = 0
     per_cord_layers: list[list[list[RunPolygon]]] = [[] for _ in cords]
     for i, edges in pending:
         per_cord_layers[i].append(edges.polygons(traced[at : at + len(edges.ends)]))
         at += len(edges.ends)
-    for i, per_layer in enumerate(per_cord_layers):
-        out[i] = [p for polys in zip(*per_layer, strict=True) for p in polys]
-    return out
+    return [
+        [p for polys in zip(*per_layer, strict=True) for p in polys]
+        for per_layer in per_cord_layers
+    ]
 
 
 @dataclass(eq=False)
@@ -360,12 +360,11 @@ class _LayerEdges:
     layer: str
     runs: list[Run]
     band: Band
-    arcs: list[int]
     left: np.ndarray
     left_at: list[int]
     right: np.ndarray
     right_at: list[int]
-    ends: np.ndarray  # (2·len(arcs), 2, 2): per run its stop end, then its start end
+    ends: np.ndarray  # (2 per run that is not a loop, 2, 2): its stop end, then its start end
     overs: list[tuple[int, float] | None]
     clearances: list[float] = field(default_factory=list)  # per end, with local clearances
 
@@ -413,7 +412,7 @@ def _layer_edges(
     spans = [runs[r].outer if outer else runs[r].inner for r in arcs]
     if not arcs:
         empty = np.zeros((0, 2))
-        return _LayerEdges(layer, runs, band, arcs, empty, [0], empty, [0], np.zeros((0, 2, 2)), [])
+        return _LayerEdges(layer, runs, band, empty, [0], empty, [0], np.zeros((0, 2, 2)), [])
     left, lo = band.slices("left", [sp.left[0] for sp in spans], [sp.left[1] for sp in spans])
     right, ro = band.slices(
         "right", [sp.right[0] for sp in spans], [sp.right[1] for sp in spans]
@@ -437,7 +436,7 @@ def _layer_edges(
         ]
     )
     return _LayerEdges(
-        layer, runs, band, arcs, left, lo.tolist(), right, ro.tolist(), ends, over_of, clear_of
+        layer, runs, band, left, lo.tolist(), right, ro.tolist(), ends, over_of, clear_of
     )
 
 

@@ -132,20 +132,13 @@ def _sleeve_path(lines: list[np.ndarray], style: RenderStyle) -> list[str]:
     ]
 
 
-def _path(poly: RunPolygon) -> str:
-    """The ``d`` of a run polygon: one closed ring, or two for an annulus.
-
-    Each part is thinned on its own, so the corners where a cut end meets an
-    edge are kept exactly.
-    """
-    return _paths([poly])[0]
-
-
 def _paths(polys: Sequence[RunPolygon]) -> list[str]:
-    """The ``d`` of every polygon (see :func:`_path`), all parts thinned and written at once.
+    """The ``d`` of every polygon, all parts thinned and written at once.
 
-    The same arithmetic as thinning each part with :func:`_simplify` and
-    writing each ring with :func:`_format`, on all of them together.
+    A polygon's ``d`` is one closed ring, or two for an annulus. Each part is
+    thinned on its own, so the corners where a cut end meets an edge are kept
+    exactly: the same arithmetic as thinning each part with :func:`_simplify`
+    and writing each ring with :func:`_format`, on all of them together.
     """
     parts = [part for poly in polys for part in poly.parts]
     if not parts:
