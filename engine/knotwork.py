@@ -63,14 +63,13 @@ class Knotwork:
     def render_inputs(self) -> list[CordInput]:
         """Per cord: its curve, the arc lengths of its crossings and their states."""
         st = self.design.style
+        sleeves = _render_style(self.design).sleeves
         out = []
         for cord, curve in zip(self.trace.cords, self.curves, strict=True):
             at = np.flatnonzero(cord.crossing)
             lines: tuple[Any, ...] = ()
-            if st.sleeves is not None:
-                mapping = {"straight": st.sleeves.straight, "left": st.sleeves.left,
-                           "right": st.sleeves.right}
-                fitted = sleeve_lines(*_half_segments(curve, cord), mapping, st.cord_width)
+            if sleeves is not None:
+                fitted = sleeve_lines(*_half_segments(curve, cord), sleeves.mapping, st.cord_width)
                 lines = tuple(ln for ln in fitted if not ln.exterior)
             out.append(
                 CordInput(
