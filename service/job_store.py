@@ -174,6 +174,16 @@ class JobStore:
                 raise NotFound(id_)
             return _as_dict(row)
 
+    def status(self, id_: str) -> dict[str, Any]:
+        """What the event stream follows — ``status``, ``awaiting_choice``, ``error``
+        and ``progress`` — without the checkpoint and spec; or NotFound."""
+        with self.db.read() as s:
+            row = s.execute(select(JobRow.status, JobRow.awaiting_choice, JobRow.error,
+                                   JobRow.progress).where(JobRow.id == id_)).first()
+            if row is None:
+                raise NotFound(id_)
+            return row._asdict()
+
     def list(self, *, limit: int, cursor: str | None = None
              ) -> tuple[list[dict[str, Any]], str | None]:
         """One page of jobs, newest first, and the next cursor."""

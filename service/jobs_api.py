@@ -140,7 +140,7 @@ def jobs_router(settings: Settings) -> APIRouter:
         return JSONResponse(job_public(await load(jobs, id)))
 
     async def existing(id: UUID, request: Request) -> dict[str, Any]:
-        return await load(job_store(request), id)
+        return await run_in_threadpool(job_store(request).status, str(id))
 
     @router.get(
         "/jobs/{id}/events", response_class=EventSourceResponse,
@@ -175,7 +175,7 @@ def jobs_router(settings: Settings) -> APIRouter:
             if await request.is_disconnected():
                 return
             await anyio.sleep(POLL_S)
-            job = await load(jobs, id)
+            job = await run_in_threadpool(jobs.status, str(id))
 
     @router.post("/jobs/{id}/cancel", status_code=202, response_model=JobPublic,
                  summary="Cancel a job",
