@@ -190,10 +190,6 @@ def _filled(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]]) -> str
     return "\n".join(out) + "\n"
 
 
-#: Kept for callers of the old private name.
-_over_pieces = over_pieces
-
-
 def _mask_interval(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]],
                    over: tuple[int, int], reach: float) -> tuple[float, float]:
     """σ interval of the over-strand that hides a strand passing under it at ``over``.

@@ -18,8 +18,7 @@ from engine.composition import (
     render_composition_svg,
     strand_pieces,
 )
-from engine.composition.order import paint_order
-from engine.composition.render import _over_pieces
+from engine.composition.order import over_pieces, paint_order
 from engine.elements import builtin_form
 from engine.elements.form import form_to_dict
 from engine.errors import CelticError, CompositionConflict, CrossingConflict
@@ -115,7 +114,7 @@ def test_lines_output_has_no_fills_and_cuts_hidden_lines():
     comp = build_composition(doc)
     pieces = strand_pieces(comp, outline_width=0.04, gap=0.08)
     kept = cut_lines(comp, pieces, outline_width=0.04, gap=0.08)
-    over = _over_pieces(comp)
+    over = over_pieces(comp)
     order = paint_order(comp, pieces)
     checked = 0
     for (si, k), (oj, ok) in over.items():
