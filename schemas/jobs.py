@@ -30,8 +30,6 @@ __all__ = [
 ]
 
 JobStatus = Literal["queued", "running", "succeeded", "failed", "cancelled"]
-#: Statuses a job never leaves.
-FINISHED = ("succeeded", "failed", "cancelled")
 
 Rating = Annotated[float, Field(ge=0.0, le=1.0, allow_inf_nan=False)]
 
