@@ -18,7 +18,8 @@ import anyio.to_thread
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 
-from schemas.api import Health
+from schemas.api import MAX_NAME_LENGTH, MAX_TAG_LENGTH, MAX_TAGS, Health
+from schemas.grid import MAX_GRID_SIZE
 from service import migrations
 from service.db import Database
 from service.gallery_page import gallery_page_router
@@ -30,7 +31,7 @@ from service.kinds import KINDS
 from service.problems import PROBLEM_JSON, BodyLimit, install_handlers
 from service.rendering import make_cache, make_renderer
 from service.resources import problems, render_router, resource_router
-from service.settings import Settings, get_settings
+from service.settings import MIN_RENDER_PX, Settings, get_settings
 from service.store import Store
 
 __all__ = ["create_app"]
@@ -40,8 +41,8 @@ log = logging.getLogger("service")
 DESCRIPTION = """\
 A store of genotypes (knotwork designs today) that renders their phenotypes.
 
-**Limits.** Request bodies at most {body} bytes (413). Names 1–200 characters,
-at most 32 tags of 1–64 characters, grids at most 200 × 200, unknown fields
+**Limits.** Request bodies at most {body} bytes (413). Names 1–{name} characters,
+at most {tags} tags of 1–{tag} characters, grids at most {grid} × {grid}, unknown fields
 refused (422). PNG sizes {min_px}–{max_px} pixels. A render has {timeout:g} s
 (504 past it, 503 when every render slot is busy).
 
@@ -116,7 +117,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         title="Celtic Canvas",
         version="0.1.0",
         description=DESCRIPTION.format(
-            body=settings.max_body_bytes, min_px=16, max_px=settings.max_render_px,
+            body=settings.max_body_bytes, name=MAX_NAME_LENGTH, tags=MAX_TAGS,
+            tag=MAX_TAG_LENGTH, grid=MAX_GRID_SIZE, min_px=MIN_RENDER_PX,
+            max_px=settings.max_render_px,
             timeout=settings.render_timeout_s,
         ),
         lifespan=lifespan,

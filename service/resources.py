@@ -21,7 +21,8 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel, Field
 
-from schemas.api import MAX_PAGE_SIZE, MAX_TAGS, Problem, Tag
+from schemas.api import MAX_NAME_LENGTH, MAX_PAGE_SIZE, MAX_TAG_LENGTH, MAX_TAGS, Problem, Tag
+from schemas.grid import MAX_GRID_SIZE
 from service.kinds import Kind
 from service.problems import ProblemException
 from service.rendering import Format, render_bytes, run_engine
@@ -207,8 +208,9 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         "", status_code=201, response_model=Public, dependencies=json_only,
         summary=f"Store a {title}",
         description=f"Store a new {title}. Body at most {settings.max_body_bytes} bytes; "
-        "name 1–200 characters, at most 32 tags of 1–64 characters, grid at most "
-        "200 × 200, unknown fields refused. Answers 201 with Location and ETag.",
+        f"name 1–{MAX_NAME_LENGTH} characters, at most {MAX_TAGS} tags of 1–{MAX_TAG_LENGTH} "
+        f"characters, grid at most {MAX_GRID_SIZE} × {MAX_GRID_SIZE}, unknown fields refused. "
+        "Answers 201 with Location and ETag.",
         responses=problems(400, 413, 415, 422),
     )
     async def create(body: Create, store: StoreDep) -> JSONResponse:  # type: ignore[valid-type]
