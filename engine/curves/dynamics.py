@@ -27,7 +27,7 @@ from scipy.optimize import fsolve
 
 from engine.errors import GeometryError
 
-__all__ = ["Pose", "Segment", "fit_segment", "wrap_angle"]
+__all__ = ["Pose", "Segment", "fit_segment", "gauss_legendre", "wrap_angle"]
 
 _TWO_PI = 2.0 * math.pi
 
@@ -41,10 +41,13 @@ def wrap_angle(a: float) -> float:
 
 
 @lru_cache(maxsize=8)
-def _gauss(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss–Legendre nodes and weights on [0, 1]."""
+def gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss–Legendre nodes and weights on [0, 1] (cached, read-only)."""
     x, w = np.polynomial.legendre.leggauss(n)
-    return (x + 1.0) / 2.0, w / 2.0
+    nodes, weights = (x + 1.0) / 2.0, w / 2.0
+    nodes.setflags(write=False)
+    weights.setflags(write=False)
+    return nodes, weights
 
 
 @dataclass(frozen=True)
@@ -116,7 +119,7 @@ class Segment:
     # -- integrals -----------------------------------------------------------------
     def displacement(self, nodes: int = 40) -> np.ndarray:
         """End point minus start point, by Gauss–Legendre quadrature."""
-        g, w = _gauss(nodes)
+        g, w = gauss_legendre(nodes)
         th = self.theta(g)
         return self.length * np.array([w @ np.cos(th), w @ np.sin(th)])
 
@@ -138,12 +141,12 @@ class Segment:
 
     def smoothness(self) -> float:
         """∫ (dκ/ds)² ds = (1/L) ∫₀¹ (dκ/dt)² dt, exact (a quartic integrand)."""
-        g, w = _gauss(4)
+        g, w = gauss_legendre(4)
         return float(w @ self.dkappa_dt(g) ** 2) / self.length
 
     def bending_energy(self) -> float:
         """∫ κ² ds, exact (a sextic integrand)."""
-        g, w = _gauss(5)
+        g, w = gauss_legendre(5)
         return float(w @ self.kappa(g) ** 2) * self.length
 
     def max_abs_kappa(self) -> float:
@@ -167,7 +170,7 @@ class Segment:
         Returns a dict with ``t``, ``s`` (m+1,), ``xy``, ``tangent`` (m+1, 2) and ``kappa``.
         """
         t = np.linspace(0.0, 1.0, m + 1)
-        g, w = _gauss(nodes)
+        g, w = gauss_legendre(nodes)
         h = 1.0 / m
         tq = t[:-1, None] + h * g[None, :]
         th = self.theta(tq)

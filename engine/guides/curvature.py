@@ -29,6 +29,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline, PPoly, make_interp_spline
 
+from engine.curves.dynamics import gauss_legendre
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 from engine.guides.resample import DEFAULT_SPACING, resample_points
@@ -42,9 +43,7 @@ __all__ = [
 ]
 
 _CLOSE_TOL = 1e-3
-_GX, _GW = np.polynomial.legendre.leggauss(8)
-_GX = (_GX + 1.0) / 2.0
-_GW = _GW / 2.0
+_GX, _GW = gauss_legendre(8)
 
 
 def sample_function(values: Sequence[float], length: float, closed: bool) -> PPoly:

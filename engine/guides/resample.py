@@ -22,6 +22,7 @@ from collections.abc import Callable
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from engine.curves.dynamics import gauss_legendre
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 
@@ -30,6 +31,7 @@ __all__ = [
     "MAX_CURVE_SAMPLES",
     "ParametricCurve",
     "dedupe",
+    "distinct_points",
     "resample_parametric",
     "resample_points",
 ]
@@ -43,9 +45,7 @@ MAX_CURVE_SAMPLES = 200_000
 #: ``r(t, nu)``: the nu-th derivative (nu = 0, 1, 2) of the curve at parameters t, (M, D).
 ParametricCurve = Callable[[np.ndarray, int], np.ndarray]
 
-_GX, _GW = np.polynomial.legendre.leggauss(8)
-_GX = (_GX + 1.0) / 2.0
-_GW = _GW / 2.0
+_GX, _GW = gauss_legendre(8)
 
 
 def _speed(fn: ParametricCurve, t: np.ndarray) -> np.ndarray:
@@ -150,6 +150,19 @@ def dedupe(points: np.ndarray, closed: bool, tol: float = 1e-12) -> np.ndarray:
     return p
 
 
+def distinct_points(points: np.ndarray, closed: bool, what: str = "a curve") -> np.ndarray:
+    """:func:`dedupe` of ``points``, refused with fewer than two (three when closed) left.
+
+    Raises:
+        GeometryError: "``what`` needs at least … distinct points".
+    """
+    p = dedupe(points, closed)
+    need = 3 if closed else 2
+    if p.shape[0] < need:
+        raise GeometryError(f"{what} needs at least {need} distinct points")
+    return p
+
+
 def resample_points(
     points: np.ndarray, *, closed: bool, spacing: float = DEFAULT_SPACING
 ) -> SampledCurve:
@@ -162,9 +175,7 @@ def resample_points(
     Raises:
         GeometryError: with fewer than two distinct points (three when closed).
     """
-    p = dedupe(points, closed)
-    if p.shape[0] < (3 if closed else 2):
-        raise GeometryError(f"a curve needs at least {3 if closed else 2} distinct points")
+    p = distinct_points(points, closed)
     if closed:
         p = np.vstack([p, p[:1]])
     u = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
