@@ -25,6 +25,7 @@ step of every cord is a rotation and translation of one of them.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 
@@ -96,6 +97,17 @@ def _cost(segments: list[Segment], kmax: float) -> float:
     return sum(s.smoothness() for s in segments) + 1e6 * over
 
 
+def _smoothest(pieces: Callable[[float], list[Segment]], kmax: float) -> float:
+    """The apex curvature in [0, kmax] minimising :func:`_cost` of ``pieces(k)``."""
+    best = minimize_scalar(
+        lambda k: _cost(pieces(k), kmax),
+        bounds=(0.0, kmax),
+        method="bounded",
+        options={"xatol": 1e-10, "maxiter": 200},
+    )
+    return float(best.x)
+
+
 @lru_cache(maxsize=512)  # an evolving population visits many styles
 def corner_curvatures(cord_width: float, h: float) -> tuple[float, float, float]:
     """(K_single, K_end, K_chain) for apex clearance ``h`` and cord width ``w``.
@@ -114,20 +126,11 @@ def corner_curvatures(cord_width: float, h: float) -> tuple[float, float, float]
     _check_style(cord_width, h)
     kmax = _kappa_limit(cord_width)
     k_chain = 1.0 / (0.5 - h)
-    opts = {"xatol": 1e-10, "maxiter": 200}
-
-    def single(k: float) -> float:
-        return _cost([_cross_to_apex(h, k)], kmax)
-
-    def end(k: float) -> float:
-        return _cost([_cross_to_apex(h, k), _corner(h, k, k)], kmax)
-
     try:
-        r1 = minimize_scalar(single, bounds=(0.0, kmax), method="bounded", options=opts)
-        r2 = minimize_scalar(end, bounds=(0.0, kmax), method="bounded", options=opts)
+        k_single = _smoothest(lambda k: [_cross_to_apex(h, k)], kmax)
+        k_end = _smoothest(lambda k: [_cross_to_apex(h, k), _corner(h, k, k)], kmax)
     except GeometryError as e:  # a fit failed inside the search
         raise GeometryError(f"no corner curvature fits this style (h = {h:.4f}): {e}") from e
-    k_single, k_end = float(r1.x), float(r2.x)
     pieces = [_cross_to_apex(h, k_single), _cross_to_apex(h, k_end), _corner(h, k_end, k_end)]
     worst = max(s.max_abs_kappa() for s in pieces)
     if worst > kmax * (1 + _KAPPA_SLACK):
@@ -147,15 +150,9 @@ def tip_curvature(cord_width: float, h_tip: float) -> float:
     """
     kmax = _kappa_limit(cord_width)
     try:
-        best = minimize_scalar(
-            lambda k: _cost([_cross_to_apex(h_tip, k)], kmax),
-            bounds=(0.0, kmax),
-            method="bounded",
-            options={"xatol": 1e-10, "maxiter": 200},
-        )
+        k = _smoothest(lambda k: [_cross_to_apex(h_tip, k)], kmax)
     except GeometryError as e:
         raise GeometryError(f"no pointed tip fits this style (h_tip = {h_tip:.4f}): {e}") from e
-    k = float(best.x)
     if _cross_to_apex(h_tip, k).max_abs_kappa() > kmax * (1 + _KAPPA_SLACK):
         raise GeometryError(
             f"pointed tips {h_tip:.4f} from their mirror need a radius below w/2: "
@@ -215,9 +212,7 @@ class SegmentStyle:
         return _kappa_limit(self.cord_width)
 
 
-def anchor_pose(
-    site: np.ndarray, phi_in: float, turn: int, cls: int, style: SegmentStyle, *, leaving: bool
-) -> Pose:
+def anchor_pose(site: np.ndarray, phi_in: float, turn: int, cls: int, style: SegmentStyle) -> Pose:
     """The anchor of a site visit.
 
     Args:
@@ -225,7 +220,8 @@ def anchor_pose(
         phi_in: heading of the arriving step (radians).
         turn: turn at the site in units of 45° (0 at a crossing).
         cls: anchor class (``CROSS`` … ``TIP``).
-        leaving: the pose of the segment leaving the anchor (True) or arriving.
+
+    The segments arriving at and leaving an anchor share this pose (G2 joins).
     """
     x, y = float(site[0]), float(site[1])
     if cls == CROSS:
@@ -255,8 +251,8 @@ def canonical_segment(turn0: int, cls0: int, turn1: int, cls1: int, style: Segme
         GeometryError: if the segment cannot be fitted or breaks |κ| ≤ 2/w.
     """
     phi = _STEP  # chain code 1
-    start = anchor_pose(np.zeros(2), phi - turn0 * _STEP, turn0, cls0, style, leaving=True)
-    end = anchor_pose(np.array([0.5, 0.5]), phi, turn1, cls1, style, leaving=False)
+    start = anchor_pose(np.zeros(2), phi - turn0 * _STEP, turn0, cls0, style)
+    end = anchor_pose(np.array([0.5, 0.5]), phi, turn1, cls1, style)
     if cls0 == CROSS and cls1 == CROSS:
         return Segment(0.0, 0.0, phi, 0.0, 0.0, 0.0, 0.0, math.sqrt(0.5))
     seg = fit_segment(start, end, turn=wrap_angle(end.heading - start.heading))

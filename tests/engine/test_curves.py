@@ -102,8 +102,8 @@ def test_fit_segment_meets_end_conditions(turn0: int, turn1: int) -> None:
     phi = math.pi / 4
     for c0 in [CROSS] if turn0 == 0 else [1, 2, 3]:
         for c1 in [CROSS] if turn1 == 0 else [1, 2, 3]:
-            start = anchor_pose(np.zeros(2), phi - turn0 * phi, turn0, c0, style, leaving=True)
-            end = anchor_pose(np.array([0.5, 0.5]), phi, turn1, c1, style, leaving=False)
+            start = anchor_pose(np.zeros(2), phi - turn0 * phi, turn0, c0, style)
+            end = anchor_pose(np.array([0.5, 0.5]), phi, turn1, c1, style)
             seg = fit_segment(start, end)
             got = seg.end
             assert math.hypot(got.x - end.x, got.y - end.y) < 1e-9
