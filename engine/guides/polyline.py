@@ -16,7 +16,7 @@ from scipy.interpolate import splev, splprep
 
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
-from engine.guides.resample import DEFAULT_SPACING, dedupe, resample_parametric
+from engine.guides.resample import DEFAULT_SPACING, distinct_points, resample_parametric
 
 __all__ = ["smooth_polyline"]
 
@@ -35,11 +35,8 @@ def smooth_polyline(
     """
     if not 0.0 <= smoothing <= 1.0:
         raise GeometryError(f"smoothing must lie in [0, 1], got {smoothing}")
-    p = dedupe(points, closed)
+    p = distinct_points(points, closed, "points: a polyline")
     n = p.shape[0]
-    if n < (3 if closed else 2):
-        need = 3 if closed else 2
-        raise GeometryError(f"points: a polyline needs at least {need} distinct points")
     if closed:
         p = np.vstack([p, p[:1]])
     chord = np.linalg.norm(np.diff(p, axis=0), axis=1)

@@ -23,7 +23,7 @@ from scipy.interpolate import BSpline, CubicHermiteSpline
 
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
-from engine.guides.resample import DEFAULT_SPACING, dedupe, resample_parametric
+from engine.guides.resample import DEFAULT_SPACING, dedupe, distinct_points, resample_parametric
 
 __all__ = ["bspline_curve", "catmull_rom_curve", "catmull_rom_spline", "uniform_bspline"]
 
@@ -77,11 +77,7 @@ def catmull_rom_spline(points: np.ndarray, closed: bool = False) -> CubicHermite
     Raises:
         GeometryError: with too few distinct points.
     """
-    p = dedupe(points, closed)
-    n = p.shape[0]
-    if n < (3 if closed else 2):
-        need = 3 if closed else 2
-        raise GeometryError(f"points: Catmull–Rom needs at least {need} distinct points")
+    p = distinct_points(points, closed, "points: Catmull–Rom")
     if closed:
         ext = np.vstack([p[-1:], p, p[:2]])
     else:
