@@ -34,7 +34,13 @@ from engine.render import (
 from engine.render.noise import BEND, CLIP, loop_period
 from schemas.design import DesignGenotype
 from schemas.style import Style
-from tests.golden.scenes import circle, figure_eight_scene, sampled_from_xy, two_circles_scene
+from tests.engine.render_support import cut_ends, pixels, tail
+from tests.golden.scenes import (
+    circle,
+    crossing_lines_scene,
+    figure_eight_scene,
+    two_circles_scene,
+)
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 ART = ArtifactStyle(amplitude=0.02, rate=3.0, loop_length=4.0, jitter=0.01, seed=7)
@@ -290,16 +296,6 @@ def test_noise_key_chooses_the_noise():
 # --- gaps stay clean -----------------------------------------------------------------------
 
 
-def _crossing_lines() -> tuple[list[CordInput], tuple[float, float, float, float]]:
-    n = 401
-    horizontal = sampled_from_xy(np.stack([np.linspace(0, 4, n), np.full(n, 2.0)], -1), False)
-    vertical = sampled_from_xy(np.stack([np.full(n, 2.0), np.linspace(0, 4, n)], -1), False)
-    return [
-        CordInput(horizontal, np.array([2.0]), np.array([False])),
-        CordInput(vertical, np.array([2.0]), np.array([True])),
-    ], (0, 0, 4, 4)
-
-
 def _knot_scene(name: str):
     def scene():
         design = _design(None, name)
@@ -309,7 +305,7 @@ def _knot_scene(name: str):
 
 
 SCENES = {
-    "straight": _crossing_lines,
+    "straight": crossing_lines_scene,
     "two-circles": two_circles_scene,
     "figure-eight": figure_eight_scene,
     "knot-6x4": _knot_scene("knot-6x4"),
@@ -324,12 +320,6 @@ STYLES = {
         depth=DepthStyle(reach=0.7, above_scale=1.3, below_scale=0.7, line_weight=1.0),
     ),
 }
-
-
-def _tail(xy: np.ndarray, reach: float) -> np.ndarray:
-    """The first ``reach`` of arc length of a polyline."""
-    along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
-    return xy[along <= reach]
 
 
 def _rings(poly) -> list[np.ndarray]:
@@ -378,51 +368,38 @@ def test_no_polygon_point_enters_the_gap(scene, style):
     ]
     reach = rs.cut_half_length + 0.05  # the stretch local_clearances measures
     checked = 0
-    for i, polygons in enumerate(per_cord):
-        for poly in polygons:
-            if poly.state == "loop":
-                continue
-            left, stop, right, start = poly.parts
-            for over, pts, end in (
-                (poly.over[0], [left[::-1], right, stop], stop),
-                (poly.over[1], [left, right[::-1], start], start),
-            ):
-                if over is None:
-                    continue
-                j, s_o = over
-                _, tree = _strand(moved[j].curve, s_o, reach)
-                n = tree.n
-                near = np.vstack([_tail(xy, 0.3) for xy in pts])
-                k = next(k for k, o in enumerate(overs[i]) if o == over)  # the cut's crossing
-                h = local[i][k]
-                assert h >= rs.cut_half_length - 0.05
-                d, inside = _beside(tree, n, near)
-                assert d[inside].min() >= h - 1e-3
-                d_end, inside_end = _beside(tree, n, end)
-                assert d_end[inside_end].min() >= h - 1e-3
-                assert abs(np.median(d_end[inside_end]) - h) < 1e-3
-                # Clear of the over-cord's outline beside the gap by at least the gap.
-                ring = outline[j]
-                ring = ring[np.linalg.norm(ring - moved[j].curve.point_at(s_o), axis=1) < 2 * reach]
-                dist, foot = _beside(tree, n, ring)
-                ring = ring[foot & (dist < h - rs.gap / 2)]
-                ring_d, _ = cKDTree(ring).query(near)
-                assert ring_d.min() >= rs.gap - 2e-3
-                checked += 1
+    for cut in cut_ends(per_cord):
+        if cut.over is None:
+            continue
+        i, (j, s_o) = cut.cord, cut.over
+        _, tree = _strand(moved[j].curve, s_o, reach)
+        n = tree.n
+        near = np.vstack([tail(xy, 0.3) for xy in (*cut.edges, cut.end)])
+        k = next(k for k, o in enumerate(overs[i]) if o == cut.over)  # the cut's crossing
+        h = local[i][k]
+        assert h >= rs.cut_half_length - 0.05
+        d, inside = _beside(tree, n, near)
+        assert d[inside].min() >= h - 1e-3
+        d_end, inside_end = _beside(tree, n, cut.end)
+        assert d_end[inside_end].min() >= h - 1e-3
+        assert abs(np.median(d_end[inside_end]) - h) < 1e-3
+        # Clear of the over-cord's outline beside the gap by at least the gap.
+        ring = outline[j]
+        ring = ring[np.linalg.norm(ring - moved[j].curve.point_at(s_o), axis=1) < 2 * reach]
+        dist, foot = _beside(tree, n, ring)
+        ring = ring[foot & (dist < h - rs.gap / 2)]
+        ring_d, _ = cKDTree(ring).query(near)
+        assert ring_d.min() >= rs.gap - 2e-3
+        checked += 1
     assert checked
 
 
 def test_gap_pixels_are_background_with_artifacts():
     """Rasterised: in the clear gap only vellum, for the straight crossing with both cues."""
-    cords, bounds = _crossing_lines()
+    cords, bounds = crossing_lines_scene()
     rs = STYLES["strong"]
     px, m = 200, rs.margin
-    from io import BytesIO
-
-    from PIL import Image
-
-    png = render_png(render_svg(cords, rs, bounds), round((bounds[2] + 2 * m) * px))
-    image = np.asarray(Image.open(BytesIO(png)).convert("RGB"), dtype=np.int16)
+    image = pixels(render_png(render_svg(cords, rs, bounds), round((bounds[2] + 2 * m) * px)))
     rows, cols = np.mgrid[0 : image.shape[0], 0 : image.shape[1]]
     xy = np.stack([-m + (cols + 0.5) / px, bounds[3] + m - (rows + 0.5) / px], -1).reshape(-1, 2)
     colours = image.reshape(-1, 3)

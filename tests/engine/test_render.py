@@ -26,6 +26,18 @@ from engine.render import (
     split_pieces,
 )
 from engine.render.tips import sharpen_tips
+from tests.engine.render_support import (
+    CROSSING_SCENES,
+    NONE,
+    STYLE,
+    cut_ends,
+    line_distance,
+    over_line,
+    pixels,
+    pointed_design_cords,
+    segments_intersect,
+    tail,
+)
 from tests.golden.compare import (
     assert_png_matches,
     assert_svg_matches,
@@ -34,50 +46,13 @@ from tests.golden.compare import (
 )
 from tests.golden.scenes import (
     circle,
+    crossing_lines_scene,
     figure_eight_scene,
     polyline_curve,
-    sampled_from_xy,
     two_circles_scene,
 )
 
 SVG_NS = "{http://www.w3.org/2000/svg}"
-STYLE = RenderStyle()
-NONE = (np.array([]), np.array([], dtype=bool))
-
-
-def _pixels(png: bytes) -> np.ndarray:
-    from PIL import Image
-
-    with Image.open(io.BytesIO(png)) as im:
-        return np.asarray(im.convert("RGB"), dtype=np.int16)
-
-
-def _segments_intersect(poly: np.ndarray) -> bool:
-    """Whether any two non-adjacent segments of an open polyline cross."""
-    a, b = poly[:-1], poly[1:]
-    for i in range(len(a)):
-        for j in range(i + 2, len(a)):
-            d1, d2 = b[i] - a[i], b[j] - a[j]
-            den = d1[0] * d2[1] - d1[1] * d2[0]
-            if abs(den) < 1e-12:
-                continue
-            w = a[j] - a[i]
-            t = (w[0] * d2[1] - w[1] * d2[0]) / den
-            u = (w[0] * d1[1] - w[1] * d1[0]) / den
-            if 1e-9 < t < 1 - 1e-9 and 1e-9 < u < 1 - 1e-9:
-                return True
-    return False
-
-
-def _crossing_lines() -> list[CordInput]:
-    """A horizontal cord (below) and a vertical cord (above) crossing at (2, 2)."""
-    n = 401
-    horizontal = sampled_from_xy(np.stack([np.linspace(0, 4, n), np.full(n, 2.0)], -1), False)
-    vertical = sampled_from_xy(np.stack([np.full(n, 2.0), np.linspace(0, 4, n)], -1), False)
-    return [
-        CordInput(horizontal, np.array([2.0]), np.array([False])),
-        CordInput(vertical, np.array([2.0]), np.array([True])),
-    ]
 
 
 # --- inflation -----------------------------------------------------------------------------
@@ -116,7 +91,7 @@ def test_kink_gives_outer_miter_and_clean_inner_corner():
     outer, inner = band.right.xy, band.left.xy
     assert np.min(np.linalg.norm(outer - [0, -h * np.sqrt(2)], axis=1)) < 1e-12
     assert np.min(np.linalg.norm(inner - [0, h * np.sqrt(2)], axis=1)) < 1e-12
-    assert not _segments_intersect(inner)
+    assert not segments_intersect(inner)
     assert np.all(np.diff(inner[:, 0]) > 0) and np.all(np.diff(outer[:, 0]) > 0)
     # No inner point comes closer to the centre line than h (nothing pokes through).
     centre_dist = np.abs(np.abs(inner[:, 0]) - inner[:, 1]) / np.sqrt(2)
@@ -155,7 +130,7 @@ def test_bent_tip_inner_corner_is_where_the_inner_arms_meet(width):
     band = inflate(curve, width)
     # The tip turns right: the right edge is inside, the left edge outside.
     inner, outer = band.right.xy, band.left.xy
-    assert not _segments_intersect(inner) and not _segments_intersect(outer)
+    assert not segments_intersect(inner) and not segments_intersect(outer)
     # Every inner point lies at h from the centre line (the tangent-line corner
     # would lie farther out, poking into the band's other side).
     np.testing.assert_allclose(_centre_distance(curve, inner), h, atol=2e-4)
@@ -164,32 +139,10 @@ def test_bent_tip_inner_corner_is_where_the_inner_arms_meet(width):
     assert np.min(np.linalg.norm(outer - [-h * np.sqrt(2), 0], axis=1)) < 1e-12
 
 
-def _pointed_design_cords(
-    grid: dict | None = None,
-) -> tuple[list[CordInput], RenderStyle]:
-    """The cords of a pointed-corner grid design (default: the 2×3 plait)."""
-    from engine.knotwork import _render_style, build
-    from schemas.design import DesignGenotype
-
-    design = DesignGenotype.model_validate(
-        {"grid": grid or {"width": 2, "height": 3}, "style": {"corner": "pointed"}}
-    )
-    return build(design).render_inputs(), _render_style(design)
-
-
-def _pointed_4x4_scene():
-    """Pointed 4×4 with a central break: crossings right beside tips, where the
-    over-cord bends tighter than the clearance (a swallowtail in the gap boundary)."""
-    breaks = [{"at": at} for at in ([4, 3], [4, 5], [3, 4], [5, 4])]
-    cords, style = _pointed_design_cords({"width": 4, "height": 4, "breaks": breaks})
-    assert style == RenderStyle(corner="pointed", palette=style.palette)  # STYLE's widths
-    return cords, (0, 0, 4, 4)
-
-
 def test_pointed_tips_sharpen_the_outline_and_keep_edges_simple():
     """At each tip the outline's outer edge reaches the tip point and the fill's
     point sits inside it; no edge crosses itself around a tip."""
-    cords, style = _pointed_design_cords()
+    cords, style = pointed_design_cords()
     w, ow = style.cord_width, style.outline_width
     tips = [(c, k) for c in cords for k in range(len(c.tips))]
     assert tips, "the pointed design has tips"
@@ -205,7 +158,7 @@ def test_pointed_tips_sharpen_the_outline_and_keep_edges_simple():
                 lag = (edge.u - s_k + curve.length / 2) % curve.length - curve.length / 2
                 near = np.abs(lag) < reach
                 run = edge.xy[near][np.argsort(lag[near], kind="stable")]
-                assert len(run) > 10 and not _segments_intersect(run)
+                assert len(run) > 10 and not segments_intersect(run)
                 runs.append(run)
         outer_outline = min(runs[:2], key=lambda r: np.min(np.linalg.norm(r - point, axis=1)))
         assert np.min(np.linalg.norm(outer_outline - point, axis=1)) < 1e-12
@@ -239,7 +192,7 @@ def test_free_loop_is_one_closed_piece():
 
 
 def test_straight_crossing_cuts_exactly_the_arc_length_interval():
-    cords = _crossing_lines()
+    cords, _ = crossing_lines_scene()
     bands = [inflate(c.curve, STYLE.cord_width) for c in cords]
     cuts = occlusion_cuts(cords, bands, STYLE.cut_half_length, STYLE.cord_width)
     np.testing.assert_allclose(cuts[0][0], STYLE.cut_half_length, atol=1e-6)
@@ -253,9 +206,9 @@ def test_straight_crossing_cuts_exactly_the_arc_length_interval():
 
 
 def test_gap_is_absent_inside_and_present_outside_the_cut():
-    cords = _crossing_lines()
+    cords, _ = crossing_lines_scene()
     px = 400  # pixels per cell: bounds 4 cells + margins 0.5
-    image = _pixels(render_png(render_svg(cords, STYLE, (0, 0, 4, 4)), 5 * px))
+    image = pixels(render_png(render_svg(cords, STYLE, (0, 0, 4, 4)), 5 * px))
 
     def at(x: float, y: float) -> np.ndarray:
         return image[round((4.5 - y) * px), round((x + 0.5) * px)]
@@ -274,56 +227,23 @@ def test_gap_is_absent_inside_and_present_outside_the_cut():
         assert np.abs(at(2.0, y) - over).max() <= 2
 
 
-def _over_line(cords, j, s_over, reach=1.0, n=8001):
-    return cords[j].curve.point_at(np.linspace(s_over - reach, s_over + reach, n))
-
-
-def _line_distance(line: np.ndarray, pts: np.ndarray) -> np.ndarray:
-    """Distance of points to a densely sampled polyline (to its segments)."""
-    a, d = line[:-1], np.diff(line, axis=0)
-    f = np.clip(np.einsum("pij,ij->pi", pts[:, None] - a, d) / np.sum(d * d, axis=1), 0, 1)
-    return np.min(np.linalg.norm(pts[:, None] - (a + f[..., None] * d), axis=-1), axis=1)
-
-
-CROSSING_SCENES = {
-    "straight": lambda: (_crossing_lines(), (0, 0, 4, 4)),
-    "two-circles": two_circles_scene,
-    "figure-eight": figure_eight_scene,
-    "pointed-2x3": lambda: (_pointed_design_cords()[0], (0, 0, 2, 3)),
-    "pointed-4x4": _pointed_4x4_scene,
-}
-
-
 @pytest.mark.parametrize("scene", sorted(CROSSING_SCENES))
 def test_band_ends_lie_on_the_gap_boundary(scene):
     """Both nested polygons end on the parallel of the over-cord at cut_half_length."""
     cords, _ = CROSSING_SCENES[scene]()
     h = STYLE.cut_half_length
     ends = 0
-    for polygons in run_polygons(cords, STYLE):
-        for poly in polygons:
-            if poly.state == "loop":
-                continue
-            left, stop, right, start = poly.parts
-            for end, over, (p, q) in (
-                (stop, poly.over[0], (left[-1], right[0])),
-                (start, poly.over[1], (right[-1], left[0])),
-            ):
-                np.testing.assert_array_equal(end[0], p)  # the end joins the two edges
-                np.testing.assert_array_equal(end[-1], q)
-                if over is None:
-                    continue
-                d = _line_distance(_over_line(cords, *over), end)
-                np.testing.assert_allclose(d, h, atol=1e-3)
-                ends += 1
+    for cut in cut_ends(run_polygons(cords, STYLE)):
+        # The end joins the two edges.
+        np.testing.assert_array_equal(cut.end[0], cut.edges[0][0])
+        np.testing.assert_array_equal(cut.end[-1], cut.edges[1][0])
+        if cut.over is None:
+            continue
+        d = line_distance(over_line(cords, *cut.over), cut.end)
+        np.testing.assert_allclose(d, h, atol=1e-3)
+        ends += 1
     below = sum(int(np.sum(~c.above)) for c in cords)
     assert ends == 2 * 2 * below  # two ends per cut, for the outline and the fill
-
-
-def _tail(xy: np.ndarray, reach: float) -> np.ndarray:
-    """The first ``reach`` of arc length of a polyline."""
-    along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
-    return xy[along <= reach]
 
 
 @pytest.mark.parametrize("scene", sorted(CROSSING_SCENES))
@@ -332,23 +252,15 @@ def test_no_polygon_point_enters_the_gap(scene):
     cords, _ = CROSSING_SCENES[scene]()
     h = STYLE.cut_half_length
     checked = 0
-    for polygons in run_polygons(cords, STYLE):
-        for poly in polygons:
-            if poly.state == "loop":
-                continue
-            left, stop, right, start = poly.parts
-            # The stop end meets the ends of left and of right (reversed): their tails.
-            for over, pts in (
-                (poly.over[0], [left[::-1], right, stop]),
-                (poly.over[1], [left, right[::-1], start]),
-            ):
-                if over is None:
-                    continue
-                # Within ~0.3 of the cut (crossings of a grid lie √2/2 apart along a cord).
-                near = np.vstack([_tail(xy, 0.3) for xy in pts])
-                line = _over_line(cords, *over, reach=0.6, n=4801)
-                assert _line_distance(line, near).min() >= h - 1e-3
-                checked += 1
+    for cut in cut_ends(run_polygons(cords, STYLE)):
+        if cut.over is None:
+            continue
+        # The end and the edges' tails beside it, within ~0.3 of the cut (crossings of
+        # a grid lie √2/2 apart along a cord).
+        near = np.vstack([tail(xy, 0.3) for xy in (*cut.edges, cut.end)])
+        line = over_line(cords, *cut.over, reach=0.6, n=4801)
+        assert line_distance(line, near).min() >= h - 1e-3
+        checked += 1
     assert checked
 
 
@@ -358,7 +270,7 @@ def test_gap_pixels_are_background_and_cut_ends_have_no_line(scene):
     cords, bounds = CROSSING_SCENES[scene]()
     x0, _, x1, y1 = bounds
     m, px = STYLE.margin, 240  # pixels per cell
-    image = _pixels(render_png(render_svg(cords, STYLE, bounds), round((x1 - x0 + 2 * m) * px)))
+    image = pixels(render_png(render_svg(cords, STYLE, bounds), round((x1 - x0 + 2 * m) * px)))
     rows, cols = np.mgrid[0 : image.shape[0], 0 : image.shape[1]]
     xy = np.stack([x0 - m + (cols + 0.5) / px, y1 + m - (rows + 0.5) / px], -1).reshape(-1, 2)
     colours = image.reshape(-1, 3)
@@ -373,7 +285,7 @@ def test_gap_pixels_are_background_and_cut_ends_have_no_line(scene):
             near = np.linalg.norm(xy - p, axis=1) < 0.45
             pts, col = xy[near], colours[near]
             # Dense samples: the distance to them is the distance to the line within 1e-6.
-            d_over, _ = cKDTree(_over_line(cords, *overs[i][k], reach=0.8, n=3201)).query(pts)
+            d_over, _ = cKDTree(over_line(cords, *overs[i][k], reach=0.8, n=3201)).query(pts)
             s_c = cord.crossing_s[k]
             under = cord.curve.point_at(np.linspace(s_c - 0.8, s_c + 0.8, 3201))
             d_under, _ = cKDTree(under).query(pts)
@@ -394,7 +306,7 @@ def test_piece_boundaries_leave_no_seam():
     split = render_svg(
         [CordInput(curve, np.array([0.1, 1.7, 3.3, 5.0]), np.ones(4, bool))], STYLE, (0, 0, 3, 3)
     )
-    assert np.abs(_pixels(render_png(whole, 800)) - _pixels(render_png(split, 800))).max() <= 2
+    assert np.abs(pixels(render_png(whole, 800)) - pixels(render_png(split, 800))).max() <= 2
 
 
 def test_picture_does_not_depend_on_cord_order():
@@ -402,7 +314,7 @@ def test_picture_does_not_depend_on_cord_order():
     green, yellow = STYLE.palette[:2]
     ab = render_svg(cords, RenderStyle(palette=(green, yellow)), bounds)
     ba = render_svg(cords[::-1], RenderStyle(palette=(yellow, green)), bounds)
-    assert np.abs(_pixels(render_png(ab, 600)) - _pixels(render_png(ba, 600))).max() <= 2
+    assert np.abs(pixels(render_png(ab, 600)) - pixels(render_png(ba, 600))).max() <= 2
 
 
 # --- SVG -----------------------------------------------------------------------------------

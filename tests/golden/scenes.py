@@ -13,6 +13,7 @@ from engine.render import CordInput
 
 __all__ = [
     "circle",
+    "crossing_lines_scene",
     "figure_eight_scene",
     "lemniscate",
     "polyline_curve",
@@ -95,6 +96,18 @@ def lemniscate(centre: tuple[float, float], a: float, n: int = 1200) -> SampledC
     closed_dense = np.vstack([dense, dense[:1]])
     xy = np.stack([np.interp(even, cum, closed_dense[:, i]) for i in range(2)], axis=-1)
     return sampled_from_xy(xy + np.asarray(centre), closed=True)
+
+
+def crossing_lines_scene() -> tuple[list[CordInput], tuple[float, float, float, float]]:
+    """A horizontal cord (below) and a vertical cord (above) crossing at (2, 2)."""
+    n = 401
+    horizontal = sampled_from_xy(np.stack([np.linspace(0, 4, n), np.full(n, 2.0)], -1), False)
+    vertical = sampled_from_xy(np.stack([np.full(n, 2.0), np.linspace(0, 4, n)], -1), False)
+    cords = [
+        CordInput(horizontal, np.array([2.0]), np.array([False])),
+        CordInput(vertical, np.array([2.0]), np.array([True])),
+    ]
+    return cords, (0, 0, 4, 4)
 
 
 def two_circles_scene() -> tuple[list[CordInput], tuple[float, float, float, float]]:
