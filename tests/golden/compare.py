@@ -89,6 +89,23 @@ def _close(a: str, b: str, tol: float) -> bool:
     return xa.shape == xb.shape and bool(np.all(np.abs(xa - xb) <= tol))
 
 
+def _recorded(ref_path: Path, data: bytes, store: bool | None) -> bool:
+    """Record ``data`` as the reference when storing (True: nothing to compare).
+
+    Raises:
+        AssertionError: when comparing and there is no reference to compare with.
+    """
+    if _store if store is None else store:
+        ref_path.parent.mkdir(parents=True, exist_ok=True)
+        ref_path.write_bytes(data)
+        return True
+    if not ref_path.exists():
+        raise AssertionError(
+            f"no golden reference {ref_path}; record it with pytest --store-golden"
+        )
+    return False
+
+
 def assert_svg_matches(
     name: str,
     svg: str,
@@ -107,14 +124,8 @@ def assert_svg_matches(
             of the canonical forms.
     """
     ref_path = references / f"{name}.svg"
-    if _store if store is None else store:
-        references.mkdir(parents=True, exist_ok=True)
-        ref_path.write_text(svg, encoding="utf-8")
+    if _recorded(ref_path, svg.encode("utf-8"), store):
         return
-    if not ref_path.exists():
-        raise AssertionError(
-            f"no golden reference {ref_path}; record it with pytest --store-golden"
-        )
     want = canonical_svg(ref_path.read_text(encoding="utf-8"), decimals=6)
     got = canonical_svg(svg, decimals=6)
     bad = [i for i, (w, g) in enumerate(zip(want, got, strict=False)) if not _close(w, g, tol)]
@@ -178,14 +189,8 @@ def assert_png_matches(
         AssertionError: if the sizes differ or the RMS exceeds ``threshold``.
     """
     ref_path = references / f"{name}.png"
-    if _store if store is None else store:
-        references.mkdir(parents=True, exist_ok=True)
-        ref_path.write_bytes(png)
+    if _recorded(ref_path, png, store):
         return
-    if not ref_path.exists():
-        raise AssertionError(
-            f"no golden reference {ref_path}; record it with pytest --store-golden"
-        )
     want = ref_path.read_bytes()
     rms = png_rms(want, png)
     if rms <= threshold:
