@@ -134,10 +134,8 @@ def occlusion_cuts(
         row_clearance: float | np.ndarray = clearance
     else:
         rest = np.arange(ii.size)
-        c_rows = np.array([local[r[0]][r[1]] for r in rows], dtype=np.float64)
+        row_clearance = np.array([local[r[0]][r[1]] for r in rows], dtype=np.float64)
     if rest.size:
-        if local is not None:
-            row_clearance = c_rows[rest]
         found = _searched_cuts(
             ii[rest], ks[rest], js[rest], s_o[rest], cords, bands, index, row_clearance, width
         )
