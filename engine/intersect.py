@@ -122,10 +122,12 @@ def find_intersections(curves: Sequence[SampledCurve], *, tol: float = 1e-7) -> 
     pairs = tree.query_pairs(float(seglen.max()) * (1.0 + 1e-9) + 1e-12, output_type="ndarray")
     if pairs.size == 0:
         return empty
+    lengths = np.array([c.length for c in curves])
+    closed = np.array([c.closed for c in curves], dtype=bool)
     i, j = pairs[:, 0], pairs[:, 1]
     same = cid[i] == cid[j]
     n_of = np.asarray(nseg, dtype=np.int64)[cid[i]]
-    closed_of = np.array([c.closed for c in curves], dtype=bool)[cid[i]]
+    closed_of = closed[cid[i]]
     gap = np.abs(sidx[i] - sidx[j])
     gap = np.where(closed_of, np.minimum(gap, n_of - gap), gap)
     keep = ~(same & (gap <= 1))
@@ -142,8 +144,6 @@ def find_intersections(curves: Sequence[SampledCurve], *, tol: float = 1e-7) -> 
     ca, cb = cid[i], cid[j]
     sa = s0[i] + t * (s1[i] - s0[i])
     sb = s0[j] + u * (s1[j] - s0[j])
-    lengths = np.array([c.length for c in curves])
-    closed = np.array([c.closed for c in curves], dtype=bool)
     for arr, cc in ((sa, ca), (sb, cb)):
         wrap = closed[cc] & (arr >= lengths[cc] - tol)
         arr[wrap] = 0.0
