@@ -67,8 +67,12 @@ def _rotate(v: np.ndarray, c: float, s: float) -> np.ndarray:
 
 def _classify(
     cords: list[Cord], style: SegmentStyle, grid: Grid | None = None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Concatenated per-step arrays of ``cords`` and the segment key of every step."""
+) -> tuple[np.ndarray, ...]:
+    """Concatenated per-step arrays of ``cords`` and the segment key of every step.
+
+    Returns:
+        ``(sizes, starts, sites, chain, ukeys, inv, cls, turns, prv)``.
+    """
     sizes = np.array([c.length for c in cords], dtype=np.int64)
     sites = np.concatenate([c.sites for c in cords]).astype(np.float64) * 0.5
     chain = np.concatenate([c.chain for c in cords]).astype(np.int64)
