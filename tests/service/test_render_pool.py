@@ -6,6 +6,8 @@ import asyncio
 import json
 import pickle
 import time
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
 
 import pytest
 
@@ -29,6 +31,17 @@ def loop():
     loop = asyncio.new_event_loop()
     yield loop
     loop.close()
+
+
+@asynccontextmanager
+async def own_pool(**options) -> AsyncIterator[RenderPool]:
+    """A pool of its own for one test, closed (its workers gone) however the test ends."""
+    pool = RenderPool(**options)
+    await pool.start()
+    try:
+        yield pool
+    finally:
+        await pool.close()
 
 
 @pytest.fixture(scope="module")
@@ -135,21 +148,19 @@ def test_render_input_error_is_an_engine_error():
 
 def test_a_full_waiting_line_is_refused_at_once(loop, monkeypatch):
     monkeypatch.setenv("CELTIC_TEST_KINDS", "1")
-    pool = RenderPool(workers=1, timeout_s=30, max_waiting=1)
 
     async def run() -> None:
-        await pool.start()
-        running = asyncio.create_task(pool.render("sleep", '{"seconds": 1.5}', "svg", None))
-        await asyncio.sleep(0.2)
-        waiting = asyncio.create_task(pool.render("sleep", '{"seconds": 0}', "svg", None))
-        await asyncio.sleep(0.2)
-        t0 = time.perf_counter()
-        with pytest.raises(RenderBusy):
-            await pool.render("designs", json.dumps(DESIGN), "svg", None)
-        assert time.perf_counter() - t0 < 0.5
-        assert await running == b"slept" and await waiting == b"slept"
-        assert pool.stats()["busy"] == 1
-        await pool.close()
+        async with own_pool(workers=1, timeout_s=30, max_waiting=1) as pool:
+            running = asyncio.create_task(pool.render("sleep", '{"seconds": 1.5}', "svg", None))
+            await asyncio.sleep(0.2)
+            waiting = asyncio.create_task(pool.render("sleep", '{"seconds": 0}', "svg", None))
+            await asyncio.sleep(0.2)
+            t0 = time.perf_counter()
+            with pytest.raises(RenderBusy):
+                await pool.render("designs", json.dumps(DESIGN), "svg", None)
+            assert time.perf_counter() - t0 < 0.5
+            assert await running == b"slept" and await waiting == b"slept"
+            assert pool.stats()["busy"] == 1
 
     loop.run_until_complete(run())
 
@@ -170,26 +181,24 @@ def test_timeout_kills_replaces_and_retries(loop, monkeypatch):
     a render caught running on the killed pool is retried once on the fresh one."""
     monkeypatch.setenv("CELTIC_TEST_KINDS", "1")  # workers register the "sleep" kind
     timeout = 6.0
-    pool = RenderPool(workers=2, timeout_s=timeout)
 
     async def run() -> None:
-        await pool.start()
-        t0 = time.perf_counter()
-        stuck = asyncio.create_task(pool.render("sleep", '{"seconds": 120}', "svg", None))
-        await asyncio.sleep(timeout - 1.0)
-        # Still running when the stuck one times out (at `timeout`), so it loses its pool.
-        caught = asyncio.create_task(pool.render("sleep", '{"seconds": 1.5}', "svg", None))
-        with pytest.raises(RenderTimeout):
-            await stuck
-        elapsed = time.perf_counter() - t0
-        assert timeout - 0.1 < elapsed < timeout + 2.0
-        assert await caught == b"slept"
-        stats = pool.stats()
-        assert stats["timeouts"] == 1 and stats["restarts"] == 1 and stats["retries"] == 1
-        # The fresh pool renders as before.
-        svg = await pool.render("designs", json.dumps(DESIGN), "svg", None)
-        assert svg == render_design_svg(DesignGenotype.model_validate(DESIGN)).encode()
-        await pool.close()
+        async with own_pool(workers=2, timeout_s=timeout) as pool:
+            t0 = time.perf_counter()
+            stuck = asyncio.create_task(pool.render("sleep", '{"seconds": 120}', "svg", None))
+            await asyncio.sleep(timeout - 1.0)
+            # Still running when the stuck one times out (at `timeout`), so it loses its pool.
+            caught = asyncio.create_task(pool.render("sleep", '{"seconds": 1.5}', "svg", None))
+            with pytest.raises(RenderTimeout):
+                await stuck
+            elapsed = time.perf_counter() - t0
+            assert timeout - 0.1 < elapsed < timeout + 2.0
+            assert await caught == b"slept"
+            stats = pool.stats()
+            assert stats["timeouts"] == 1 and stats["restarts"] == 1 and stats["retries"] == 1
+            # The fresh pool renders as before.
+            svg = await pool.render("designs", json.dumps(DESIGN), "svg", None)
+            assert svg == render_design_svg(DesignGenotype.model_validate(DESIGN)).encode()
 
     loop.run_until_complete(run())
 
@@ -197,39 +206,35 @@ def test_timeout_kills_replaces_and_retries(loop, monkeypatch):
 def test_an_abandoned_render_keeps_its_slot_and_its_time_limit(loop, monkeypatch):
     monkeypatch.setenv("CELTIC_TEST_KINDS", "1")
     timeout = 3.0
-    pool = RenderPool(workers=1, timeout_s=timeout)
 
     async def run() -> None:
-        await pool.start()
-        t0 = time.perf_counter()
-        abandoned = asyncio.create_task(pool.render("sleep", '{"seconds": 120}', "svg", None))
-        await asyncio.sleep(0.5)
-        abandoned.cancel()
-        with pytest.raises(asyncio.CancelledError):
-            await abandoned
-        # The only worker is still busy: this waits for the slot, which comes back
-        # when the abandoned render hits its limit and the pool is replaced.
-        svg = await pool.render("designs", json.dumps(DESIGN), "svg", None)
-        assert time.perf_counter() - t0 > timeout - 0.1
-        assert svg.startswith(b"<?xml")
-        stats = pool.stats()
-        assert stats["timeouts"] == 1 and stats["restarts"] == 1
-        await pool.close()
+        async with own_pool(workers=1, timeout_s=timeout) as pool:
+            t0 = time.perf_counter()
+            abandoned = asyncio.create_task(pool.render("sleep", '{"seconds": 120}', "svg", None))
+            await asyncio.sleep(0.5)
+            abandoned.cancel()
+            with pytest.raises(asyncio.CancelledError):
+                await abandoned
+            # The only worker is still busy: this waits for the slot, which comes back
+            # when the abandoned render hits its limit and the pool is replaced.
+            svg = await pool.render("designs", json.dumps(DESIGN), "svg", None)
+            assert time.perf_counter() - t0 > timeout - 0.1
+            assert svg.startswith(b"<?xml")
+            stats = pool.stats()
+            assert stats["timeouts"] == 1 and stats["restarts"] == 1
 
     loop.run_until_complete(run())
 
 
 def test_a_tiny_timeout_on_a_big_design(loop):
-    pool = RenderPool(workers=1, timeout_s=0.001)
     big = json.dumps({"grid": {"width": 60, "height": 60}})
 
     async def run() -> None:
-        await pool.start()
-        with pytest.raises(RenderTimeout):
-            await pool.render("designs", big, "png", 256)
-        pool.timeout_s = 60.0
-        small = await pool.render("designs", json.dumps(DESIGN), "png", 64)
-        assert small == render_design_png(DesignGenotype.model_validate(DESIGN), 64)
-        await pool.close()
+        async with own_pool(workers=1, timeout_s=0.001) as pool:
+            with pytest.raises(RenderTimeout):
+                await pool.render("designs", big, "png", 256)
+            pool.timeout_s = 60.0
+            small = await pool.render("designs", json.dumps(DESIGN), "png", 64)
+            assert small == render_design_png(DesignGenotype.model_validate(DESIGN), 64)
 
     loop.run_until_complete(run())
