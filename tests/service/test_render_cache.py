@@ -7,6 +7,7 @@ import threading
 
 import pytest
 
+from service import render_cache
 from service.render_cache import ENGINE_VERSION, RenderCache
 
 GENOTYPE = '{"grid": {"width": 4, "height": 3, "breaks": [{"at": [1, 2]}]}, "flip": false}'
@@ -39,9 +40,12 @@ def test_key_depends_on_every_parameter():
     assert base not in others and len(others) == 5
 
 
-def test_key_includes_the_engine_version():
+def test_key_includes_the_engine_version(monkeypatch):
     assert ENGINE_VERSION  # a non-empty version string is hashed into every key
     assert "+r" in ENGINE_VERSION
+    key = RenderCache.key_for("designs", GENOTYPE, "png", 256)
+    monkeypatch.setattr(render_cache, "ENGINE_VERSION", ENGINE_VERSION + "1")
+    assert RenderCache.key_for("designs", GENOTYPE, "png", 256) != key  # a new engine, new keys
 
 
 def test_key_refuses_non_json():
