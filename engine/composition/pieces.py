@@ -26,7 +26,7 @@ All of this is plain geometry in cell units, y up; :mod:`.render` draws it.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,7 +37,7 @@ from shapely.geometry.base import BaseGeometry
 from engine.curves.sampled import SampledCurve
 from engine.elements.frame import curve_frame
 from engine.elements.pose import PosedForm
-from engine.render.inflate import inflate
+from engine.render.inflate import Band, inflate
 
 from .build import Composition
 from .strands import Strand
@@ -52,6 +52,7 @@ __all__ = [
     "half_width",
     "piece_intervals",
     "strand_halo",
+    "strand_halos",
     "strand_pieces",
 ]
 
@@ -227,12 +228,12 @@ def _polygon(ring: np.ndarray) -> BaseGeometry:
     return poly if poly.is_valid else shapely.make_valid(poly).buffer(0)
 
 
-def _band_ring(band, a: float, b: float) -> BaseGeometry:
+def _band_ring(band: Band, a: float, b: float) -> BaseGeometry:
     left, right = band.slice(a, b)
     return _polygon(np.vstack([left, right[::-1]]))
 
 
-def _band_annulus(band) -> BaseGeometry:
+def _band_annulus(band: Band) -> BaseGeometry:
     left, right = band.slice(0.0, band.length)
     outer, inner = _polygon(left), _polygon(right)
     if outer.area < inner.area:
@@ -246,21 +247,27 @@ class _Widths:
     gap: float
 
 
+def _band_widths(strand: Strand, w: _Widths) -> tuple[float | np.ndarray, float | np.ndarray]:
+    """A band's width and outline width: the style's, or per sample when drawn by hand."""
+    if strand.widths is None:
+        return strand.width, w.outline
+    return strand.widths, (w.outline if strand.outlines is None else strand.outlines)
+
+
+def _halo_band(strand: Strand, w: _Widths) -> Band:
+    """The band a band strand's halos are cut from: its outline grown by the gap."""
+    ws, ow = _band_widths(strand, w)
+    return inflate(strand.curve, ws + ow + 2 * w.gap)
+
+
 def _band_pieces(si: int, strand: Strand, intervals, states, crossings,
                  w: _Widths, cores=None, fills=None) -> list[PieceGeometry]:
-    curve, width = strand.curve, strand.width
-    if strand.widths is None:
-        outer = inflate(curve, width + w.outline)
-        inner = inflate(curve, max(width - w.outline, 1e-3))
-        edges = inflate(curve, width)
-        halo = inflate(curve, width + w.outline + 2 * w.gap)
-    else:  # drawn by hand: widths and outlines per sample
-        ws = strand.widths
-        ow = w.outline if strand.outlines is None else strand.outlines
-        outer = inflate(curve, ws + ow)
-        inner = inflate(curve, np.maximum(ws - ow, 1e-3))
-        edges = inflate(curve, ws)
-        halo = inflate(curve, ws + ow + 2 * w.gap)
+    curve = strand.curve
+    ws, ow = _band_widths(strand, w)
+    outer = inflate(curve, ws + ow)
+    inner = inflate(curve, np.maximum(ws - ow, 1e-3))
+    edges = inflate(curve, ws)
+    halo = _halo_band(strand, w)
     out = []
     for (a, b), (ha, hb), (fa, fb), state, k in zip(intervals, cores or intervals,
                                                     fills or intervals, states, crossings,
@@ -279,39 +286,66 @@ def _band_pieces(si: int, strand: Strand, intervals, states, crossings,
     return out
 
 
+@dataclass(frozen=True, eq=False)
+class _Rings:
+    """A posed form's exterior loops ``(xy, σ)``, the σ of all their points, its half-width."""
+
+    loops: list[tuple[np.ndarray, np.ndarray]]
+    sigma: np.ndarray
+    half: float
+
+
+def _form_rings(strand: Strand) -> _Rings:
+    assert strand.posed is not None
+    loops = form_outline(strand.posed)
+    sigma = np.concatenate([s for _, s in loops]) if loops else np.zeros(0)
+    return _Rings(loops, sigma, half_width(strand))
+
+
+def _clipped_outline(rings: _Rings, a: float, b: float) -> BaseGeometry:
+    """The region of the exterior loops between σ = a and σ = b (straight chords at the cuts)."""
+    polys = [_polygon(clip_ring(xy, sg, a, b)) for xy, sg in rings.loops]
+    return shapely.union_all(polys) if polys else Polygon()
+
+
+def _form_halo(curve: SampledCurve, rings: _Rings, ha: float, hb: float,
+               w: _Widths) -> BaseGeometry | None:
+    """A form's halo over the core ``[ha, hb]``; None where nothing grows (the halo is the
+    outline itself)."""
+    grow = w.gap + w.outline / 2
+    reach = 2.0 * grow + 0.05
+    near = (rings.sigma >= ha - reach) & (rings.sigma <= hb + reach)
+    if not (grow > 0 and near.any()):
+        return None
+    # Grown from the outline a little beyond the core [ha, hb], then cut flat
+    # there along the centre line's normals — the lines the outline's own cut
+    # chords lie on (each point of a posed line is c(σ) + d·N(σ)). Not by the
+    # σ of a grown point's nearest outline point: where the outline widens or
+    # narrows (a head, a tail, a hand-drawn wavering edge) the outline's normal
+    # leans and the halo's cut would lean with it, leaving a wedge of halo
+    # across the neighbouring piece's fill: a pale seam.
+    wide = shapely.union_all([_polygon(clip_ring(xy, sg, ha - reach, hb + reach))
+                              for xy, sg in rings.loops]).buffer(grow, quad_segs=8)
+    slab = _normal_slab(curve, ha, hb, rings.half + grow + 0.05)
+    return _areal(wide.intersection(slab))
+
+
 def _form_pieces(si: int, strand: Strand, intervals, states, crossings,
                  w: _Widths, cores=None) -> list[PieceGeometry]:
     posed = strand.posed
     assert posed is not None
-    loops = form_outline(posed)
-    ring_sig = np.concatenate([s for _, s in loops]) if loops else np.zeros(0)
-    grow = w.gap + w.outline / 2
-    reach = 2.0 * grow + 0.05
-    half = half_width(strand)
+    rings = _form_rings(strand)
     out = []
     for (a, b), (ha, hb), state, k in zip(intervals, cores or intervals, states, crossings,
                                           strict=True):
-        polys = [_polygon(clip_ring(xy, sg, a, b)) for xy, sg in loops]
-        outline = shapely.union_all(polys) if polys else Polygon()
-        halo: BaseGeometry = outline
-        near = (ring_sig >= ha - reach) & (ring_sig <= hb + reach)
-        if grow > 0 and near.any():
-            # Grown from the outline a little beyond the core [ha, hb], then cut flat
-            # there along the centre line's normals — the lines the outline's own cut
-            # chords lie on (each point of a posed line is c(σ) + d·N(σ)). Not by the
-            # σ of a grown point's nearest outline point: where the outline widens or
-            # narrows (a head, a tail, a hand-drawn wavering edge) the outline's normal
-            # leans and the halo's cut would lean with it, leaving a wedge of halo
-            # across the neighbouring piece's fill: a pale seam.
-            wide = shapely.union_all([_polygon(clip_ring(xy, sg, ha - reach, hb + reach))
-                                      for xy, sg in loops]).buffer(grow, quad_segs=8)
-            slab = _normal_slab(strand.curve, ha, hb, half + grow + 0.05)
-            halo = _areal(wide.intersection(slab))
+        outline = _clipped_outline(rings, a, b)
+        halo = _form_halo(strand.curve, rings, ha, hb, w)
         lines = []
         for key, ln in enumerate(posed.lines):
             for xy, closed in clip_polyline(ln.xy, ln.sigma, a, b, ln.closed):
                 lines.append(Line(xy, ln.exterior, closed, ln.name, key))
-        out.append(PieceGeometry(si, k, a, b, state, outline, outline, halo, tuple(lines)))
+        out.append(PieceGeometry(si, k, a, b, state, outline, outline,
+                                 outline if halo is None else halo, tuple(lines)))
     return out
 
 
@@ -372,12 +406,27 @@ def half_width(strand: Strand) -> float:
     return float(max(np.abs(ln.d).max() for ln in strand.posed.lines))
 
 
+def strand_halos(strand: Strand, *, outline_width: float, gap: float
+                 ) -> Callable[[float, float], BaseGeometry]:
+    """``halo(a, b)``: the halo of ``strand`` over any σ interval ``[a, b]`` (cut flat at
+    both ends). The band is inflated, or the form's outline chained, once for all intervals."""
+    w = _Widths(outline_width, gap)
+    if strand.kind == "band":
+        band = _halo_band(strand, w)
+        return lambda a, b: _band_ring(band, a, b)
+    rings = _form_rings(strand)
+
+    def halo(a: float, b: float) -> BaseGeometry:
+        grown = _form_halo(strand.curve, rings, a, b, w)
+        return _clipped_outline(rings, a, b) if grown is None else grown
+
+    return halo
+
+
 def strand_halo(strand: Strand, a: float, b: float, *, outline_width: float,
                 gap: float) -> BaseGeometry:
     """The halo of ``strand`` over any σ interval ``[a, b]`` (cut flat at both ends)."""
-    w = _Widths(outline_width, gap)
-    make = _band_pieces if strand.kind == "band" else _form_pieces
-    return make(-1, strand, [(a, b)], ["above"], [0], w)[0].halo
+    return strand_halos(strand, outline_width=outline_width, gap=gap)(a, b)
 
 
 def strand_pieces(comp: Composition, *, outline_width: float, gap: float,

@@ -22,7 +22,7 @@ genotype gives the same bytes.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import cairosvg
@@ -40,7 +40,7 @@ from schemas.composition import CompositionGenotype
 from .build import Composition, build_composition
 from .hand import hand_drawn, style_options
 from .order import PaintOrder, over_pieces, paint_order
-from .pieces import PIECE_OVERLAP, Line, PieceGeometry, half_width, strand_halo, strand_pieces
+from .pieces import PIECE_OVERLAP, Line, PieceGeometry, half_width, strand_halos, strand_pieces
 
 __all__ = [
     "DECIMALS",
@@ -242,6 +242,18 @@ def cut_lines(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]], *,
     over = over_pieces(comp)
     if order is None:
         order = paint_order(comp, pieces)
+    makers: dict[int, Callable[[float, float], BaseGeometry]] = {}
+    made: dict[tuple[int, float, float], BaseGeometry] = {}
+
+    def halo(j: int, a: float, b: float) -> BaseGeometry:
+        """Strand ``j``'s halo over ``[a, b]``: each strand's band inflated (or outline
+        chained) once, each interval's halo made once, however many lines it cuts."""
+        if (j, a, b) not in made:
+            if j not in makers:
+                makers[j] = strand_halos(comp.strands[j], outline_width=outline_width, gap=gap)
+            made[(j, a, b)] = makers[j](a, b)
+        return made[(j, a, b)]
+
     out = []
     for si, row in enumerate(pieces):
         reach = half_width(comp.strands[si]) + outline_width + gap
@@ -252,14 +264,13 @@ def cut_lines(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]], *,
             # A strand passing under itself: its own neighbouring pieces lie beyond
             # the over-piece's ends, so the mask must not reach past them.
             lo, hi = _mask_interval(comp, pieces, (oj, ok), 0.0 if oj == si else reach)
-            halo = strand_halo(comp.strands[oj], lo, hi, outline_width=outline_width, gap=gap)
-            masks.append(((oj, ok), halo))
+            masks.append(((oj, ok), halo(oj, lo, hi)))
         kept = []
         for pi, piece in enumerate(row):
             me = (si, pi)
             cut = [m for owner, m in masks
                    if owner != me and not order.is_over(me, owner) and not m.is_empty]
-            cut.extend(_overlap_masks(comp, pieces, order, me, outline_width, gap))
+            cut.extend(_overlap_masks(pieces, order, me, halo))
             mask = shapely.union_all(cut) if cut else None
             for ln in piece.lines:
                 xy = np.vstack([ln.xy, ln.xy[:1]]) if ln.closed else ln.xy
@@ -273,9 +284,9 @@ def cut_lines(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]], *,
     return out
 
 
-def _overlap_masks(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]],
-                   order: PaintOrder, me: tuple[int, int], outline_width: float,
-                   gap: float) -> list[BaseGeometry]:
+def _overlap_masks(pieces: Sequence[Sequence[PieceGeometry]], order: PaintOrder,
+                   me: tuple[int, int], halo: Callable[[int, float, float], BaseGeometry]
+                   ) -> list[BaseGeometry]:
     """Halos of the pieces over ``me`` by an overlap edge, one per stretch of a strand."""
     by_strand: dict[int, list[int]] = {}
     for e in order.edges:
@@ -291,10 +302,9 @@ def _overlap_masks(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]],
             else:
                 runs.append([k])
         for run in runs:
-            a, b = pieces[j][run[0]].a, pieces[j][run[-1]].b
-            halo = strand_halo(comp.strands[j], a, b, outline_width=outline_width, gap=gap)
-            if not halo.is_empty:
-                out.append(halo)
+            mask = halo(j, pieces[j][run[0]].a, pieces[j][run[-1]].b)
+            if not mask.is_empty:
+                out.append(mask)
     return out
 
 
