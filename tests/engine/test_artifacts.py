@@ -437,9 +437,14 @@ def _edge_curvature(style: RenderStyle) -> float:
     return top
 
 
+@pytest.fixture(scope="module")
+def plain_curvature() -> float:
+    """The plain picture's tightest bend, the reference of every hand-drawn style."""
+    return _edge_curvature(RenderStyle())
+
+
 @pytest.mark.parametrize("style", ["artifacts", "both", "strong"])
-def test_hand_drawn_edges_stay_smooth(style):
+def test_hand_drawn_edges_stay_smooth(style, plain_curvature):
     """The radius condition holds on the noisy edges: no edge bends much tighter than
     the plain picture's tightest (the inner edge of a corner), none folds."""
-    plain = _edge_curvature(RenderStyle())
-    assert _edge_curvature(STYLES[style]) < 1.5 * plain
+    assert _edge_curvature(STYLES[style]) < 1.5 * plain_curvature
