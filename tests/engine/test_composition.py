@@ -19,29 +19,14 @@ from engine.composition import (
     strand_pieces,
 )
 from engine.composition.order import over_pieces, paint_order
-from engine.elements import builtin_form
-from engine.elements.form import form_to_dict
 from engine.errors import CelticError, CompositionConflict, CrossingConflict
 from schemas.composition import MAX_ELEMENTS, CompositionGenotype
-
-SERPENT = form_to_dict(builtin_form("serpent"))
-
-
-def snake(guide: dict, scale: float = 0.55, **kw) -> dict:
-    return {"type": "form", "form": SERPENT, "guide": guide, "scale": scale, **kw}
-
-
-def lattice(seed: int) -> dict:
-    return {"type": "lattice", "width": 6, "height": 6, "steps": 12, "seed": seed,
-            "random_moves": 0.35, "start": [1 + (seed * 3) % 5, 1 + (seed * 5) % 5]}
+from tests.engine.composition_support import SERPENT, TANGLE, snake
 
 
 def polyline(points, **kw) -> dict:
     return {"type": "guide", "guide": {"type": "polyline", "points": points, "smoothing": 0.0},
             **kw}
-
-
-TANGLE = {"elements": [snake(lattice(s)) for s in (4, 7, 13)]}
 
 
 def test_solvable_tangle_of_snakes_alternates_along_every_snake():

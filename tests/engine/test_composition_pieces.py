@@ -19,20 +19,9 @@ from engine.composition.pieces import (
     half_width,
     strand_halo,
 )
-from engine.elements import builtin_form
-from engine.elements.form import form_to_dict
+from tests.engine.composition_support import TANGLE, snake
 
-SERPENT = form_to_dict(builtin_form("serpent"))
 MIRROR = {"type": "mirror", "design": {"grid": {"width": 3, "height": 4}}, "cord": 0}
-
-
-def lattice(seed: int) -> dict:
-    return {"type": "lattice", "width": 6, "height": 6, "steps": 12, "seed": seed,
-            "random_moves": 0.35, "start": [1 + (seed * 3) % 5, 1 + (seed * 5) % 5]}
-
-
-def snake(guide: dict, scale: float = 0.55, **kw) -> dict:
-    return {"type": "form", "form": SERPENT, "guide": guide, "scale": scale, **kw}
 
 
 #: A serpent round a whole closed guide, its head just past a crossing it passes under
@@ -41,7 +30,7 @@ DOCS = {
     "closed-whole": {"elements": [snake(MIRROR, scale=0.6, start=2.12)]},
     "closed-part": {"elements": [snake(MIRROR, scale=0.6, start=2.12, end=24.0)]},
     "closed-start-0": {"elements": [snake(MIRROR, scale=0.6, start=0.0)]},
-    "open-lattice": {"elements": [snake(lattice(s)) for s in (4, 7, 13)]},
+    "open-lattice": TANGLE,
     "band-and-snake": {"elements": [
         {"type": "design", "design": {"grid": {"width": 3, "height": 3}}},
         snake({"type": "polyline", "points": [[-1, 1.3], [7, 1.6]], "smoothing": 0.0},
