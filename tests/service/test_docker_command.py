@@ -11,11 +11,12 @@ import os
 import re
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from tests.service.conftest import free_port
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCKERFILE = (ROOT / "docker" / "Dockerfile").read_text()
@@ -28,14 +29,8 @@ def _json_instruction(name: str) -> list[str]:
     return json.loads(lines[-1][lines[-1].index("CMD [") + 4 :])
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def test_image_command_serves_and_passes_its_healthcheck(tmp_path: Path) -> None:
-    port = str(_free_port())
+    port = str(free_port())
     cmd = [port if arg == "8000" else arg for arg in _json_instruction("CMD")]
     assert cmd[:2] == ["celtic", "serve"] and "0.0.0.0" in cmd
     cmd[0] = shutil.which("celtic") or str(Path(sys.executable).with_name("celtic"))

@@ -12,13 +12,14 @@ import os
 import re
 import shutil
 import signal
-import socket
 import subprocess
 import time
 from pathlib import Path
 
 import httpx
 import pytest
+
+from tests.service.conftest import free_port
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -37,12 +38,6 @@ def test_quick_start_has_exactly_two_commands() -> None:
     assert "pytest" in lines[1]
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.mark.slow
 def test_first_command_installs_and_serves(tmp_path: Path) -> None:
     files = subprocess.run(
@@ -54,7 +49,7 @@ def test_first_command_installs_and_serves(tmp_path: Path) -> None:
         if (ROOT / name).is_file():
             (copy / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(ROOT / name, copy / name)
-    port = _free_port()
+    port = free_port()
     command = re.sub(r"celtic serve$", f"celtic serve --port {port}", quick_start_lines()[0])
     env = {k: v for k, v in os.environ.items() if not k.startswith(("VIRTUAL_ENV", "CELTIC_"))}
     proc = subprocess.Popen(
