@@ -1,4 +1,5 @@
-"""Fixtures for the service: a real ``celtic serve`` subprocess on a free port."""
+"""Fixtures for the service: a real ``celtic serve`` subprocess on a free port; the
+command line run as a subprocess."""
 
 from __future__ import annotations
 
@@ -92,6 +93,13 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
 def client(server: Server) -> Iterator[httpx.Client]:
     with httpx.Client(base_url=server.url, timeout=30) as c:
         yield c
+
+
+def celtic(*args: str, cwd: Path | None = None, stdin: str | None = None
+           ) -> subprocess.CompletedProcess[str]:
+    """``python -m service.cli ARGS...``, its output captured as text."""
+    return subprocess.run([sys.executable, "-m", "service.cli", *args], cwd=cwd, input=stdin,
+                          capture_output=True, text=True, timeout=120)
 
 
 def create(client: httpx.Client, name: str = "knot", tags: list[str] | None = None,

@@ -3,23 +3,13 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
+from tests.service.conftest import celtic
+
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
-
-
-def celtic(*args: str, stdin: str | None = None) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "service.cli", *args],
-        capture_output=True,
-        text=True,
-        input=stdin,
-        timeout=120,
-    )
 
 
 def test_info_json_reports_the_knot() -> None:
@@ -73,10 +63,7 @@ def test_flip_changes_the_pd_code_not_the_counts() -> None:
     ],
 )
 def test_bad_input_is_one_line_and_status_2(args: list[str], expected: str, tmp_path: Path) -> None:
-    run = subprocess.run(
-        [sys.executable, "-m", "service.cli", *args],
-        capture_output=True, text=True, timeout=60, cwd=tmp_path,
-    )
+    run = celtic(*args, cwd=tmp_path)
     assert run.returncode == 2
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1, run.stderr

@@ -3,24 +3,18 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
+from tests.service.conftest import celtic
 from tests.service.jobs_support import canonical, engine_result
 
 SPEC = {"kind": "designs", "population": 6, "generations": 2, "seed": 3, "hall_of_fame": 3,
         "init": {"grid": {"width": 3, "height": 3}}, "fitness": {"grid_fit": 1.0}}
 
 
-def _celtic(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "service.cli", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=120)
-
-
 def test_evolve_writes_the_result_and_the_hall_of_fame(tmp_path: Path) -> None:
     (tmp_path / "spec.json").write_text(json.dumps(SPEC))
-    run = _celtic("evolve", "spec.json", "--out", "out", "--map", "serial", "--quiet",
+    run = celtic("evolve", "spec.json", "--out", "out", "--map", "serial", "--quiet",
                   cwd=tmp_path)
     assert run.returncode == 0, run.stderr
     result = json.loads((tmp_path / "out" / "result.json").read_text())
@@ -44,9 +38,9 @@ def test_bad_specs_end_with_one_line_and_exit_2(tmp_path: Path) -> None:
     }
     for name, (spec, field) in cases.items():
         (tmp_path / name).write_text(json.dumps(spec))
-        run = _celtic("evolve", name, "--map", "serial", cwd=tmp_path)
+        run = celtic("evolve", name, "--map", "serial", cwd=tmp_path)
         assert run.returncode == 2, (name, run.stderr)
         assert run.stderr.count("\n") == 1 and field in run.stderr, run.stderr
     (tmp_path / "nojson.json").write_text("{")
-    assert _celtic("evolve", "nojson.json", cwd=tmp_path).returncode == 2
-    assert _celtic("evolve", "missing.json", cwd=tmp_path).returncode == 2
+    assert celtic("evolve", "nojson.json", cwd=tmp_path).returncode == 2
+    assert celtic("evolve", "missing.json", cwd=tmp_path).returncode == 2
