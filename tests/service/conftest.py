@@ -1,5 +1,5 @@
 """Fixtures for the service: a real ``celtic serve`` subprocess on a free port; the
-command line run as a subprocess."""
+command line run as a subprocess; problem documents checked."""
 
 from __future__ import annotations
 
@@ -16,6 +16,7 @@ import httpx
 import pytest
 
 GRID = {"grid": {"width": 3, "height": 2}}
+PROBLEM = "application/problem+json"
 
 
 def free_port() -> int:
@@ -100,6 +101,15 @@ def celtic(*args: str, cwd: Path | None = None, stdin: str | None = None
     """``python -m service.cli ARGS...``, its output captured as text."""
     return subprocess.run([sys.executable, "-m", "service.cli", *args], cwd=cwd, input=stdin,
                           capture_output=True, text=True, timeout=120)
+
+
+def problem(r: httpx.Response, status: int) -> dict:
+    """The RFC 9457 problem document of an answer that must have ``status``."""
+    assert r.status_code == status, r.text
+    assert r.headers["content-type"] == PROBLEM
+    body = r.json()
+    assert body["status"] == status and body["title"] and body["detail"] and body["type"]
+    return body
 
 
 def create(client: httpx.Client, name: str = "knot", tags: list[str] | None = None,

@@ -8,17 +8,7 @@ from collections.abc import Iterator
 import httpx
 import pytest
 
-from tests.service.conftest import GRID, create
-
-PROBLEM = "application/problem+json"
-
-
-def problem(r: httpx.Response, status: int) -> dict:
-    assert r.status_code == status, r.text
-    assert r.headers["content-type"] == PROBLEM
-    body = r.json()
-    assert body["status"] == status and body["title"] and body["detail"] and body["type"]
-    return body
+from tests.service.conftest import GRID, create, problem
 
 
 def field(body: dict, name: str) -> dict:

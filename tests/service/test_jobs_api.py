@@ -12,7 +12,7 @@ import httpx
 import pytest
 
 from schemas.evolution import MAX_WORK
-from tests.service.conftest import Server
+from tests.service.conftest import Server, problem
 from tests.service.jobs_support import (
     ISSUE_SPEC,
     assert_same_result,
@@ -154,34 +154,28 @@ def test_idempotency_key_replays_the_same_job(c: httpx.Client) -> None:
     wait_for(c, first["id"], finished)
 
 
-def _problem(r: httpx.Response, status: int = 422) -> dict[str, Any]:
-    assert r.status_code == status, r.text
-    assert r.headers["content-type"] == "application/problem+json"
-    return r.json()
-
-
 def test_limits_are_422_problems_naming_the_field_and_limit(c: httpx.Client) -> None:
     big = {**ISSUE_SPEC, "population": 500, "generations": 1000}
-    p = _problem(c.post("/v1/jobs", json=big))
+    p = problem(c.post("/v1/jobs", json=big), 422)
     assert p["errors"][0]["field"] == "population" and p["errors"][0]["limit"] == MAX_WORK
     unknown = str(uuid.uuid4())
-    p = _problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "initial": [unknown]}))
+    p = problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "initial": [unknown]}), 422)
     assert p["errors"][0]["field"] == "initial[0]" and unknown in p["detail"]
     small = c.post("/v1/designs", json={"name": "3x2", "genotype": {"grid": {
         "width": 3, "height": 2}}}).json()["id"]
     other = c.post("/v1/designs", json={"name": "4x4", "genotype": {"grid": {
         "width": 4, "height": 4}}}).json()["id"]
-    p = _problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "initial": [small, other]}))
+    p = problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "initial": [small, other]}), 422)
     assert p["errors"][0]["field"] == "initial[1]"
-    p = _problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "init": {"grid": {
-        "width": 500, "height": 2}}, "generations": 1, "population": 2}))
+    p = problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "init": {"grid": {
+        "width": 500, "height": 2}}, "generations": 1, "population": 2}), 422)
     assert p["errors"][0]["field"] == "init.grid.width"
-    p = _problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "fitness": {"beauty": 1.0}}))
+    p = problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "fitness": {"beauty": 1.0}}), 422)
     assert p["errors"][0]["field"] == "fitness"
-    p = _problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "population": 100_000}))
+    p = problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "population": 100_000}), 422)
     assert p["errors"][0]["field"] == "population"
-    _problem(c.get("/v1/jobs", params={"cursor": "nonsense"}))
-    _problem(c.get(f"/v1/jobs/{uuid.uuid4()}"), 404)
+    problem(c.get("/v1/jobs", params={"cursor": "nonsense"}), 422)
+    problem(c.get(f"/v1/jobs/{uuid.uuid4()}"), 404)
 
 
 def test_cancel_stops_a_running_job_within_a_generation(c: httpx.Client) -> None:
@@ -198,7 +192,7 @@ def test_cancel_stops_a_running_job_within_a_generation(c: httpx.Client) -> None
     # A finished job cannot be cancelled.
     quick = post_job(c, {**ISSUE_SPEC, "generations": 0, "population": 3, "seed": 4})
     wait_for(c, quick["id"], finished)
-    assert _problem(c.post(f"/v1/jobs/{quick['id']}/cancel"), 409)
+    assert problem(c.post(f"/v1/jobs/{quick['id']}/cancel"), 409)
 
 
 def test_a_gallery_item_seeds_a_new_job(c: httpx.Client, issue_job: dict[str, Any]) -> None:

@@ -11,7 +11,7 @@ from typing import Any
 import httpx
 import pytest
 
-from tests.service.conftest import Server
+from tests.service.conftest import Server, problem
 from tests.service.jobs_support import client_of, finished, post_job, serving, wait_for
 
 SMALL = {"kind": "designs", "population": 6, "generations": 2, "seed": 11,
@@ -32,12 +32,6 @@ def c(srv: Server) -> Iterator[httpx.Client]:
         yield client
 
 
-def _problem(r: httpx.Response, status: int) -> dict[str, Any]:
-    assert r.status_code == status, r.text
-    assert r.headers["content-type"] == "application/problem+json"
-    return r.json()
-
-
 def test_an_interactive_job_waits_for_the_designers_choice(c: httpx.Client) -> None:
     job = post_job(c, {**SMALL, "interactive": True, "fitness": {"grid_fit": 1.0,
                                                                 "designer": 1.0}})
@@ -46,19 +40,19 @@ def test_an_interactive_job_waits_for_the_designers_choice(c: httpx.Client) -> N
     population = waiting["population"]
     assert len(population) == 6
     stranger = str(uuid.uuid4())
-    p = _problem(c.post(f"/v1/jobs/{job['id']}/choice",
+    p = problem(c.post(f"/v1/jobs/{job['id']}/choice",
                         json={"parents": [population[0], stranger]}), 422)
     assert p["errors"][0]["field"] == "parents[1]" and stranger in p["errors"][0]["message"]
-    p = _problem(c.post(f"/v1/jobs/{job['id']}/choice",
+    p = problem(c.post(f"/v1/jobs/{job['id']}/choice",
                         json={"ratings": {stranger: 0.5}}), 422)
     assert p["errors"][0]["field"] == f"ratings.{stranger}"
-    _problem(c.post(f"/v1/jobs/{job['id']}/choice", json={"ratings": {population[0]: 2}}), 422)
+    problem(c.post(f"/v1/jobs/{job['id']}/choice", json={"ratings": {population[0]: 2}}), 422)
     picked = population[:2]
     r = c.post(f"/v1/jobs/{job['id']}/choice",
                json={"parents": picked, "ratings": {population[0]: 1.0, population[5]: 0.0}})
     assert r.status_code == 202, r.text
     assert r.json()["status"] == "queued" and not r.json()["awaiting_choice"]
-    _problem(c.post(f"/v1/jobs/{job['id']}/choice", json={"parents": picked}), 409)
+    problem(c.post(f"/v1/jobs/{job['id']}/choice", json={"parents": picked}), 409)
     second = wait_for(c, job["id"], lambda j: j["awaiting_choice"] or finished(j))
     assert second["progress"]["generation"] == 1
     # The new generation was bred from the designer's pick only.
@@ -68,7 +62,7 @@ def test_an_interactive_job_waits_for_the_designers_choice(c: httpx.Client) -> N
     assert r.status_code == 202
     done = wait_for(c, job["id"], finished)
     assert done["status"] == "succeeded" and done["progress"]["generation"] == 2
-    _problem(c.post(f"/v1/jobs/{job['id']}/choice", json={}), 409)
+    problem(c.post(f"/v1/jobs/{job['id']}/choice", json={}), 409)
 
 
 def test_cancel_a_job_waiting_for_a_choice(c: httpx.Client) -> None:
@@ -83,7 +77,7 @@ def test_too_many_queued_jobs_is_a_422_naming_the_limit(c: httpx.Client) -> None
     long = {**SMALL, "generations": 400, "population": 20, "seed": 13}
     first = post_job(c, long)
     second = post_job(c, {**long, "seed": 14})  # queued behind the first
-    p = _problem(c.post("/v1/jobs", json={**long, "seed": 15}), 422)
+    p = problem(c.post("/v1/jobs", json={**long, "seed": 15}), 422)
     assert p["errors"][0]["field"] == "CELTIC_MAX_JOBS" and p["errors"][0]["limit"] == 2
     assert c.get(f"/v1/jobs/{second['id']}").json()["status"] == "queued"
     assert c.post(f"/v1/jobs/{second['id']}/cancel").json()["status"] == "cancelled"
@@ -130,11 +124,11 @@ def test_gallery_pages_by_fitness_and_time_with_filters(c: httpx.Client) -> None
         "data": [], "next": None}
     # A cursor of one sort is refused by the other; nonsense and bad sorts are 422s.
     fit_cursor = c.get("/v1/gallery", params={"job": job["id"], "limit": 1}).json()["next"]
-    p = _problem(c.get("/v1/gallery", params={"sort": "created", "cursor": fit_cursor}), 422)
+    p = problem(c.get("/v1/gallery", params={"sort": "created", "cursor": fit_cursor}), 422)
     assert p["errors"][0]["field"] == "cursor"
-    _problem(c.get("/v1/gallery", params={"cursor": "x"}), 422)
-    _problem(c.get("/v1/gallery", params={"sort": "beauty"}), 422)
-    _problem(c.get("/v1/gallery", params={"limit": 1000}), 422)
+    problem(c.get("/v1/gallery", params={"cursor": "x"}), 422)
+    problem(c.get("/v1/gallery", params={"sort": "beauty"}), 422)
+    problem(c.get("/v1/gallery", params={"limit": 1000}), 422)
 
 
 def test_the_gallery_shows_a_jobs_current_population(c: httpx.Client) -> None:
