@@ -61,6 +61,7 @@ def wait_for(c: httpx.Client, job_id: str, until: Any, timeout: float = 120.0
         if until(job):
             return job
         assert job["status"] != "failed", job["error"]
+        assert not finished(job), f"job {job['status']} without getting there: {job}"
         assert time.monotonic() < deadline, f"job still {job['status']}: {job['progress']}"
         time.sleep(0.1)
 

@@ -14,7 +14,6 @@ import os
 import re
 import shutil
 import subprocess
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -23,6 +22,7 @@ import httpx
 import pytest
 
 from tests.service.conftest import Server
+from tests.service.jobs_support import client_of, serving, wait_for
 
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_ARGS = [
@@ -43,33 +43,15 @@ JOB_SPEC = {
 
 @pytest.fixture(scope="module")
 def srv(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
-    workdir = tmp_path_factory.mktemp("gallery-page")
-    env = {"CELTIC_JOB_MAP": "serial", "CELTIC_JOB_PROCESSES": "1",
-           "CELTIC_RENDER_WORKERS": "2"}
-    server = Server(workdir, workdir / "celtic.db", env=env).start()
-    try:
+    with serving(tmp_path_factory.mktemp("gallery-page"), CELTIC_JOB_PROCESSES="1",
+                 CELTIC_RENDER_WORKERS="2") as server:
         yield server
-    finally:
-        server.stop()
-    assert "Traceback" not in server.output(), server.output()
 
 
 @pytest.fixture(scope="module")
 def http(srv: Server) -> Iterator[httpx.Client]:
-    with httpx.Client(base_url=srv.url, timeout=30) as c:
+    with client_of(srv) as c:
         yield c
-
-
-def wait_for(http: httpx.Client, job_id: str, done: Any, timeout: float = 90.0) -> dict:
-    """Poll ``GET /v1/jobs/{id}`` until ``done(job)``."""
-    deadline = time.monotonic() + timeout
-    while True:
-        job = http.get(f"/v1/jobs/{job_id}").json()
-        if done(job):
-            return job
-        assert job["status"] not in ("failed", "cancelled"), job
-        assert time.monotonic() < deadline, f"the job did not get there: {job}"
-        time.sleep(0.2)
 
 
 @pytest.fixture(scope="module")

@@ -40,7 +40,7 @@ def c(jobs_server: Server) -> Iterator[httpx.Client]:
 @pytest.fixture(scope="module")
 def issue_job(jobs_server: Server) -> dict[str, Any]:
     """The issue's spec, run to the end by the server."""
-    with httpx.Client(base_url=jobs_server.url, timeout=30) as c:
+    with client_of(jobs_server) as c:
         job = post_job(c, ISSUE_SPEC)
         assert job["status"] == "queued" and job["progress"]["generation"] is None
         return wait_for(c, job["id"], finished)

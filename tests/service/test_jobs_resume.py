@@ -6,7 +6,6 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-import httpx
 from sqlalchemy import text
 
 from service.db import Database
@@ -14,6 +13,7 @@ from service.settings import sqlite_url
 from tests.service.jobs_support import (
     ISSUE_SPEC,
     assert_same_result,
+    client_of,
     engine_result,
     finished,
     job_server,
@@ -37,7 +37,7 @@ def test_a_killed_server_resumes_the_job_from_its_checkpoint(tmp_path: Path) -> 
     db = tmp_path / "celtic.db"
     srv = job_server(tmp_path, db)
     try:
-        with httpx.Client(base_url=srv.url, timeout=30) as c:
+        with client_of(srv) as c:
             job = post_job(c, SPEC)
             at = wait_for(c, job["id"], lambda j: (j["progress"]["generation"] or 0) >= 2)
             srv.kill()
@@ -68,7 +68,7 @@ def test_a_killed_server_resumes_the_job_from_its_checkpoint(tmp_path: Path) -> 
 
     again = job_server(tmp_path, db)
     try:
-        with httpx.Client(base_url=again.url, timeout=30) as c:
+        with client_of(again) as c:
             done = wait_for(c, job["id"], finished)
             assert done["status"] == "succeeded", done["error"]
             assert_same_result(c, done, engine_result(SPEC))
