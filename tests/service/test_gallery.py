@@ -13,7 +13,7 @@ from pathlib import Path
 import httpx
 import pytest
 
-from tests.golden.compare import assert_png_matches
+from tests.golden.compare import FAILURES, assert_png_matches
 
 GALLERY = Path(__file__).resolve().parents[2] / "docs" / "gallery"
 DOCUMENTS = sorted(GALLERY.glob("*.json"))
@@ -34,5 +34,4 @@ def test_gallery_document_renders_as_committed(client: httpx.Client, path: Path)
     answer = client.post("/v1/render", params={"format": "png", "size": WIDTH}, json=doc,
                          timeout=120)
     assert answer.status_code == 200, answer.text
-    assert_png_matches(path.stem, answer.content, references=GALLERY,
-                       failures=GALLERY.parent.parent / "tests" / "golden" / "failures")
+    assert_png_matches(path.stem, answer.content, references=GALLERY, failures=FAILURES)
