@@ -36,7 +36,7 @@ from shapely.geometry.base import BaseGeometry
 
 from engine.curves.sampled import SampledCurve
 from engine.elements.frame import curve_frame
-from engine.elements.pose import PosedForm
+from engine.elements.pose import outline_loops
 from engine.render.inflate import Band, inflate
 
 from .build import Composition
@@ -48,7 +48,6 @@ __all__ = [
     "PieceGeometry",
     "clip_polyline",
     "clip_ring",
-    "form_outline",
     "half_width",
     "piece_intervals",
     "strand_halo",
@@ -191,36 +190,6 @@ def clip_ring(xy: np.ndarray, sig: np.ndarray, a: float, b: float) -> np.ndarray
     return xy
 
 
-def form_outline(posed: PosedForm, tol: float = 1e-6) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The exterior lines of ``posed`` chained into closed loops: ``(xy, σ)`` each.
-
-    Closed exterior lines are loops as they are; open ones are joined end to end
-    (either way round) where their end points meet within ``tol`` (relative).
-    """
-    loops = [(ln.xy, ln.sigma) for ln in posed.lines if ln.exterior and ln.closed]
-    pool = [(ln.xy, ln.sigma) for ln in posed.lines if ln.exterior and not ln.closed]
-    scale = max([1.0] + [float(np.abs(p).max()) for p, _ in pool])
-    tol = tol * scale
-    while pool:
-        cx, cs = pool.pop(0)
-        while True:
-            if len(cx) > 2 and np.linalg.norm(cx[-1] - cx[0]) <= tol:
-                loops.append((cx[:-1], cs[:-1]))
-                break
-            for i, (px, ps) in enumerate(pool):
-                if np.linalg.norm(px[0] - cx[-1]) <= tol:
-                    cx, cs = np.vstack([cx, px[1:]]), np.append(cs, ps[1:])
-                elif np.linalg.norm(px[-1] - cx[-1]) <= tol:
-                    cx, cs = np.vstack([cx, px[::-1][1:]]), np.append(cs, ps[::-1][1:])
-                else:
-                    continue
-                pool.pop(i)
-                break
-            else:
-                break
-    return loops
-
-
 def _polygon(ring: np.ndarray) -> BaseGeometry:
     if len(ring) < 3:
         return Polygon()
@@ -297,7 +266,7 @@ class _Rings:
 
 def _form_rings(strand: Strand) -> _Rings:
     assert strand.posed is not None
-    loops = form_outline(strand.posed)
+    loops = outline_loops(strand.posed.lines)
     sigma = np.concatenate([s for _, s in loops]) if loops else np.zeros(0)
     return _Rings(loops, sigma, half_width(strand))
 

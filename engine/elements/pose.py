@@ -32,7 +32,7 @@ the k-th motif of the posed row.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -45,7 +45,7 @@ from .form import Form, OrnamentRow, form_from_dict, ornament_rows
 from .frame import curve_frame
 from .lines import Line
 
-__all__ = ["PosedForm", "PosedLine", "pose", "row_centres"]
+__all__ = ["PosedForm", "PosedLine", "outline_loops", "pose", "row_centres"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,6 +85,40 @@ class PosedForm:
     @property
     def exterior(self) -> tuple[PosedLine, ...]:
         return tuple(ln for ln in self.lines if ln.exterior)
+
+
+def outline_loops(lines: Iterable[PosedLine], tol: float = 1e-6
+                  ) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The exterior lines chained into closed outlines: ``(xy, σ)`` of each loop.
+
+    Closed exterior lines are loops as they are; open ones are joined end to end
+    (either way round) where their end points meet within ``tol`` (relative to
+    the largest coordinate), each point keeping its σ; a chain that comes back
+    to its start is a loop. Chains that stay open are left out.
+    """
+    lines = list(lines)
+    loops = [(ln.xy, ln.sigma) for ln in lines if ln.exterior and ln.closed]
+    pool = [(ln.xy, ln.sigma) for ln in lines if ln.exterior and not ln.closed]
+    scale = max([1.0] + [float(np.abs(p).max()) for p, _ in pool])
+    tol = tol * scale
+    while pool:
+        cx, cs = pool.pop(0)
+        while True:
+            if len(cx) > 2 and np.linalg.norm(cx[-1] - cx[0]) <= tol:
+                loops.append((cx[:-1], cs[:-1]))
+                break
+            for i, (px, ps) in enumerate(pool):
+                if np.linalg.norm(px[0] - cx[-1]) <= tol:
+                    cx, cs = np.vstack([cx, px[1:]]), np.append(cs, ps[1:])
+                elif np.linalg.norm(px[-1] - cx[-1]) <= tol:
+                    cx, cs = np.vstack([cx, px[::-1][1:]]), np.append(cs, ps[::-1][1:])
+                else:
+                    continue
+                pool.pop(i)
+                break
+            else:
+                break
+    return loops
 
 
 def pose(

@@ -1,8 +1,8 @@
 """Line art of design elements as SVG (DESIGN.md §3 step 5, for forms and sleeves).
 
 * :func:`posed_form_svg_paths` — the SVG elements of a posed form: a paper
-  fill inside its exterior outline (the exterior lines chained end to end into
-  closed loops), the interior lines, then the exterior lines drawn heavier.
+  fill inside its exterior outline (:func:`engine.elements.pose.outline_loops`),
+  the interior lines, then the exterior lines drawn heavier.
 * :func:`render_form_svg` — a standalone document: a form posed on a gentle
   S-curve (or a straight or given guide curve).
 * :func:`render_sleeved_cord` — the sleeves of knotwork cords, as line art.
@@ -16,7 +16,7 @@ decimals, so the same input gives the same bytes.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 from xml.sax.saxutils import escape, quoteattr
@@ -26,12 +26,11 @@ import numpy as np
 from engine.curves.sampled import SampledCurve
 
 from .form import Form, form_from_dict
-from .pose import PosedForm, pose
+from .pose import PosedForm, outline_loops, pose
 
 __all__ = [
     "ElementStyle",
     "form_to_svg",
-    "outline_loops",
     "posed_form_svg_paths",
     "render_form_svg",
     "render_sleeve_svg",
@@ -67,38 +66,6 @@ def _path_d(xy: np.ndarray, closed: bool) -> str:
     return d + " Z" if closed else d
 
 
-def outline_loops(lines: Iterable[Any], tol: float = 1e-6) -> list[np.ndarray]:
-    """Closed outlines from exterior lines: closed ones as they are, open ones chained.
-
-    Open exterior lines are joined end to end (either way round) where their
-    end points meet within ``tol``; a chain that comes back to its start is a
-    loop. Chains that stay open are left out. Items need ``xy``, ``exterior``
-    and ``closed``.
-    """
-    loops = [np.asarray(ln.xy) for ln in lines if ln.exterior and ln.closed]
-    pool = [np.asarray(ln.xy) for ln in lines if ln.exterior and not ln.closed]
-    scale = max([1.0] + [float(np.abs(p).max()) for p in pool])
-    tol = tol * scale
-    while pool:
-        chain = pool.pop(0)
-        while True:
-            if len(chain) > 2 and np.linalg.norm(chain[-1] - chain[0]) <= tol:
-                loops.append(chain[:-1])
-                break
-            for i, p in enumerate(pool):
-                if np.linalg.norm(p[0] - chain[-1]) <= tol:
-                    chain = np.vstack([chain, p[1:]])
-                elif np.linalg.norm(p[-1] - chain[-1]) <= tol:
-                    chain = np.vstack([chain, p[::-1][1:]])
-                else:
-                    continue
-                pool.pop(i)
-                break
-            else:
-                break
-    return loops
-
-
 def _is_pupil(name: str | None) -> bool:
     return bool(name) and str(name).startswith("pupil")
 
@@ -112,7 +79,7 @@ def posed_form_svg_paths(posed: PosedForm, style: ElementStyle | None = None) ->
     out = []
     loops = outline_loops(posed.lines)
     if loops:
-        d = " ".join(_path_d(lp, True) for lp in loops)
+        d = " ".join(_path_d(xy, True) for xy, _ in loops)
         out.append(f'<path class="fill" d="{d}" fill="{style.fill}" fill-rule="nonzero" '
                    'stroke="none"/>')
     common = f'fill="none" stroke="{style.ink}" stroke-linecap="round" stroke-linejoin="round"'

@@ -15,10 +15,10 @@ from engine.composition.order import paint_order
 from engine.composition.pieces import (
     PIECE_OVERLAP,
     clip_ring,
-    form_outline,
     half_width,
     strand_halo,
 )
+from engine.elements.pose import outline_loops
 from tests.engine.composition_support import TANGLE, snake
 
 MIRROR = {"type": "mirror", "design": {"grid": {"width": 3, "height": 4}}, "cord": 0}
@@ -52,7 +52,7 @@ def _full_outline(strand, step: float = 0.3) -> Polygon:
     length = strand.curve.length
     cuts = np.concatenate([[0.0], np.arange(0.137, length, step), [length]])
     parts = [shapely.make_valid(Polygon(ring))
-             for xy, sg in form_outline(strand.posed)
+             for xy, sg in outline_loops(strand.posed.lines)
              for a, b in itertools.pairwise(cuts)
              if len(ring := clip_ring(xy, sg, a - 1e-9, b + 1e-9)) >= 3]
     return shapely.union_all(parts)
@@ -72,7 +72,7 @@ def test_a_forms_pieces_cover_its_whole_outline(name):
         assert full.difference(drawn).area < 1e-5 * full.area, (name, si)
         assert drawn.difference(full).area < 1e-5 * full.area, (name, si)
         # Head and tail both drawn: the outline reaches the strand's two ends.
-        loops = form_outline(comp.strands[si].posed)
+        loops = outline_loops(comp.strands[si].posed.lines)
         ring_sig = np.concatenate([s for _, s in loops])
         assert ring_sig.min() == pytest.approx(0.0, abs=1e-9)
         assert ring_sig.max() == pytest.approx(comp.strands[si].curve.length, abs=1e-9)

@@ -29,7 +29,8 @@ from engine.elements import (
 from engine.elements.form import ornament_rows
 from engine.elements.frame import curve_frame
 from engine.elements.lines import Line, line_from_dict, line_to_dict
-from engine.elements.render import outline_loops, s_curve, straight_curve
+from engine.elements.pose import outline_loops
+from engine.elements.render import s_curve, straight_curve
 from engine.errors import CelticError, GeometryError
 from engine.grid import Grid
 from engine.tracer import trace
