@@ -27,6 +27,7 @@ from engine.curves.segments import anchor_pose
 from engine.errors import GeometryError
 from engine.grid import Grid
 from engine.tracer import trace
+from tests.strategies import grids
 
 W, OW, GAP = 0.36, 0.04, 0.08
 H = (W + OW + GAP) / 2
@@ -34,22 +35,6 @@ KMAX = 2 / W
 
 
 # -- helpers ---------------------------------------------------------------------------
-
-
-@st.composite
-def grids(draw, max_side: int = 4) -> Grid:
-    """Small grids with random breaks (along or across their edge)."""
-    p = draw(st.integers(1, max_side))
-    q = draw(st.integers(1, max_side))
-    internal = [(x, y) for x in range(1, 2 * p) for y in range(1, 2 * q) if (x + y) % 2 == 1]
-    if not internal:
-        return Grid(p, q)
-    chosen = draw(st.lists(st.sampled_from(internal), unique=True, max_size=len(internal)))
-    breaks = []
-    for x, y in chosen:
-        kind = draw(st.sampled_from(["", "h", "v"]))
-        breaks.append((x, y, kind) if kind else (x, y))
-    return Grid.with_breaks(p, q, breaks)
 
 
 def clearance(grid: Grid, xy: np.ndarray) -> np.ndarray:
@@ -261,7 +246,7 @@ def test_known_grids(p: int, q: int, breaks: list, corner: str) -> None:
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(grid=grids(), corner=st.sampled_from(["rounded", "pointed"]))
+@given(grid=grids(max_size=4), corner=st.sampled_from(["rounded", "pointed"]))
 def test_random_break_layouts(grid: Grid, corner: str) -> None:
     check_cord_curves(grid, corner)
 
