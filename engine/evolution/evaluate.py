@@ -38,6 +38,25 @@ POPULATION_TERMS = frozenset({"novelty", "designer"})
 UNSOLVABLE_COST = 9.0
 
 Context = Mapping[str, Any]
+#: The terms :func:`~.terms.curves.curvature_cost` measures together.
+CURVATURE_TERMS = frozenset({"curvature", "bending_energy", "smoothness", "min_radius"})
+
+
+def _band_terms(curves: Sequence[SampledCurve], width: float,
+                frame: tuple[float, float, float, float], wanted: set[str],
+                ctx: Context) -> dict[str, float]:
+    """The terms designs and free curves measure alike: curvature, fill and coverage
+    (the last two from one union of the bands)."""
+    out: dict[str, float] = {}
+    if wanted & CURVATURE_TERMS:
+        out |= T.curvature_cost(curves, width)
+    fill, cover = bool(wanted & {"grid_fit", "fill"}), "coverage" in wanted
+    bands = T.grid_fit.band_union(curves, width) if fill or cover else None
+    if fill:
+        out["fill"] = T.fill_cost(curves, width, frame, ctx.get("fill_target", 0.7), bands=bands)
+    if cover:
+        out["coverage"] = 1.0 - T.coverage(curves, width, frame, bands=bands)
+    return out
 
 
 def _design(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[str, float]:
@@ -50,9 +69,7 @@ def _design(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[str, fl
     curves = [cc.curve for cc in knot.curves]
     frame = (0.0, 0.0, float(g.width), float(g.height))
     breaks = [(b.at[0], b.at[1], b.kind) for b in g.breaks]
-    out: dict[str, float] = {}
-    if wanted & {"curvature", "bending_energy", "smoothness", "min_radius"}:
-        out |= T.curvature_cost(curves, st.cord_width)
+    out = _band_terms(curves, st.cord_width, frame, wanted, ctx)
     if wanted & {"grid_fit", "endpoint"}:
         pos, ang = T.site_errors(knot.curves, knot.trace.cords)
         out["endpoint"] = T.endpoint_cost(pos, ang, st.cord_width)
@@ -61,8 +78,6 @@ def _design(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[str, fl
         reach = 0.5 * (st.cord_width + st.outline_width + st.gap)
         # The standard segments put the apex exactly at `reach`: allow rounding.
         out["clearance"] = T.clearance_cost(curves, segs, reach * (1 - 1e-6))
-    if wanted & {"grid_fit", "fill"}:
-        out["fill"] = T.fill_cost(curves, st.cord_width, frame, ctx.get("fill_target", 0.7))
     if "grid_fit" in wanted:
         out["grid_fit"] = out["endpoint"] + out["clearance"] + out["fill"]
     if "single_cord" in wanted:
@@ -71,8 +86,6 @@ def _design(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[str, fl
         out["symmetry"] = T.break_symmetry(g.width, g.height, breaks)
     if "solvable" in wanted:
         out["solvable"] = 0.0  # the checkerboard phase always alternates on a grid
-    if "coverage" in wanted:
-        out["coverage"] = 1.0 - T.coverage(curves, st.cord_width, frame)
     out["cords"] = float(len(knot.trace.cords))
     return out
 
@@ -98,21 +111,15 @@ def _free_curves(curves: Sequence[SampledCurve], width: float, wanted: set[str],
                  ctx: Context) -> dict[str, float]:
     """Terms of curves without a grid: fitted to the job's frame."""
     frame = _frame(ctx, curves)
-    out: dict[str, float] = {}
-    if wanted & {"curvature", "bending_energy", "smoothness", "min_radius"}:
-        out |= T.curvature_cost(curves, width)
+    out = _band_terms(curves, width, frame, wanted, ctx)
     # Free curves have no sites to hit: the endpoint term is 0 by definition.
     out["endpoint"] = 0.0
     if wanted & {"grid_fit", "clearance"}:
         out["clearance"] = _inside_clearance(curves, frame, 0.5 * width + 0.04)
-    if wanted & {"grid_fit", "fill"}:
-        out["fill"] = T.fill_cost(curves, width, frame, ctx.get("fill_target", 0.7))
     if "grid_fit" in wanted:
         out["grid_fit"] = out["endpoint"] + out["clearance"] + out["fill"]
     if "symmetry" in wanted:
         out["symmetry"] = T.shape_symmetry(curves, width)
-    if "coverage" in wanted:
-        out["coverage"] = 1.0 - T.coverage(curves, width, frame)
     if "single_cord" in wanted:
         out["single_cord"] = T.single_cord_cost(len(curves))
     out.setdefault("solvable", 0.0)
@@ -154,8 +161,7 @@ def _lines(doc: dict[str, Any], wanted: set[str], ctx: Context, *, sleeve: bool
 
         along = float(FormGenotype.model_validate(doc).symmetry.length)
     curves = _line_curves(doc, along)
-    out = T.curvature_cost(curves, 0.02) if wanted & {
-        "curvature", "bending_energy", "smoothness", "min_radius"} else {}
+    out = T.curvature_cost(curves, 0.02) if wanted & CURVATURE_TERMS else {}
     seam = clear = 0.0
     if sleeve:
         # Sleeves repeat along a cord: a line from s = 0 to s = 1 must meet its next copy

@@ -19,6 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 import shapely
 from shapely.geometry import LineString, MultiLineString, Polygon, box
+from shapely.geometry.base import BaseGeometry
 
 from engine.chain import CHAIN_VECTORS
 from engine.curves.sampled import SampledCurve
@@ -94,7 +95,7 @@ def clearance_cost(curves: Sequence[SampledCurve], segments: np.ndarray, reach: 
     return max(0.0, 1.0 - d / reach)
 
 
-def band_union(curves: Sequence[SampledCurve], band_width: float):
+def band_union(curves: Sequence[SampledCurve], band_width: float) -> BaseGeometry:
     """The union of the curves' bands (centre lines buffered by half the width)."""
     lines = []
     for c in curves:
@@ -107,10 +108,16 @@ def band_union(curves: Sequence[SampledCurve], band_width: float):
 
 
 def fill_cost(curves: Sequence[SampledCurve], band_width: float,
-              frame: tuple[float, float, float, float], target: float) -> float:
-    """|fill − target| / target: fill the share of the frame (x0, y0, x1, y1) in bands."""
+              frame: tuple[float, float, float, float], target: float, *,
+              bands: BaseGeometry | None = None) -> float:
+    """|fill − target| / target: fill the share of the frame (x0, y0, x1, y1) in bands.
+
+    ``bands``: :func:`band_union` of the curves, when the caller has made it already.
+    """
     area = (frame[2] - frame[0]) * (frame[3] - frame[1])
     if area <= 0:
         return 0.0
-    covered = band_union(curves, band_width).intersection(box(*frame)).area
+    if bands is None:
+        bands = band_union(curves, band_width)
+    covered = bands.intersection(box(*frame)).area
     return abs(covered / area - target) / target

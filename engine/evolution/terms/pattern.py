@@ -19,6 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 import shapely
 from scipy.spatial import cKDTree
+from shapely.geometry.base import BaseGeometry
 
 from engine.curves.sampled import SampledCurve
 
@@ -68,8 +69,12 @@ def shape_symmetry(curves: Sequence[SampledCurve], band_width: float) -> float:
 
 
 def coverage(curves: Sequence[SampledCurve], band_width: float,
-             frame: tuple[float, float, float, float]) -> float:
-    """Share of the unit cells of the frame (x0, y0, x1, y1) that a band touches."""
+             frame: tuple[float, float, float, float], *,
+             bands: BaseGeometry | None = None) -> float:
+    """Share of the unit cells of the frame (x0, y0, x1, y1) that a band touches.
+
+    ``bands``: :func:`~.grid_fit.band_union` of the curves, when the caller has made it already.
+    """
     x0, y0, x1, y1 = frame
     xs = np.arange(np.floor(x0), np.ceil(x1))
     ys = np.arange(np.floor(y0), np.ceil(y1))
@@ -77,6 +82,6 @@ def coverage(curves: Sequence[SampledCurve], band_width: float,
         return 1.0
     gx, gy = np.meshgrid(xs, ys)
     cells = shapely.box(gx.ravel(), gy.ravel(), gx.ravel() + 1.0, gy.ravel() + 1.0)
-    union = band_union(curves, band_width)
+    union = band_union(curves, band_width) if bands is None else bands
     shapely.prepare(union)
     return float(np.mean(shapely.intersects(union, cells)))
