@@ -99,10 +99,6 @@ class PaintOrder:
     dropped: tuple[Edge, ...]
     over: dict[PieceId, tuple[PieceId, ...]] = field(default_factory=dict)
 
-    def covers(self, piece: PieceId) -> bool:
-        """Whether ``piece`` is drawn over anything (and so needs its halo)."""
-        return any(e.over == piece for e in self.edges)
-
     def is_over(self, a: PieceId, b: PieceId) -> bool:
         """Whether an edge puts ``a`` directly over ``b``."""
         return a in self.over.get(b, ())

@@ -106,11 +106,6 @@ class Line:
         s = np.unique(np.concatenate([s, self.s]))  # keep the knots (corners, tips)
         return np.column_stack([s, self._fn(s)])
 
-    def mapped(self, s_map, d_scale: float = 1.0) -> Line:
-        """A copy with samples at ``s_map(s)`` and ``d·d_scale`` (s_map increasing)."""
-        return Line(np.asarray(s_map(self.s)), self.d * d_scale, self.exterior, self.closed,
-                    self.name)
-
 
 def line_from_dict(doc: Mapping[str, Any]) -> Line:
     """A :class:`Line` from its JSON genotype ``{"s", "d", "exterior"[, "closed", "name"]}``."""

@@ -82,10 +82,6 @@ class PosedForm:
         """σ(s): arc length along the guide curve of the symmetry's arc length ``s``."""
         return np.interp(np.asarray(s, dtype=np.float64), self.knots_s, self.knots_sigma)
 
-    @property
-    def exterior(self) -> tuple[PosedLine, ...]:
-        return tuple(ln for ln in self.lines if ln.exterior)
-
 
 def outline_loops(lines: Iterable[PosedLine], tol: float = 1e-6
                   ) -> list[tuple[np.ndarray, np.ndarray]]:

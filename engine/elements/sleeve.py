@@ -40,7 +40,7 @@ from engine.errors import GeometryError
 from schemas.sleeve import SleeveGenotype
 
 from .frame import curve_frame
-from .lines import ElementError, Line, line_from_dict, line_to_dict
+from .lines import ElementError, Line, line_from_dict
 
 __all__ = [
     "DEFAULT_SLEEVE_MAPPING",
@@ -50,7 +50,6 @@ __all__ = [
     "segment_turns",
     "sleeve_from_dict",
     "sleeve_lines",
-    "sleeve_to_dict",
 ]
 
 #: Which sleeve a cell segment gets from its turn (seed §3: cord, left or right chevron).
@@ -105,12 +104,6 @@ def sleeve_from_dict(doc: Mapping[str, Any] | SleeveGenotype | Sleeve) -> Sleeve
     g = doc.model_dump()
     return Sleeve(g["name"], tuple(line_from_dict(ln) for ln in g["lines"]),
                   g.get("description", ""))
-
-
-def sleeve_to_dict(sleeve: Sleeve) -> dict[str, Any]:
-    """The JSON genotype of ``sleeve``."""
-    return {"name": sleeve.name, "description": sleeve.description,
-            "lines": [line_to_dict(ln) for ln in sleeve.lines]}
 
 
 def fit_sleeve(

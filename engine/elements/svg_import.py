@@ -61,7 +61,6 @@ _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9 _.\-]{0,59}")
 _URL = re.compile(r"url\s*\(\s*['\"]?\s*([^)'\"\s]*)", re.IGNORECASE)
 
 
-
 def _local(tag: str) -> tuple[str | None, str]:
     if tag.startswith("{"):
         ns, _, name = tag[1:].partition("}")
@@ -97,7 +96,7 @@ def _check_element(el: Any) -> None:
         raise SvgImportError(f"{where}: unsupported element (only geometry is accepted)")
 
 
-# ---------------------------------------------------------------- path data
+# ---------------------------------------------------------------- element geometry
 
 def _floats(el: Any, *names: str) -> list[float]:
     out = []

@@ -209,6 +209,3 @@ def parse_transform(text: str | None) -> np.ndarray:
             raise SvgImportError(f"transform {name}({args}) has the wrong number of values")
         m = m @ t
     return m
-
-
-# ---------------------------------------------------------------- elements
