@@ -36,6 +36,7 @@ from engine.render.runs import profiles
 from engine.render.style import ArtifactStyle, DepthStyle, RenderStyle
 
 from .build import Composition
+from .pieces import half_width
 from .strands import Strand
 
 __all__ = ["hand_drawn", "style_options"]
@@ -84,7 +85,7 @@ def _form(i: int, strand: Strand, cs: np.ndarray, above: np.ndarray,
     posed = strand.posed
     assert posed is not None
     curve = strand.curve
-    half = max(float(max(np.abs(ln.d).max() for ln in posed.lines)), 1e-6)
+    half = max(half_width(strand), 1e-6)
 
     def factor(sig: np.ndarray) -> np.ndarray:
         f = np.ones(sig.shape)
