@@ -269,10 +269,7 @@ def layout_for(kind: str, init: Init, template: dict[str, Any] | None) -> Layout
     if not genes:
         raise GenomeError(f"nothing to evolve: this {kind} document has no evolvable numbers")
 
-    def shape(d: dict[str, Any]) -> Any:
-        return _shape(d)
-
-    return Layout(template=doc, genes=tuple(genes), repair=repair, signature=shape,
+    return Layout(template=doc, genes=tuple(genes), repair=repair, signature=_shape,
                   normalize=normalizer(kind))
 
 
