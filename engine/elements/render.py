@@ -173,6 +173,15 @@ def render_form_svg(
     return _document(body, pts, style)
 
 
+def _sleeve_line_path(ln: Any, style: ElementStyle) -> str:
+    """A fitted sleeve line stroked: an exterior one (an edge) heavier than an interior one."""
+    w = style.exterior_width if ln.exterior else style.interior_width
+    cls = "exterior" if ln.exterior else "interior"
+    return (f'<path class="{cls}" d="{_path_d(ln.xy, ln.closed)}" fill="none" '
+            f'stroke="{style.ink}" stroke-linecap="round" stroke-linejoin="round" '
+            f'stroke-width="{_num(w)}"/>')
+
+
 def render_sleeve_svg(
     sleeve: Any,
     *,
@@ -186,18 +195,13 @@ def render_sleeve_svg(
     style = style or ElementStyle()
     curve = s_curve(length)
     lines = fit_sleeve(sleeve, curve, 0.0, curve.length, width)
-    common = f'fill="none" stroke="{style.ink}" stroke-linecap="round" stroke-linejoin="round"'
     body = [
         '<g class="sleeve">',
         f'<path class="fill" d="{_path_d(curve.xy, False)}" fill="none" stroke="{style.fill}" '
         f'stroke-width="{_num(width)}" stroke-linecap="butt"/>',
+        *(_sleeve_line_path(ln, style) for ln in lines),
+        "</g>",
     ]
-    for ln in lines:
-        w = style.exterior_width if ln.exterior else style.interior_width
-        cls = "exterior" if ln.exterior else "interior"
-        body.append(f'<path class="{cls}" d="{_path_d(ln.xy, ln.closed)}" {common} '
-                    f'stroke-width="{_num(w)}"/>')
-    body.append("</g>")
     return _document(body, np.vstack([ln.xy for ln in lines]), style)
 
 
@@ -220,7 +224,6 @@ def render_sleeved_cord(
     style = style or ElementStyle()
     body: list[str] = []
     allpts = []
-    common = f'fill="none" stroke="{style.ink}" stroke-linecap="round" stroke-linejoin="round"'
     for i, cc in enumerate(cord_curves):
         cord = None if cords is None else cords[i]
         lines = sleeve_lines(cc, cord, mapping, width, sleeves=sleeves)
@@ -232,10 +235,7 @@ def render_sleeved_cord(
                     f'stroke="{style.fill}" stroke-width="{_num(width)}" '
                     'stroke-linejoin="round"/>')
         for ln in lines:
-            w = style.exterior_width if ln.exterior else style.interior_width
-            cls = "exterior" if ln.exterior else "interior"
-            body.append(f'<path class="{cls}" d="{_path_d(ln.xy, ln.closed)}" {common} '
-                        f'stroke-width="{_num(w)}"/>')
+            body.append(_sleeve_line_path(ln, style))
             allpts.append(ln.xy)
         body.append("</g>")
     return _document(body, np.vstack(allpts), style)
