@@ -22,6 +22,7 @@ from pydantic import ValidationError
 
 from engine.bands import Interlace, solve_with_depth
 from engine.curves.sampled import SampledCurve
+from engine.elements.lines import validation_message
 from engine.errors import CelticError, CompositionConflict, CrossingConflict
 from engine.intersect import Intersections, SolverInput, find_intersections, solver_input
 from schemas.composition import CompositionGenotype
@@ -78,9 +79,7 @@ def composition_from_dict(doc: Mapping[str, Any] | CompositionGenotype) -> Compo
     try:
         return CompositionGenotype.model_validate(doc)
     except ValidationError as exc:
-        err = exc.errors()[0]
-        where = ".".join(str(p) for p in err.get("loc", ())) or "composition"
-        raise CelticError(f"{where}: {err.get('msg', 'invalid')}") from None
+        raise CelticError(validation_message(exc, "composition")) from None
 
 
 def build_composition(genotype: Mapping[str, Any] | CompositionGenotype) -> Composition:

@@ -29,7 +29,7 @@ from pydantic import ValidationError
 
 from schemas.form import FormGenotype
 
-from .lines import ElementError, Line, line_from_dict, line_to_dict
+from .lines import ElementError, Line, line_from_dict, line_to_dict, validation_message
 
 __all__ = [
     "MIN_ROW_MOTIFS",
@@ -109,12 +109,6 @@ class Form:
         raise ElementError(f"form {self.name!r} has no segment named {name!r}")
 
 
-def _validation_message(exc: ValidationError) -> str:
-    err = exc.errors()[0]
-    where = ".".join(str(p) for p in err.get("loc", ())) or "form"
-    return f"{where}: {err.get('msg', 'invalid')}"
-
-
 def form_from_dict(doc: Mapping[str, Any] | FormGenotype | Form) -> Form:
     """A :class:`Form` from its JSON genotype, validated by :class:`FormGenotype`.
 
@@ -127,7 +121,7 @@ def form_from_dict(doc: Mapping[str, Any] | FormGenotype | Form) -> Form:
         try:
             doc = FormGenotype.model_validate(doc)
         except ValidationError as exc:
-            raise ElementError(_validation_message(exc)) from None
+            raise ElementError(validation_message(exc, "form")) from None
     g = doc.model_dump()
     return Form(
         name=g["name"],

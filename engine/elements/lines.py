@@ -19,15 +19,24 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from pydantic import ValidationError
 from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from engine.errors import CelticError, GeometryError
 
-__all__ = ["ElementError", "Line", "line_from_dict", "line_to_dict"]
+__all__ = ["ElementError", "Line", "line_from_dict", "line_to_dict", "validation_message"]
 
 
 class ElementError(CelticError):
     """A sleeve or form genotype that is not well formed (names the field and the rule)."""
+
+
+def validation_message(exc: ValidationError, document: str) -> str:
+    """The first error of a schema validation as ``"field.path: message"``; an error of
+    the whole document is named ``document``."""
+    err = exc.errors()[0]
+    where = ".".join(str(p) for p in err.get("loc", ())) or document
+    return f"{where}: {err.get('msg', 'invalid')}"
 
 
 @dataclass(frozen=True, eq=False)

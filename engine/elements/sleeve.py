@@ -40,7 +40,7 @@ from engine.errors import GeometryError
 from schemas.sleeve import SleeveGenotype
 
 from .frame import curve_frame
-from .lines import ElementError, Line, line_from_dict
+from .lines import ElementError, Line, line_from_dict, validation_message
 
 __all__ = [
     "DEFAULT_SLEEVE_MAPPING",
@@ -98,9 +98,7 @@ def sleeve_from_dict(doc: Mapping[str, Any] | SleeveGenotype | Sleeve) -> Sleeve
         try:
             doc = SleeveGenotype.model_validate(doc)
         except ValidationError as exc:
-            err = exc.errors()[0]
-            where = ".".join(str(p) for p in err.get("loc", ())) or "sleeve"
-            raise ElementError(f"{where}: {err.get('msg', 'invalid')}") from None
+            raise ElementError(validation_message(exc, "sleeve")) from None
     g = doc.model_dump()
     return Sleeve(g["name"], tuple(line_from_dict(ln) for ln in g["lines"]),
                   g.get("description", ""))
