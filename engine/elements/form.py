@@ -29,7 +29,14 @@ from pydantic import ValidationError
 
 from schemas.form import FormGenotype
 
-from .lines import ElementError, Line, line_from_dict, line_to_dict, validation_message
+from .lines import (
+    ElementError,
+    Line,
+    line_from_dict,
+    line_to_dict,
+    overlap_groups,
+    validation_message,
+)
 
 __all__ = [
     "MIN_ROW_MOTIFS",
@@ -191,15 +198,8 @@ def _motifs(form: Form, seg: FormSegment) -> list[Motif]:
             continue
         if b - a < _SHORT * seg.length:
             cand.append((a, b, i))
-    cand.sort()
-    groups: list[list[tuple[float, float, int]]] = []
-    for a, b, i in cand:
-        if groups and a <= max(g[1] for g in groups[-1]) + tol:
-            groups[-1].append((a, b, i))
-        else:
-            groups.append([(a, b, i)])
     return [Motif(tuple(sorted(i for _, _, i in g)), min(a for a, _, _ in g),
-                  max(b for _, b, _ in g)) for g in groups]
+                  max(b for _, b, _ in g)) for g in overlap_groups(cand, tol)]
 
 
 def _alike(form: Form, motifs: list[Motif], tol: float) -> bool:

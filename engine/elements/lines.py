@@ -14,7 +14,7 @@ and ``"name"`` when set), the JSON of :class:`schemas.sleeve.DistanceLine`.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -24,7 +24,14 @@ from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from engine.errors import CelticError, GeometryError
 
-__all__ = ["ElementError", "Line", "line_from_dict", "line_to_dict", "validation_message"]
+__all__ = [
+    "ElementError",
+    "Line",
+    "line_from_dict",
+    "line_to_dict",
+    "overlap_groups",
+    "validation_message",
+]
 
 
 class ElementError(CelticError):
@@ -37,6 +44,21 @@ def validation_message(exc: ValidationError, document: str) -> str:
     err = exc.errors()[0]
     where = ".".join(str(p) for p in err.get("loc", ())) or document
     return f"{where}: {err.get('msg', 'invalid')}"
+
+
+Span = tuple[float, float, int]
+
+
+def overlap_groups(spans: Iterable[Span], tol: float) -> list[list[Span]]:
+    """``(a, b, i)`` arc-length ranges, sorted, grouped where they overlap: a range joins
+    the group before it when it starts within ``tol`` of that group's furthest end."""
+    groups: list[list[Span]] = []
+    for a, b, i in sorted(spans):
+        if groups and a <= max(g[1] for g in groups[-1]) + tol:
+            groups[-1].append((a, b, i))
+        else:
+            groups.append([(a, b, i)])
+    return groups
 
 
 @dataclass(frozen=True, eq=False)

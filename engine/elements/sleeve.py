@@ -40,7 +40,7 @@ from engine.errors import GeometryError
 from schemas.sleeve import SleeveGenotype
 
 from .frame import curve_frame
-from .lines import ElementError, Line, line_from_dict, validation_message
+from .lines import ElementError, Line, line_from_dict, overlap_groups, validation_message
 
 __all__ = [
     "DEFAULT_SLEEVE_MAPPING",
@@ -156,15 +156,8 @@ def _marks(sleeve: Sleeve) -> dict[int, tuple[int, float]]:
         if not (line.exterior or through):
             a, b = line.s_range
             short.append((a, b, i))
-    short.sort()
     out: dict[int, tuple[int, float]] = {}
-    groups: list[list[tuple[float, float, int]]] = []
-    for a, b, i in short:
-        if groups and a <= max(g[1] for g in groups[-1]) + _ENDS:
-            groups[-1].append((a, b, i))
-        else:
-            groups.append([(a, b, i)])
-    for m, g in enumerate(groups):
+    for m, g in enumerate(overlap_groups(short, _ENDS)):
         centre = 0.5 * (min(a for a, _, _ in g) + max(b for _, b, _ in g))
         out.update({i: (m, centre) for _, _, i in g})
     return out
