@@ -25,7 +25,6 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-import cairosvg
 import numpy as np
 import shapely
 from shapely.geometry import LineString, MultiLineString
@@ -33,7 +32,6 @@ from shapely.geometry.base import BaseGeometry
 
 from engine.errors import CelticError
 from engine.render import render_png
-from engine.render.png import MAX_PNG_WIDTH
 from engine.render.style import ArtifactStyle, DepthStyle
 from schemas.composition import CompositionGenotype
 
@@ -396,9 +394,6 @@ def render_composition_png(genotype: Mapping[str, Any] | CompositionGenotype | C
     """The composition as a PNG ``size`` pixels wide (line art on its background colour)."""
     comp = genotype if isinstance(genotype, Composition) else build_composition(genotype)
     svg = render_composition_svg(comp, artifacts=artifacts, depth=depth)
-    if comp.genotype.style.output == "filled":
-        return render_png(svg, size)
-    if isinstance(size, bool) or not isinstance(size, int) or not 1 <= size <= MAX_PNG_WIDTH:
-        raise CelticError(f"PNG width must be an int in 1..{MAX_PNG_WIDTH}, got {size!r}")
-    return cairosvg.svg2png(bytestring=svg.encode("utf-8"), output_width=size,
-                            background_color=comp.genotype.style.background)
+    st = comp.genotype.style
+    # Line art draws no background of its own (a plotter's paper is the page).
+    return render_png(svg, size, background=None if st.output == "filled" else st.background)
