@@ -23,10 +23,15 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from engine.curves.sampled import SampledCurve
+from engine.errors import GeometryError
 
-__all__ = ["Intersections", "SolverInput", "find_intersections", "solver_input"]
+__all__ = ["MAX_CROSSINGS", "Intersections", "SolverInput", "find_intersections", "solver_input"]
 
 _EPS = 1e-9
+
+#: Most crossings solved among one set of curves: a 200 × 200 knotwork has 80 000. Past
+#: it, the solver and the renderer would need memory and time out of all proportion.
+MAX_CROSSINGS = 100_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,7 +104,8 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
-def find_intersections(curves: Sequence[SampledCurve], *, tol: float = 1e-7) -> Intersections:
+def find_intersections(curves: Sequence[SampledCurve], *, tol: float = 1e-7,
+                       max_crossings: int = MAX_CROSSINGS) -> Intersections:
     """Every crossing between any two curves and of every curve with itself.
 
     Args:
@@ -107,6 +113,7 @@ def find_intersections(curves: Sequence[SampledCurve], *, tol: float = 1e-7) -> 
         tol: arc-length tolerance under which two hits on the same pair of curves
             are one crossing (and a curve meeting itself at the same arc length is
             not a crossing).
+        max_crossings: refuse (:class:`GeometryError`) curves that cross more often.
 
     Returns:
         The intersections, sorted by (first curve, its arc length).
@@ -165,6 +172,9 @@ def find_intersections(curves: Sequence[SampledCurve], *, tol: float = 1e-7) -> 
         new[1:] = ((ca[1:] != ca[:-1]) | (cb[1:] != cb[:-1]) | (np.abs(np.diff(sa)) > tol)
                    | (np.abs(np.diff(sb)) > tol))
         ca, cb, sa, sb, ta, tb, pt = (x[new] for x in (ca, cb, sa, sb, ta, tb, pt))
+    if ca.size > max_crossings:
+        raise GeometryError(f"the curves cross {ca.size} times: at most {max_crossings} "
+                            "crossings are solved (shorten or spread the curves)")
     cr = _cross(ta, tb)
     dot = np.abs(np.sum(ta * tb, axis=1))
     angle = np.arctan2(np.abs(cr), dot)

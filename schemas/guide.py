@@ -12,7 +12,16 @@ from __future__ import annotations
 from typing import Annotated, Literal
 from uuid import UUID
 
-from pydantic import BaseModel, ConfigDict, Field, RootModel, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    RootModel,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
 
 from schemas.design import DesignGenotype
 from schemas.grid import MAX_GRID_SIZE
@@ -21,6 +30,7 @@ __all__ = [
     "MAX_COORDINATE",
     "MAX_CURVATURE",
     "MAX_GUIDE_LENGTH",
+    "MAX_LATTICE_VISITS",
     "MAX_SAMPLES",
     "CurvatureGuide",
     "GuideCurveGenotype",
@@ -33,6 +43,8 @@ __all__ = [
 
 #: Most samples or points in one list.
 MAX_SAMPLES = 4096
+#: A lattice walk's steps per cell of its grid, on average.
+MAX_LATTICE_VISITS = 16
 #: Largest |coordinate|, cell units.
 MAX_COORDINATE = 10_000.0
 #: Largest |curvature| or |torsion|, 1 / cell unit.
@@ -143,12 +155,34 @@ class LatticeGuide(_Guide):
     type: Literal["lattice"]
     width: int = Field(ge=2, le=MAX_GRID_SIZE, description="columns of cells")  # type: ignore[assignment]
     height: int = Field(ge=2, le=MAX_GRID_SIZE, description="rows of cells")
-    steps: int = Field(ge=1, le=MAX_SAMPLES)
+    steps: int = Field(
+        ge=1, le=MAX_SAMPLES,
+        description=f"at most {MAX_LATTICE_VISITS} × width × height: the walk's self-crossings "
+        "grow with the square of the visits per cell",
+    )
     seed: int = Field(default=0, ge=0, le=2**63 - 1)
     random_moves: float = Field(default=0.2, ge=0.0, le=1.0, allow_inf_nan=False)
     closed: bool = False
     start: tuple[int, int] | None = None
     cord_width: Width = 0.3
+
+    @field_validator("steps")
+    @classmethod
+    def _steps_fit_the_cells(cls, steps: int, info: ValidationInfo) -> int:
+        # A walk crosses itself about 20 × steps² / cells times (measured: 2 × 2 cells,
+        # 100 steps, 50 841 crossings; 800 steps, 3.2 million and 1.2 GB), so its steps
+        # are bounded by its cells before anything is built.
+        width, height = info.data.get("width"), info.data.get("height")
+        if width is None or height is None:
+            return steps
+        limit = MAX_LATTICE_VISITS * width * height
+        if steps > limit:
+            raise PydanticCustomError(
+                "less_than_equal",
+                "at most {le} steps ({visits} visits per cell of the {width} × {height} "
+                "cells): the walk's self-crossings grow with the square of the visits",
+                {"le": limit, "visits": MAX_LATTICE_VISITS, "width": width, "height": height})
+        return steps
 
     @model_validator(mode="after")
     def _start_inside(self) -> LatticeGuide:

@@ -1,14 +1,13 @@
-"""The FastAPI application: :func:`create_app` wires settings, store, renderer and routes.
+"""The FastAPI application: :func:`create_app` wires settings, store, worker pool and routes.
 
 On start-up the data directory is created, the database migrated to the
-latest revision (Alembic), the renderer and render cache built and the job
+latest revision (Alembic), the worker pool and render cache built and the job
 supervisor started (it resumes jobs a dead server left running); on
 shut-down they are released.
 """
 
 from __future__ import annotations
 
-import inspect
 import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
@@ -29,7 +28,7 @@ from service.job_store import JobStore
 from service.jobs_api import jobs_router
 from service.kinds import KINDS
 from service.problems import PROBLEM_JSON, BodyLimit, install_handlers
-from service.rendering import make_cache, make_renderer
+from service.rendering import make_cache, make_pool
 from service.resources import problems, render_router, resource_router
 from service.settings import MIN_RENDER_PX, Settings, get_settings
 from service.store import Store
@@ -76,14 +75,6 @@ def _problem_openapi(app: FastAPI) -> dict[str, Any]:
     return schema
 
 
-async def _maybe_await(method: Any) -> None:
-    """Call a renderer's optional ``start``/``close``, sync or async."""
-    if method is not None:
-        result = method()
-        if inspect.isawaitable(result):
-            await result
-
-
 def create_app(settings: Settings | None = None) -> FastAPI:
     """The application for ``settings`` (default: the environment's)."""
     settings = settings or get_settings()
@@ -100,9 +91,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 await anyio.to_thread.run_sync(
                     app.state.store.ensure_builtins, kind.name, kind.builtins()
                 )
-        app.state.renderer = make_renderer(settings)
+        # Started here, on the event loop's thread, which lives as long as the app: the
+        # workers are bound to the thread that started them (service.lifeline).
+        app.state.workers = make_pool(settings)
         app.state.render_cache = make_cache(settings)
-        await _maybe_await(getattr(app.state.renderer, "start", None))
+        await app.state.workers.start()
         app.state.job_store = JobStore(database)
         app.state.job_runner = JobRunner(settings, database)
         await anyio.to_thread.run_sync(app.state.job_runner.start)
@@ -110,7 +103,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             yield
         finally:
             await anyio.to_thread.run_sync(app.state.job_runner.close)
-            await _maybe_await(getattr(app.state.renderer, "close", None))
+            await app.state.workers.close()
             database.dispose()
 
     app = FastAPI(

@@ -15,23 +15,15 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
 
 from schemas.api import MAX_TAGS, Name, Tag
-from schemas.form import FormGenotype
 from service.kinds import FORMS
 from service.problems import ProblemException
-from service.rendering import run_engine
-from service.resources import StoreDep, problems
+from service.resources import StoreDep, WorkersDep, problems
 from service.settings import Settings
 
 __all__ = ["SVG_MEDIA_TYPES", "import_router"]
 
 #: What a client may call the body.
 SVG_MEDIA_TYPES = ("image/svg+xml",)
-
-
-def _form_from_svg(text: bytes, name: str) -> dict:
-    from engine.elements.svg_import import form_from_svg
-
-    return FormGenotype.model_validate(form_from_svg(text, name=name)).model_dump(mode="json")
 
 
 def import_router(settings: Settings) -> APIRouter:
@@ -52,6 +44,7 @@ def import_router(settings: Settings) -> APIRouter:
     async def import_svg(
         request: Request,
         store: StoreDep,
+        workers: WorkersDep,
         name: Annotated[Name, Query()] = "imported",
         tag: Annotated[list[Tag], Query(max_length=MAX_TAGS)] = [],  # noqa: B006
     ) -> JSONResponse:
@@ -64,7 +57,8 @@ def import_router(settings: Settings) -> APIRouter:
                          "limit": "image/svg+xml"}],
             )
         body = await request.body()
-        genotype = await run_engine(settings.render_timeout_s, _form_from_svg, body, name)
+        # Parsed and projected in a worker: a hostile drawing costs a killable process.
+        genotype, _ = await workers.run("import_svg", {"name": name}, body)
         doc = await run_in_threadpool(store.create, FORMS.name, name, sorted(set(tag)), genotype)
         public = FORMS.public.model_validate(doc.__dict__).model_dump(mode="json")
         return JSONResponse(public, status_code=201,

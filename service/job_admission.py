@@ -20,7 +20,7 @@ from service.kinds import KINDS
 from service.problems import ProblemException, validation_problems
 from service.store import NotFound, Store
 
-__all__ = ["admit", "resolve_initial", "work_of"]
+__all__ = ["admit", "fit_layout", "resolve_initial", "work_of"]
 
 
 def _refuse(field: str, message: str, limit: Any = None) -> ProblemException:
@@ -68,6 +68,15 @@ def work_of(spec: JobSpec, layout: Layout) -> int:
 def admit(spec: JobSpec, store: Store | None) -> tuple[list[dict[str, Any]], Layout]:
     """The resolved initial documents and the layout, or a 422 :class:`ProblemException`."""
     docs = resolve_initial(spec, store)
+    return docs, fit_layout(spec, docs)
+
+
+def fit_layout(spec: JobSpec, docs: list[dict[str, Any]]) -> Layout:
+    """The job's genome layout, once every resolved document fits it and the work is bounded.
+
+    The engine part of :func:`admit` (a layout walks the template, and a design's
+    walks its grid): the server runs it in a worker process.
+    """
     kind = KINDS[spec.kind]
     where = "initial[0]" if docs else ("init" if spec.kind == "designs" else "init.template")
     try:
@@ -101,4 +110,4 @@ def admit(spec: JobSpec, store: Store | None) -> tuple[list[dict[str, Any]], Lay
         raise _refuse("population", f"population × generations × genes = {spec.population} × "
                       f"{max(1, spec.generations)} × {len(layout)} = {work} is over the limit",
                       MAX_WORK)
-    return docs, layout
+    return layout

@@ -141,7 +141,8 @@ class JobRunner:
         config = {"database_url": self.database.url, "job_id": job_id, "owner": owner,
                   "parent_pid": self.pid, "map": s.job_map, "processes": s.job_processes or None,
                   "dask_scheduler": s.dask_scheduler, "lease_s": LEASE_S,
-                  "heartbeat_s": HEARTBEAT_S, "watch_s": 0.1}
+                  "heartbeat_s": HEARTBEAT_S, "watch_s": 0.1,
+                  "memory_mb": s.worker_memory_mb or None}
         from service.job_worker import main
 
         process = self._ctx.Process(target=main, args=(json.dumps(config),),

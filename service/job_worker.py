@@ -117,11 +117,17 @@ def _heartbeat(renew: Callable[[], bool], every: float, stop: threading.Event) -
 def main(config_text: str) -> None:
     """Run one job (the spawned process's target). ``config_text`` is JSON:
     ``{database_url, job_id, owner, parent_pid, map, processes, dask_scheduler,
-    lease_s, heartbeat_s, watch_s}``."""
+    lease_s, heartbeat_s, watch_s, memory_mb}``."""
     cfg = json.loads(config_text)
     parent = int(cfg["parent_pid"])
     if os.getppid() != parent:
         return
+    from service.lifeline import confine
+
+    # Killed with the server's supervisor thread even on SIGKILL; memory capped like
+    # every worker. (The watcher below also stops the evaluation processes.)
+    memory_mb = cfg.get("memory_mb") or None
+    confine(parent, memory_mb)
     signal.signal(signal.SIGTERM, lambda *_: _die())
     threading.Thread(target=_watch, args=(parent, cfg.get("watch_s", 0.1)), daemon=True,
                      name="parent-watch").start()
@@ -154,8 +160,9 @@ def main(config_text: str) -> None:
         def normalize(doc: dict[str, Any]) -> dict[str, Any]:
             return kind.schema.model_validate(doc).model_dump(mode="json")
 
-        mapper = CancellableMap(make_map(cfg["map"], processes=cfg.get("processes"),
-                                         dask_scheduler=cfg.get("dask_scheduler")), check)
+        mapper = CancellableMap(make_map(
+            cfg["map"], processes=cfg.get("processes"), dask_scheduler=cfg.get("dask_scheduler"),
+            initializer=confine, initargs=(os.getpid(), memory_mb)), check)
         batches = batches_for(mapper, spec.lambda_)
         state, known, choice = job["checkpoint"], set(job["key_ids"]), job["choice"]
         timings = dict(job["timings"] or {})

@@ -22,7 +22,7 @@ from fastapi.sse import EventSourceResponse, ServerSentEvent
 from schemas.evolution import JobSpec
 from schemas.jobs import Choice, GalleryPage, JobPublic, JobsPublic
 from service.gallery import MAX_GALLERY_PAGE, gallery_query
-from service.job_admission import admit
+from service.job_admission import resolve_initial
 from service.job_store import (
     FINISHED,
     IdempotencyConflict,
@@ -32,7 +32,7 @@ from service.job_store import (
     population_ids,
 )
 from service.problems import ProblemException
-from service.resources import StoreDep, problems, require_json
+from service.resources import StoreDep, WorkersDep, problems, require_json
 from service.settings import Settings
 from service.store import aware
 
@@ -96,11 +96,14 @@ def jobs_router(settings: Settings) -> APIRouter:
         responses=problems(400, 413, 415, 422),
     )
     async def create(
-        request: Request, spec: JobSpec, store: StoreDep, jobs: Jobs,
+        request: Request, spec: JobSpec, store: StoreDep, jobs: Jobs, workers: WorkersDep,
         idempotency_key: Annotated[str | None, Header(
             max_length=255, description="a retry with the same key returns the same job")] = None,
     ) -> JSONResponse:
-        docs, _layout = await run_in_threadpool(admit, spec, store)
+        # The stored documents are read here; the layout, which walks them, is built in a
+        # worker process (service.worker_tasks.job_layout), bounded like any computation.
+        docs = await run_in_threadpool(resolve_initial, spec, store)
+        await workers.run("job_layout", {"spec": spec.model_dump(mode="json"), "docs": docs})
         try:
             job, _created = await run_in_threadpool(
                 jobs.create, kind=spec.kind, name=spec.name,

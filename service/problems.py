@@ -26,10 +26,16 @@ from starlette.exceptions import HTTPException
 from starlette.responses import Response
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from engine.errors import CelticError, CompositionConflict, CrossingConflict
-from service.render_pool import RenderInputError
-from service.rendering import RenderBusy, RenderTimeout, RenderWorkerError
+from engine.errors import CelticError
 from service.store import InvalidCursor, NotFound, ReadOnly, VersionMismatch
+from service.worker_pool import (
+    WorkerBug,
+    WorkerLost,
+    WorkersBusy,
+    WorkMemoryExceeded,
+    WorkRefused,
+    WorkTimeout,
+)
 
 __all__ = [
     "PROBLEM_JSON",
@@ -208,36 +214,47 @@ def install_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(CelticError)
     async def _engine(request: Request, exc: CelticError) -> Response:
-        errors = None
-        if isinstance(exc, RenderInputError) and exc.errors:
-            errors = [
-                {"field": ".".join(str(p) for p in e.get("loc", ())) or "genotype",
-                 "message": e.get("msg", "")}
-                for e in exc.errors
-            ]
-        if isinstance(exc, CompositionConflict):
-            errors = [{"field": f"genotype.elements.{e}",
-                       "message": f"in conflict at intersections {list(exc.intersections)}"}
-                      for e in exc.elements]
-        elif isinstance(exc, CrossingConflict):
-            errors = [{"field": "genotype", "message":
-                       f"intersections {list(exc.intersections)} on curves {list(exc.curves)}"}]
-        name = exc.cause if isinstance(exc, RenderInputError) and exc.cause else type(exc).__name__
-        return problem_response(422, str(exc), slug=name.lower(), errors=errors)
+        from service.engine_problems import problem_for
 
-    @app.exception_handler(RenderTimeout)
-    @app.exception_handler(TimeoutError)  # whichever renderer raised it
-    async def _timeout(request: Request, exc: TimeoutError) -> Response:
-        return problem_response(504, str(exc) or "the render ran out of time",
-                                slug="render-timeout")
+        problem = problem_for(exc)
+        assert problem is not None
+        return problem_response(**problem)
 
-    @app.exception_handler(RenderBusy)
-    async def _busy(request: Request, exc: RenderBusy) -> Response:
-        return problem_response(503, str(exc), slug="render-busy", headers={"Retry-After": "5"})
+    @app.exception_handler(WorkRefused)
+    async def _refused(request: Request, exc: WorkRefused) -> Response:
+        p = exc.problem
+        return problem_response(p["status"], p["detail"], slug=p.get("slug"),
+                                errors=p.get("errors"))
 
-    @app.exception_handler(RenderWorkerError)
-    async def _worker(request: Request, exc: RenderWorkerError) -> Response:
-        return problem_response(503, str(exc), slug="render-worker", headers={"Retry-After": "5"})
+    @app.exception_handler(WorkTimeout)
+    async def _timeout(request: Request, exc: WorkTimeout) -> Response:
+        return problem_response(
+            504, str(exc), slug="render-timeout",
+            errors=[{"field": "CELTIC_RENDER_TIMEOUT_S", "message": "time limit of one "
+                     "computation, seconds", "limit": exc.limit_s}])
+
+    @app.exception_handler(WorkMemoryExceeded)
+    async def _memory(request: Request, exc: WorkMemoryExceeded) -> Response:
+        return problem_response(
+            422, str(exc), slug="memory-limit",
+            errors=[{"field": "CELTIC_WORKER_MEMORY_MB", "message": "memory of one "
+                     "computation, MiB", "limit": exc.limit_mb}])
+
+    @app.exception_handler(WorkersBusy)
+    async def _busy(request: Request, exc: WorkersBusy) -> Response:
+        return problem_response(503, str(exc), slug="render-busy",
+                                headers={"Retry-After": str(exc.retry_after_s)})
+
+    @app.exception_handler(WorkerLost)
+    async def _lost(request: Request, exc: WorkerLost) -> Response:
+        return problem_response(503, str(exc), slug="render-worker",
+                                headers={"Retry-After": str(exc.retry_after_s)})
+
+    @app.exception_handler(WorkerBug)
+    async def _worker_bug(request: Request, exc: WorkerBug) -> Response:
+        log.error("a worker failed on %s %s: %s", request.method, request.url.path, exc)
+        return problem_response(500, "an internal error in a worker; it has been logged",
+                                slug="internal")
 
     @app.exception_handler(OperationalError)
     async def _db_down(request: Request, exc: OperationalError) -> Response:

@@ -25,11 +25,12 @@ from schemas.api import MAX_NAME_LENGTH, MAX_PAGE_SIZE, MAX_TAG_LENGTH, MAX_TAGS
 from schemas.grid import MAX_GRID_SIZE
 from service.kinds import Kind
 from service.problems import ProblemException
-from service.rendering import Format, render_bytes, run_engine
+from service.rendering import Format, canonical_json, render_bytes
 from service.settings import MIN_RENDER_PX, Settings
 from service.store import Document, NotFound, Store, VersionMismatch
+from service.worker_pool import WorkerPool
 
-__all__ = ["merge_patch", "render_router", "resource_router"]
+__all__ = ["StoreDep", "WorkersDep", "merge_patch", "render_router", "resource_router"]
 
 #: Renders of a stored document may change when it does; revalidate after a minute.
 ID_CACHE = "public, max-age=60"
@@ -92,6 +93,14 @@ def get_store(request: Request) -> Store:
 
 
 StoreDep = Annotated[Store, Depends(get_store)]
+
+
+def get_workers(request: Request) -> WorkerPool:
+    """The app's worker pool: where every computation for a client runs."""
+    return request.app.state.workers
+
+
+WorkersDep = Annotated[WorkerPool, Depends(get_workers)]
 
 
 def require_json(request: Request) -> None:
@@ -184,7 +193,6 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     router = APIRouter(prefix=f"/v1/{kind.name}", tags=[kind.name])
     Create, Patch, Public, Page = kind.create, kind.patch, kind.public, kind.page
     title = kind.title
-    timeout = settings.render_timeout_s
     max_px = settings.max_render_px
     json_only = [Depends(require_json)]
 
@@ -195,10 +203,12 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         return JSONResponse(public(doc), status_code=status,
                             headers={"ETag": doc.etag, **headers})
 
-    async def checked(body: BaseModel, store: Store) -> dict[str, Any]:
-        """The validated genotype as JSON, once the engine agrees it can be built."""
+    async def checked(body: BaseModel, store: Store, workers: WorkerPool) -> dict[str, Any]:
+        """The validated genotype as JSON, once the engine (in a worker) agrees it can be
+        built."""
         genotype = body.genotype  # type: ignore[attr-defined]
-        await run_engine(timeout, kind.check, await prepared(kind, genotype, store))
+        resolved = await prepared(kind, genotype, store)
+        await workers.run("check", {"kind": kind.name, "genotype": canonical_json(resolved)})
         return genotype.model_dump(mode="json")
 
     async def load(store: Store, id_: UUID) -> Document:
@@ -213,8 +223,10 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         "Answers 201 with Location and ETag.",
         responses=problems(400, 413, 415, 422),
     )
-    async def create(body: Create, store: StoreDep) -> JSONResponse:  # type: ignore[valid-type]
-        genotype = await checked(body, store)
+    async def create(
+        body: Create, store: StoreDep, workers: WorkersDep  # type: ignore[valid-type]
+    ) -> JSONResponse:
+        genotype = await checked(body, store, workers)
         doc = await run_in_threadpool(store.create, kind.name, body.name, body.tags, genotype)
         return doc_response(doc, 201, Location=f"/v1/{kind.name}/{doc.id}")
 
@@ -253,14 +265,15 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         responses=problems(400, 404, 409, 412, 413, 415, 422, 428),
     )
     async def replace(
-        id: UUID, body: Create, store: StoreDep, if_match: IfMatch = None  # type: ignore[valid-type]
+        id: UUID, body: Create, store: StoreDep, workers: WorkersDep,  # type: ignore[valid-type]
+        if_match: IfMatch = None,
     ) -> JSONResponse:
         versions = _if_match_versions(if_match)
         if versions is not None and len(versions) != 1:
             expected = _expected(versions, await load(store, id))
         else:
             expected = next(iter(versions)) if versions else None
-        genotype = await checked(body, store)
+        genotype = await checked(body, store, workers)
         doc = await run_in_threadpool(
             store.replace, kind.name, str(id), expected, body.name, body.tags, genotype)
         return doc_response(doc)
@@ -274,7 +287,8 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         responses=problems(400, 404, 409, 412, 413, 415, 422, 428),
     )
     async def patch(
-        id: UUID, body: Patch, store: StoreDep, if_match: IfMatch = None  # type: ignore[valid-type]
+        id: UUID, body: Patch, store: StoreDep, workers: WorkersDep,  # type: ignore[valid-type]
+        if_match: IfMatch = None,
     ) -> JSONResponse:
         versions = _if_match_versions(if_match)
         current = await load(store, id)
@@ -284,7 +298,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
             body.model_dump(exclude_unset=True),
         )
         new = Create.model_validate(merged)
-        genotype = await checked(new, store)
+        genotype = await checked(new, store, workers)
         doc = await run_in_threadpool(
             store.replace, kind.name, str(id), expected, new.name, new.tags, genotype)
         return doc_response(doc)
@@ -306,10 +320,12 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         description="The same JSON as `celtic info --json`.",
         responses=problems(404, 422, 504),
     )
-    async def info(id: UUID, store: StoreDep) -> JSONResponse:
+    async def info(id: UUID, store: StoreDep, workers: WorkersDep) -> JSONResponse:
         doc = await load(store, id)
         genotype = await prepared(kind, kind.schema.model_validate(doc.genotype), store)
-        return JSONResponse(await run_engine(timeout, kind.info, genotype))
+        summary, _ = await workers.run(
+            "info", {"kind": kind.name, "genotype": canonical_json(genotype)})
+        return JSONResponse(summary)
 
     async def render(request: Request, store: Store, id_: UUID, fmt: Format,
                      size: int | None) -> Response:

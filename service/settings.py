@@ -13,6 +13,8 @@ from typing import Literal
 from pydantic import Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
+from service.worker_tasks import MAX_PNG_SIZE
+
 __all__ = ["MIN_RENDER_PX", "Settings", "get_settings", "sqlite_url"]
 
 #: Smallest PNG the API renders.
@@ -33,17 +35,36 @@ class Settings(BaseSettings):
     database_url: str = Field(
         "", description="SQLAlchemy URL; default sqlite:///<data_dir>/celtic.db"
     )
-    render_timeout_s: float = Field(10.0, gt=0, description="time limit of one render")
+    render_timeout_s: float = Field(
+        10.0, gt=0, le=3600,
+        description="time limit of one computation in a worker (render, info, check, import), "
+        "counted from when a worker starts it",
+    )
     render_cache_bytes: int = Field(64 * 2**20, ge=0, description="bound of the render cache")
     render_cache_dir: Path | None = Field(
         None, description="disk tier of the render cache; default <data_dir>/render-cache"
     )
-    render_workers: int = Field(0, ge=0, description="render processes; 0 = one per core")
+    render_workers: int = Field(
+        0, ge=0, le=256, description="computations that run at once; 0 = one per core"
+    )
+    worker_spares: int = Field(
+        1, ge=0, le=16, description="warm worker processes kept beyond render_workers, ready "
+        "to replace one that is killed",
+    )
+    worker_memory_mb: int = Field(
+        3072, ge=0, description="address-space limit of each worker process, MiB; 0 = none",
+    )
     render_queue: int = Field(
-        16, ge=0, description="renders that may wait for a busy worker before a 503"
+        16, ge=0, description="computations that may wait for a busy worker before a 503"
+    )
+    render_queue_wait_s: float = Field(
+        5.0, ge=0, le=600, description="how long a computation may wait for a worker "
+        "before a 503 with Retry-After",
     )
     max_body_bytes: int = Field(2**20, ge=1, description="largest request body")
-    max_render_px: int = Field(4096, ge=MIN_RENDER_PX, description="largest PNG width")
+    max_render_px: int = Field(
+        4096, ge=MIN_RENDER_PX, le=MAX_PNG_SIZE, description="largest PNG width"
+    )
     thumbnail_px: int = Field(256, ge=MIN_RENDER_PX, description="width of thumbnail.png")
     max_jobs: int = Field(2, ge=1, le=64, description="evolution jobs running at once")
     max_queued_jobs: int = Field(

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
@@ -44,12 +45,18 @@ class SerialMap:
 
 
 class PoolMap(SerialMap):
-    """Evaluate in a pool of spawned worker processes (``processes`` or all cores)."""
+    """Evaluate in a pool of spawned worker processes (``processes`` or all cores).
 
-    def __init__(self, processes: int | None = None):
+    ``initializer(*initargs)`` runs first in each process: the service uses it to
+    bind the processes' lives and memory to the job that started them.
+    """
+
+    def __init__(self, processes: int | None = None, *,
+                 initializer: Callable[..., None] | None = None, initargs: tuple[Any, ...] = ()):
         self.workers = processes or os.cpu_count() or 1
         self._pool = ProcessPoolExecutor(self.workers,
-                                         mp_context=multiprocessing.get_context("spawn"))
+                                         mp_context=multiprocessing.get_context("spawn"),
+                                         initializer=initializer, initargs=initargs)
 
     def __call__(self, payloads: list[str]) -> list[str]:
         return list(self._pool.map(evaluate_batch, payloads))
@@ -85,13 +92,16 @@ class DaskMap(SerialMap):
 
 
 def make_map(kind: str = "pool", *, processes: int | None = None,
-             dask_scheduler: str | None = None) -> SerialMap:
+             dask_scheduler: str | None = None,
+             initializer: Callable[..., None] | None = None,
+             initargs: tuple[Any, ...] = ()) -> SerialMap:
     """The map a runner asked for: ``serial``, ``pool`` or ``dask`` (a scheduler
-    address is needed for ``dask``; when one is given, ``pool`` becomes ``dask``)."""
+    address is needed for ``dask``; when one is given, ``pool`` becomes ``dask``).
+    ``initializer(*initargs)`` runs in each process of a ``pool`` map."""
     if dask_scheduler:
         return DaskMap(dask_scheduler)
     if kind == "serial":
         return SerialMap()
     if kind == "dask":
         raise ValueError("a dask map needs a scheduler address (CELTIC_DASK_SCHEDULER)")
-    return PoolMap(processes)
+    return PoolMap(processes, initializer=initializer, initargs=initargs)

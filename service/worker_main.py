@@ -1,0 +1,103 @@
+"""A worker process: ``python -m service.worker_main``, started by :mod:`service.worker_pool`.
+
+It reads tasks from standard input and writes replies to the standard output
+it was given (:mod:`service.worker_protocol`: framed JSON, never pickle); the
+engine's own prints go to standard error, so they cannot corrupt a reply.
+
+On start it confines itself (:func:`service.lifeline.confine`: killed with its
+server, address space capped at ``CELTIC_WORKER_MEMORY_MB``), warms the engine
+up, and says it is ready. A reply's ``error`` is one of
+
+``{"kind": "problem", "problem": {status, detail, slug, errors}}``
+    bad input, as the problem document the server answers with;
+``{"kind": "memory", "limit_mb": m}``
+    the task needed more memory than the cap; the worker exits after replying,
+    since a process that ran out of memory may be left in any state;
+``{"kind": "bug", "message": …}``
+    anything else (its traceback goes to standard error).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import traceback
+from typing import Any, BinaryIO
+
+from service.lifeline import confine, limit_memory
+from service.worker_protocol import encode, read_message
+
+__all__ = ["main"]
+
+
+def _error(exc: Exception, memory_mb: int | None) -> dict[str, Any]:
+    from service.engine_problems import problem_for
+    from service.problems import ProblemException
+    from service.worker_tasks import TaskRefused
+
+    if isinstance(exc, MemoryError):
+        return {"kind": "memory", "limit_mb": memory_mb}
+    if isinstance(exc, ProblemException):
+        return {"kind": "problem", "problem": {
+            "status": exc.status, "detail": exc.detail, "slug": exc.slug,
+            "errors": list(exc.errors or [])}}
+    if isinstance(exc, TaskRefused):
+        entry: dict[str, Any] = {"field": exc.field, "message": exc.message}
+        if exc.limit is not None:
+            entry["limit"] = exc.limit
+        return {"kind": "problem", "problem": {
+            "status": 422, "detail": f"{exc.field}: {exc.message}", "slug": "validation",
+            "errors": [entry]}}
+    problem = problem_for(exc, ("genotype",))
+    if problem is not None:
+        return {"kind": "problem", "problem": problem}
+    traceback.print_exception(exc, file=sys.stderr)
+    return {"kind": "bug", "message": f"{type(exc).__name__}: {exc}"}
+
+
+def serve(tasks: BinaryIO, replies: BinaryIO, memory_mb: int | None) -> None:
+    """Answer tasks until the server closes our input."""
+    from service.worker_tasks import operations
+
+    ops = operations()
+    while True:
+        message = read_message(tasks)
+        if message is None:
+            return
+        header, payload = message
+        op = ops.get(header.get("op", ""))
+        try:
+            if op is None:
+                raise ValueError(f"unknown operation {header.get('op')!r}")
+            result, out = op(header.get("args") or {}, payload)
+        except Exception as exc:  # every failure becomes a reply
+            error = _error(exc, memory_mb)
+            del exc  # frees what the failed task held before the reply is built
+            replies.write(encode({"ok": False, "error": error}))
+            replies.flush()
+            if error["kind"] == "memory":
+                os._exit(0)
+            continue
+        replies.write(encode({"ok": True, "result": result}, out))
+        replies.flush()
+
+
+def main() -> None:
+    parent = int(os.environ["CELTIC_WORKER_PARENT"])
+    memory_mb = int(os.environ.get("CELTIC_WORKER_MEMORY_MB") or 0) or None
+    confine(parent)
+    # Replies go to the descriptor we were given as stdout; stdout becomes stderr.
+    replies = os.fdopen(os.dup(1), "wb", buffering=0)
+    os.dup2(2, 1)
+    sys.stdout = sys.stderr
+    tasks = os.fdopen(os.dup(0), "rb", buffering=0)
+    from service.worker_tasks import warm_up
+
+    warm_up()
+    limit_memory(memory_mb)
+    replies.write(encode({"ready": True, "pid": os.getpid()}))
+    serve(tasks, replies, memory_mb)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,134 @@
+"""The work a worker process does for the server: one function per operation.
+
+Every computation on a client's behalf that can grow with its input — render,
+``/info``, the check before a document is stored, SVG import, a job's layout —
+is one of these operations, run in a worker process where it can be killed
+(:mod:`service.worker_pool`). Each takes the task's JSON ``args`` and raw
+``payload`` and answers ``(result, payload)``: a JSON value and bytes.
+
+Inputs arrive as JSON text and are validated here, in the worker, so nothing
+but JSON and bytes crosses the process boundary.
+
+With ``CELTIC_TEST_KINDS=1`` in the worker's environment two test-only
+operations exist: ``sleep`` (``{"seconds": s}``) and ``allocate``
+(``{"megabytes": m}``, which holds that much memory for a moment).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from typing import Any
+
+__all__ = ["FORMATS", "MAX_PNG_SIZE", "OPERATIONS", "TaskRefused", "operations"]
+
+#: Largest PNG side a worker renders.
+MAX_PNG_SIZE = 4096
+FORMATS = ("svg", "png")
+
+Operation = Callable[[dict[str, Any], bytes], tuple[Any, bytes]]
+
+
+class TaskRefused(Exception):
+    """The task itself is malformed (an unknown kind, format or size): a 422 problem."""
+
+    def __init__(self, field: str, message: str, limit: Any = None) -> None:
+        super().__init__(message)
+        self.field, self.message, self.limit = field, message, limit
+
+
+def _kind(args: dict[str, Any]) -> Any:
+    from service.kinds import KINDS
+
+    kind = KINDS.get(args.get("kind", ""))
+    if kind is None:
+        raise TaskRefused("kind", f"unknown kind {args.get('kind')!r}: one of {sorted(KINDS)}")
+    return kind
+
+
+def _genotype(args: dict[str, Any]) -> tuple[Any, Any]:
+    kind = _kind(args)
+    return kind, kind.schema.model_validate_json(args["genotype"])
+
+
+def render(args: dict[str, Any], payload: bytes) -> tuple[None, bytes]:
+    """``{kind, genotype, format, size}`` → the SVG (UTF-8) or PNG bytes."""
+    fmt, size = args.get("format"), args.get("size")
+    if fmt not in FORMATS:
+        raise TaskRefused("format", f"unknown format {fmt!r}: one of {list(FORMATS)}")
+    if fmt == "png" and (not isinstance(size, int) or isinstance(size, bool)
+                         or not 1 <= size <= MAX_PNG_SIZE):
+        raise TaskRefused("size", f"size must be an integer from 1 to {MAX_PNG_SIZE}, "
+                          f"got {size!r}", MAX_PNG_SIZE)
+    kind, genotype = _genotype(args)
+    if fmt == "svg":
+        return None, kind.render_svg(genotype).encode("utf-8")
+    return None, kind.render_png(genotype, size)
+
+
+def info(args: dict[str, Any], payload: bytes) -> tuple[dict[str, Any], bytes]:
+    """``{kind, genotype}`` → the kind's ``/info`` summary."""
+    kind, genotype = _genotype(args)
+    return kind.info(genotype), b""
+
+
+def check(args: dict[str, Any], payload: bytes) -> tuple[None, bytes]:
+    """``{kind, genotype}`` → nothing, once the engine has built it (else its error)."""
+    kind, genotype = _genotype(args)
+    kind.check(genotype)
+    return None, b""
+
+
+def import_svg(args: dict[str, Any], payload: bytes) -> tuple[dict[str, Any], bytes]:
+    """``{name}`` and the SVG document as payload → the form genotype (JSON)."""
+    from engine.elements.svg_import import form_from_svg
+    from schemas.form import FormGenotype
+
+    form = form_from_svg(payload, name=args["name"])
+    return FormGenotype.model_validate(form).model_dump(mode="json"), b""
+
+
+def job_layout(args: dict[str, Any], payload: bytes) -> tuple[dict[str, int], bytes]:
+    """``{spec, docs}`` → the size of the job's genome, once the spec is admissible."""
+    from schemas.evolution import JobSpec
+    from service.job_admission import fit_layout
+
+    layout = fit_layout(JobSpec.model_validate(args["spec"]), args["docs"])
+    return {"genes": len(layout)}, b""
+
+
+def ping(args: dict[str, Any], payload: bytes) -> tuple[int, bytes]:
+    """The worker's pid."""
+    return os.getpid(), b""
+
+
+def _sleep(args: dict[str, Any], payload: bytes) -> tuple[None, bytes]:
+    time.sleep(float(args["seconds"]))
+    return None, b"slept"
+
+
+def _allocate(args: dict[str, Any], payload: bytes) -> tuple[int, bytes]:
+    import numpy as np
+
+    block = np.ones(int(args["megabytes"]) * 2**20, dtype=np.uint8)
+    return int(block.sum() // 2**20), b""
+
+
+OPERATIONS: dict[str, Operation] = {
+    "render": render, "info": info, "check": check, "import_svg": import_svg,
+    "job_layout": job_layout, "ping": ping,
+}
+
+
+def operations() -> dict[str, Operation]:
+    """The operations of this worker (the test-only ones when ``CELTIC_TEST_KINDS=1``)."""
+    if os.environ.get("CELTIC_TEST_KINDS") == "1":
+        return {**OPERATIONS, "sleep": _sleep, "allocate": _allocate}
+    return OPERATIONS
+
+
+def warm_up() -> None:
+    """Import the engine and render once, so the first real task finds caches hot."""
+    render({"kind": "designs", "genotype": '{"grid": {"width": 2, "height": 2}}',
+            "format": "png", "size": 16}, b"")

@@ -1,0 +1,133 @@
+"""Issue 9 over real HTTP: what a client sends cannot exhaust, stall or outlive the server.
+
+Each test reproduces one report: the 200-byte lattice walk that grew the server to
+20 GB, renders that failed others' after a timeout, and worker processes left
+running by a SIGKILLed server.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+import uuid
+from pathlib import Path
+
+import httpx
+import pytest
+
+from engine.intersect import MAX_CROSSINGS
+from service.worker_pool import WorkerPool
+from tests.service.conftest import Server, problem
+
+#: The issue's request, byte for byte: 4,095 steps of a walk on 2 × 2 cells.
+LATTICE = {"name": "lat", "genotype": {
+    "type": "lattice", "width": 2, "height": 2, "steps": 4095, "start": [0, 0], "seed": 0,
+    "random_moves": 0.2, "closed": False, "cord_width": 0.3}}
+SMALL = {"kind": "designs", "genotype": {"grid": {"width": 3, "height": 3}}}
+#: Far past a one-second limit on any machine (a 200 × 200 panel at 4096 px).
+SLOW = {"kind": "designs", "genotype": {"grid": {"width": 200, "height": 200}}}
+
+
+def test_a_lattice_walk_too_long_for_its_cells_is_refused_before_it_starts(client):
+    t0 = time.perf_counter()
+    body = problem(client.post("/v1/guide-curves", json=LATTICE), 422)
+    assert time.perf_counter() - t0 < 10  # refused by the schema, not by a time limit
+    (error,) = body["errors"]
+    assert "steps" in error["field"] and error["limit"] == 64
+    # Within the bound the same walk is stored, and its summary answers.
+    ok = {**LATTICE, "genotype": {**LATTICE["genotype"], "steps": 64}}
+    r = client.post("/v1/guide-curves", json=ok)
+    assert r.status_code == 201, r.text
+    info = client.get(f"/v1/guide-curves/{r.json()['id']}/info")
+    assert info.status_code == 200 and info.json()["crossings"] > 0
+
+
+def test_curves_that_cross_too_often_are_refused_with_the_limit(client):
+    # A star polygon {1001/500}: nearly every chord crosses nearly every other, about
+    # half a million crossings in 2 000 cells of curve.
+    n, m = 1001, 500
+    points = [[round(math.cos(2 * math.pi * k * m / n), 6),
+               round(math.sin(2 * math.pi * k * m / n), 6)] for k in range(n)]
+    star = {"type": "polyline", "points": points, "smoothing": 0.0}
+    body = problem(client.post("/v1/render", json={"kind": "guide-curves", "genotype": star}),
+                   422)
+    assert f"at most {MAX_CROSSINGS} crossings" in body["detail"]
+
+
+@pytest.fixture
+def slow_server(tmp_path: Path):
+    srv = Server(tmp_path, tmp_path / "celtic.db",
+                 env={"CELTIC_RENDER_TIMEOUT_S": "1", "CELTIC_RENDER_WORKERS": "1",
+                      "CELTIC_WORKER_SPARES": "1"}).start()
+    try:
+        yield srv
+    finally:
+        srv.stop()
+
+
+def test_after_a_timeout_the_next_ten_small_renders_are_quick(slow_server):
+    with httpx.Client(base_url=slow_server.url, timeout=60) as c:
+        body = problem(c.post("/v1/render?format=png&size=4096", json=SLOW), 504)
+        assert body["errors"][0]["limit"] == 1
+        times = []
+        for n in range(10):
+            small = {"kind": "designs", "genotype": {"grid": {"width": 3, "height": 2 + n}}}
+            t0 = time.perf_counter()
+            r = c.post("/v1/render?format=png&size=64", json=small)
+            times.append(time.perf_counter() - t0)
+            assert r.status_code == 200, r.text
+        # They take ~0.05 s; a worker's start-up takes seconds, and none waited for one.
+        assert max(times) < 1.0, times
+
+
+def _ours(tag: str) -> list[int]:
+    """Pids of live processes whose environment carries ``tag`` (children inherit it)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            environ = (entry / "environ").read_bytes()
+            state = (entry / "stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if tag.encode() in environ and state != "Z":
+            found.append(int(entry.name))
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc/self/environ").exists(), reason="needs /proc")
+def test_nothing_outlives_a_killed_server(tmp_path: Path):
+    """SIGKILL ×10, each with render workers, spares and a running job: 5 s later none
+    of our processes is left."""
+    tag = f"CELTIC_TEST_TAG={uuid.uuid4().hex}"
+    key, value = tag.split("=")
+    spec = {"kind": "designs", "population": 8, "generations": 50, "seed": 1,
+            "init": {"grid": {"width": 6, "height": 6}},
+            "fitness": {"single_cord": 1.0, "curvature": 1.0}}
+    for round_ in range(10):
+        with_job = round_ % 5 == 0  # a job worker and its evaluation process too
+        srv = Server(tmp_path, tmp_path / "celtic.db", env={
+            key: value, "CELTIC_JOB_PROCESSES": "1", "CELTIC_RENDER_WORKERS": "1",
+            "CELTIC_WORKER_SPARES": "1"}).start()
+        if with_job:
+            with httpx.Client(base_url=srv.url, timeout=60) as c:
+                assert c.post("/v1/jobs", json=spec).status_code == 202
+            deadline = time.monotonic() + 60
+            while len(_ours(tag)) < 5 and time.monotonic() < deadline:
+                time.sleep(0.1)
+        children = set(_ours(tag)) - {srv.proc.pid}
+        assert len(children) >= (4 if with_job else 2)  # a worker and its spare at least
+        srv.kill()
+        deadline = time.monotonic() + 5
+        while _ours(tag) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert _ours(tag) == [], f"round {round_}: left running"
+
+
+def test_the_pool_binds_its_workers_to_the_thread_that_started_them():
+    # The server starts its pool from the event loop's thread; this asserts the pool
+    # (not the caller) puts the parent's pid where each worker reads it.
+    pool = WorkerPool(workers=1, spares=0)
+    assert pool._env["CELTIC_WORKER_PARENT"] == str(os.getpid())
