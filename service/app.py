@@ -42,8 +42,10 @@ A store of genotypes (knotwork designs today) that renders their phenotypes.
 
 **Limits.** Request bodies at most {body} bytes (413). Names 1–{name} characters,
 at most {tags} tags of 1–{tag} characters, grids at most {grid} × {grid}, unknown fields
-refused (422). PNG sizes {min_px}–{max_px} pixels. A render has {timeout:g} s
-(504 past it, 503 when every render slot is busy).
+refused (422). PNG sizes {min_px}–{max_px} pixels. Every computation (render, info,
+the check before a store, SVG import) runs in a worker process: it has {timeout:g} s once
+a worker starts it (504 past it) and {memory} MiB of memory (422 past it), and may wait
+{wait:g} s for a worker (503 with Retry-After past it, or at once when {queue} are waiting).
 
 **Errors** are RFC 9457 problem details (`application/problem+json`) naming
 the field and the limit. **Concurrency:** documents carry an ETag; `PUT` and
@@ -113,7 +115,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             body=settings.max_body_bytes, name=MAX_NAME_LENGTH, tags=MAX_TAGS,
             tag=MAX_TAG_LENGTH, grid=MAX_GRID_SIZE, min_px=MIN_RENDER_PX,
             max_px=settings.max_render_px,
-            timeout=settings.render_timeout_s,
+            timeout=settings.render_timeout_s, memory=settings.worker_memory_mb or "unbounded",
+            wait=settings.render_queue_wait_s, queue=settings.render_queue,
         ),
         lifespan=lifespan,
     )

@@ -131,3 +131,33 @@ def test_the_pool_binds_its_workers_to_the_thread_that_started_them():
     # (not the caller) puts the parent's pid where each worker reads it.
     pool = WorkerPool(workers=1, spares=0)
     assert pool._env["CELTIC_WORKER_PARENT"] == str(os.getpid())
+
+
+def test_a_crowd_of_slow_renders_is_answered_within_the_bounds(tmp_path: Path):
+    """24 concurrent renders that each overrun the limit: every one is answered — 504
+    once a worker had it, 503 with Retry-After when none was free in time — within
+    the waiting bound plus the time limit, never left hanging."""
+    import concurrent.futures
+
+    srv = Server(tmp_path, tmp_path / "celtic.db", env={
+        "CELTIC_RENDER_TIMEOUT_S": "1", "CELTIC_RENDER_WORKERS": "2",
+        "CELTIC_RENDER_QUEUE": "8", "CELTIC_RENDER_QUEUE_WAIT_S": "2"}).start()
+    try:
+        def one(n: int) -> tuple[int, str | None, float]:
+            genotype = {"grid": {"width": 200, "height": 199 - n}}
+            t0 = time.perf_counter()
+            with httpx.Client(base_url=srv.url, timeout=120) as c:
+                r = c.post("/v1/render?format=png&size=4096",
+                           json={"kind": "designs", "genotype": genotype})
+            return r.status_code, r.headers.get("retry-after"), time.perf_counter() - t0
+
+        with concurrent.futures.ThreadPoolExecutor(24) as ex:
+            answers = list(ex.map(one, range(24)))
+    finally:
+        srv.stop()
+    statuses = sorted(a[0] for a in answers)
+    assert set(statuses) <= {503, 504}, statuses
+    assert all(a[1] for a in answers if a[0] == 503)  # Retry-After on every 503
+    # Waiting ≤ 2 s, running ≤ 1 s (+ the kill): nothing near the old 80 s.
+    assert max(a[2] for a in answers) < 30, answers
+    assert statuses.count(504) >= 2  # the workers did take work
