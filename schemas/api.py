@@ -161,9 +161,19 @@ class ResourcePage(BaseModel, Generic[P]):
 
 
 class FieldProblem(BaseModel):
-    """One invalid field: its dotted path, what is wrong, and the limit it broke."""
+    """One invalid field: where it is, what is wrong, and the limit it broke."""
 
-    field: str = Field(examples=["genotype.grid.width"])
+    model_config = ConfigDict(populate_by_name=True, serialize_by_alias=True)
+
+    field: str = Field(
+        examples=["/genotype/grid/width", "size"],
+        description="a JSON pointer (RFC 6901) into the request body, \"\" for the whole "
+        "body; with `in`, the name of a query parameter, header or path parameter",
+    )
+    where: Literal["query", "header", "path", "settings"] | None = Field(
+        default=None, alias="in",
+        description="absent for the body; `settings` names a limit of the server",
+    )
     message: str
     limit: int | float | str | None = None
 

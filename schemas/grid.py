@@ -2,9 +2,17 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Literal, NoReturn
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+)
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
 __all__ = ["MAX_GRID_SIZE", "Break", "GridGenotype"]
 
@@ -62,17 +70,25 @@ class GridGenotype(BaseModel):
         p2, q2 = 2 * width, 2 * height
         for i, b in enumerate(breaks):
             x, y = b.at
-            where = f"breaks[{i}].at = [{x}, {y}]"
             if (x + y) % 2 == 0:
-                raise ValueError(f"{where} is not a site: X + Y must be odd")
+                _refuse(i, b, "not_a_site", "{at} is not a site: X + Y must be odd")
             if x > p2 or y > q2:
-                raise ValueError(
-                    f"{where} is outside the {width} × {height} grid "
-                    f"(0 ≤ X ≤ {p2}, 0 ≤ Y ≤ {q2})"
-                )
+                _refuse(i, b, "outside_grid",
+                        f"{{at}} is outside the {width} × {height} grid "
+                        f"(0 ≤ X ≤ {p2}, 0 ≤ Y ≤ {q2})")
             if x in (0, p2) or y in (0, q2):
-                raise ValueError(f"{where} is on the border: breaks go on internal sites")
+                _refuse(i, b, "on_border", "{at} is on the border: breaks go on internal sites")
             if (x, y) in seen:
-                raise ValueError(f"{where} is a duplicate break")
+                _refuse(i, b, "duplicate", "{at} is a duplicate break")
             seen.add((x, y))
         return breaks
+
+
+def _refuse(index: int, bad: Break, kind: str, message: str) -> NoReturn:
+    """Refuse break ``index`` with the error located at its site (``breaks/<index>/at``),
+    not at the whole list: a ValidationError raised in a validator keeps its location,
+    below the field's."""
+    at = list(bad.at)
+    error = PydanticCustomError(f"break_{kind}", message, {"at": f"[{at[0]}, {at[1]}]"})
+    raise ValidationError.from_exception_data(
+        "GridGenotype", [InitErrorDetails(type=error, loc=(index, "at"), input=at)])

@@ -20,6 +20,7 @@ from pydantic import ValidationError
 
 from engine.errors import CelticError
 from schemas.design import DesignGenotype
+from schemas.errors import error_line
 from service.evolve_cli import add_evolve_parser, evolve
 
 __all__ = ["main"]
@@ -119,10 +120,8 @@ def _load_design(args: argparse.Namespace) -> DesignGenotype:
 
 
 def _one_line(exc: ValidationError) -> str:
-    first = exc.errors()[0]
-    where = ".".join(str(p) for p in first["loc"]) or "design"
     more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
-    return f"{where}: {first['msg']}{more}"
+    return error_line(exc.errors(include_input=False)[0], "design") + more
 
 
 def _serve(args: argparse.Namespace) -> None:

@@ -40,6 +40,7 @@ def evolve(args: argparse.Namespace, read_text: Any, usage_error: type[Exception
 
     from engine.evolution import loop
     from engine.evolution.maps import make_map
+    from schemas.errors import error_line
     from schemas.evolution import JobSpec
     from service.job_admission import admit
     from service.job_worker import batches_for, run_context
@@ -51,9 +52,7 @@ def evolve(args: argparse.Namespace, read_text: Any, usage_error: type[Exception
     except json.JSONDecodeError as exc:
         raise usage_error(f"{args.spec} is not JSON: {exc.msg} at line {exc.lineno}") from None
     except ValidationError as exc:
-        first = exc.errors()[0]
-        where = ".".join(str(p) for p in first["loc"]) or "spec"
-        raise usage_error(f"invalid spec: {where}: {first['msg']}") from None
+        raise usage_error(f"invalid spec: {error_line(exc.errors()[0], 'spec')}") from None
     if args.processes is not None and not 1 <= args.processes <= 256:
         raise usage_error(f"--processes must be between 1 and 256, got {args.processes}")
     store = None

@@ -35,7 +35,7 @@ from schemas.api import MAX_PAGE_SIZE
 from schemas.evolution import MAX_GENERATIONS
 from service.gallery import gallery_query
 from service.kinds import KINDS
-from service.problems import problem_response, validation_problems
+from service.problems import field_problem, problem_detail, problem_response, validation_problems
 from service.store import InvalidCursor
 
 __all__ = ["GalleryQuery", "gallery_page_router"]
@@ -141,9 +141,8 @@ def _error(request: Request, status: int, heading: str, problems: list[dict[str,
            q: GalleryQuery | None, raw: dict[str, str]) -> Response:
     """The error page, or for a client asking for JSON the problem document."""
     if _wants_json(request):
-        first = problems[0]
-        return problem_response(status, f"{first['field']}: {first['message']}",
-                                slug="validation", errors=problems)
+        return problem_response(status, problem_detail(problems), slug="validation",
+                                errors=problems)
     return _page("gallery_error.html", status, status=status, heading=heading,
                  problems=problems, q=q or GalleryQuery(), raw=raw)
 
@@ -159,12 +158,13 @@ def gallery_page_router() -> APIRouter:
             q = GalleryQuery.model_validate(raw)
         except ValidationError as exc:
             return _error(request, 422, "These filters cannot be read",
-                          validation_problems(exc.errors(include_input=False)), None, raw)
+                          validation_problems(exc.errors(include_input=False), ("query",)),
+                          None, raw)
         try:
             page = await run_in_threadpool(_query, request.app.state.store, q)
         except InvalidCursor as exc:
             return _error(request, 422, "This page of the gallery cannot be found",
-                          [{"field": "cursor", "message": str(exc)}], q, raw)
+                          [field_problem("cursor", str(exc), where="query")], q, raw)
         cards = [_card(item) for item in page.get("data", [])]
         nxt = page.get("next")
         return _page("gallery.html", 200, q=q, raw=raw, cards=cards,

@@ -3,8 +3,9 @@
 :func:`admit` resolves the spec's ``initial`` ids to stored documents of the
 kind (references inline, through the kind's ``prepare``), builds the genome
 layout and checks every document fits it, and bounds the work. Each refusal is
-a 422 problem naming the field (``initial[2]``, ``init.grid.width``) and the
-limit. Used by ``POST /v1/jobs`` and ``celtic evolve --db``.
+a 422 problem naming the field as a JSON pointer into the spec (``/initial/2``,
+``/init/grid/width``) and the limit. Used by ``POST /v1/jobs`` and ``celtic evolve
+--db``.
 """
 
 from __future__ import annotations
@@ -15,45 +16,48 @@ from pydantic import ValidationError
 
 from engine.evolution.genome import GenomeError, Layout
 from engine.evolution.layouts import layout_for
+from schemas.errors import error_message, json_pointer
 from schemas.evolution import MAX_WORK, JobSpec
 from service.kinds import KINDS
-from service.problems import ProblemException, validation_problems
+from service.problems import ProblemException, field_problem, invalid, validation_problems
 from service.store import NotFound, Store
 
 __all__ = ["admit", "resolve_initial", "work_of"]
 
 
 def _refuse(field: str, message: str, limit: Any = None) -> ProblemException:
-    error: dict[str, Any] = {"field": field, "message": message}
-    if limit is not None:
-        error["limit"] = limit
-    return ProblemException(422, f"{field}: {message}", slug="validation", errors=[error])
+    return invalid([field_problem(field, message, limit=limit)])
 
 
 def resolve_initial(spec: JobSpec, store: Store | None) -> list[dict[str, Any]]:
     """The initial documents of ``spec``, validated, references resolved."""
     if spec.initial and store is None:
-        raise _refuse("initial", "stored ids need a database")
+        raise _refuse("/initial", "stored ids need a database")
     kind = KINDS[spec.kind]
     docs = []
     for i, id_ in enumerate(spec.initial):
-        field = f"initial[{i}]"
+        field = json_pointer(["initial", i])
         try:
             stored = store.get(spec.kind, str(id_))  # type: ignore[union-attr]
         except NotFound:
             raise _refuse(field, f"no stored {spec.kind} with id {id_}") from None
 
         def lookup(other: str, ref: str, where: str, field: str = field) -> dict[str, Any]:
+            # ``where`` points into the stored document, not into the spec: the spec's
+            # field is the id that named the document.
             try:
                 return store.get(other, ref).genotype  # type: ignore[union-attr]
             except NotFound:
-                raise _refuse(f"{field}.{where}", f"no stored {other} with id {ref}") from None
+                raise _refuse(field, f"its {where} names no stored {other} with id {ref}"
+                              ) from None
 
         try:
             model = kind.schema.model_validate(stored.genotype)
         except ValidationError as exc:
-            raise _refuse(field, f"the stored document is not valid: {exc.errors()[0]['msg']}"
-                          ) from None
+            first = exc.errors(include_input=False)[0]
+            raise _refuse(field, f"the stored document is not valid: "
+                          f"{json_pointer(['genotype', *first['loc']])}: "
+                          f"{error_message(first)}") from None
         if kind.prepare is not None:
             model = kind.prepare(model, lookup)
         docs.append(model.model_dump(mode="json"))
@@ -69,7 +73,7 @@ def admit(spec: JobSpec, store: Store | None) -> tuple[list[dict[str, Any]], Lay
     """The resolved initial documents and the layout, or a 422 :class:`ProblemException`."""
     docs = resolve_initial(spec, store)
     kind = KINDS[spec.kind]
-    where = "initial[0]" if docs else ("init" if spec.kind == "designs" else "init.template")
+    where = "/initial/0" if docs else ("/init" if spec.kind == "designs" else "/init/template")
     try:
         # A template the spec wrote itself must be a document of the kind, before the
         # layout walks it.
@@ -85,9 +89,9 @@ def admit(spec: JobSpec, store: Store | None) -> tuple[list[dict[str, Any]], Lay
             ["init"] if spec.kind == "designs" else ["init", "template"])
         if exc.title == "Style" and not docs:  # init.style, checked on its own
             prefix = ["init", "style"]
-        errors = validation_problems(exc.errors(include_input=False), prefix)
-        raise ProblemException(422, f"{errors[0]['field']}: {errors[0]['message']}",
-                               slug="validation", errors=errors) from None
+        spec_doc = {"initial": docs, "init": spec.init.model_dump(mode="json")}
+        raise invalid(validation_problems(exc.errors(include_input=False), prefix, spec_doc)
+                      ) from None
     except (KeyError, IndexError, TypeError, ValueError, AttributeError) as exc:
         # e.g. init.grid {"width": "six"}: the layout cannot be built from it.
         raise _refuse(where, f"cannot build the job's genome from it ({exc!r})") from None
@@ -95,10 +99,11 @@ def admit(spec: JobSpec, store: Store | None) -> tuple[list[dict[str, Any]], Lay
         try:
             layout.encode(doc)
         except GenomeError as exc:
-            raise _refuse(f"initial[{i}]", f"does not fit the job's layout: {exc}") from None
+            raise _refuse(json_pointer(["initial", i]), f"does not fit the job's layout: {exc}"
+                          ) from None
     work = work_of(spec, layout)
     if work > MAX_WORK:
-        raise _refuse("population", f"population × generations × genes = {spec.population} × "
+        raise _refuse("/population", f"population × generations × genes = {spec.population} × "
                       f"{max(1, spec.generations)} × {len(layout)} = {work} is over the limit",
                       MAX_WORK)
     return docs, layout

@@ -19,6 +19,7 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
 from fastapi.sse import EventSourceResponse, ServerSentEvent
 
+from schemas.errors import json_pointer
 from schemas.evolution import JobSpec
 from schemas.jobs import Choice, GalleryPage, JobPublic, JobsPublic
 from service.gallery import MAX_GALLERY_PAGE, gallery_query
@@ -31,7 +32,7 @@ from service.job_store import (
     TooManyJobs,
     population_ids,
 )
-from service.problems import ProblemException
+from service.problems import ProblemException, field_problem, invalid
 from service.resources import StoreDep, problems, require_json
 from service.settings import Settings
 from service.store import aware
@@ -110,7 +111,8 @@ def jobs_router(settings: Settings) -> APIRouter:
             raise ProblemException(
                 422, "Idempotency-Key: this key was used with another spec",
                 slug="idempotency-key-reused",
-                errors=[{"field": "Idempotency-Key", "message": "used before with another spec"}],
+                errors=[field_problem("Idempotency-Key", "used before with another spec",
+                                      where="header")],
             ) from None
         except TooManyJobs as exc:
             raise ProblemException(
@@ -204,13 +206,14 @@ def jobs_router(settings: Settings) -> APIRouter:
                                    slug="not-awaiting-choice")
         keys = {job["key_ids"][r["key"]]: r["key"] for r in job["checkpoint"]["population"]
                 if r["key"] in job["key_ids"]}
-        errors = [{"field": f"parents[{i}]", "message": f"{p} is not in the current population"}
+        errors = [field_problem(json_pointer(["parents", i]),
+                                f"{p} is not in the current population")
                   for i, p in enumerate(body.parents) if str(p) not in keys]
-        errors += [{"field": f"ratings.{r}", "message": f"{r} is not in the current population"}
+        errors += [field_problem(json_pointer(["ratings", r]),
+                                 f"{r} is not in the current population")
                    for r in body.ratings if str(r) not in keys]
         if errors:
-            raise ProblemException(422, f"{errors[0]['field']}: {errors[0]['message']}",
-                                   slug="validation", errors=errors)
+            raise invalid(errors)
         choice = {"parents": [keys[str(p)] for p in body.parents],
                   "ratings": {keys[str(r)]: v for r, v in body.ratings.items()}}
         try:

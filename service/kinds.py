@@ -79,7 +79,9 @@ class Kind:
             fresh database), or None.
         prepare: resolves references to other stored documents before the engine
             sees a genotype: ``prepare(genotype, lookup)`` with ``lookup(kind, id,
-            field) -> genotype dict``; None when the kind has no references.
+            field) -> genotype dict``, ``field`` the JSON pointer of the reference in
+            the document (``/genotype/elements/0/design_id``); None when the kind has
+            no references.
     """
 
     name: str
@@ -301,13 +303,18 @@ def _guide_svg(guide: GuideCurveGenotype) -> str:
 
 
 def _guide_prepare(
-    guide: GuideCurveGenotype, lookup: Callable[[str, str, str], dict[str, Any]]
+    guide: GuideCurveGenotype, lookup: Callable[[str, str, str], dict[str, Any]],
+    where: str = "/genotype/design_id",
 ) -> GuideCurveGenotype:
-    """A mirror guide that names a stored design gets the design inline."""
+    """A mirror guide that names a stored design gets the design inline.
+
+    ``where`` is the JSON pointer a missing design is reported at: the guide's own
+    ``design_id``, or the reference that brought a stored guide in.
+    """
     g = guide.root
     if getattr(g, "type", None) != "mirror" or g.design_id is None:
         return guide
-    design = lookup("designs", str(g.design_id), "genotype.design_id")
+    design = lookup("designs", str(g.design_id), where)
     return GuideCurveGenotype.model_validate(
         {**g.model_dump(mode="json"), "design": design, "design_id": None}
     )
@@ -350,11 +357,11 @@ def _composition_prepare(
         for field, id_field, kind in _REFERENCES.get(element.get("type"), []):
             if element.get(id_field) is None:
                 continue
-            where = f"genotype.elements.{i}.{id_field}"
+            where = f"/genotype/elements/{i}/{id_field}"
             stored = lookup(kind, str(element[id_field]), where)
             if kind == "guide-curves":  # a stored mirror guide may name a design itself
                 stored = _guide_prepare(GuideCurveGenotype.model_validate(stored),
-                                        lookup).model_dump(mode="json")
+                                        lookup, where).model_dump(mode="json")
             element[field], element[id_field] = stored, None
             changed = True
     return CompositionGenotype.model_validate(doc) if changed else comp

@@ -1,9 +1,23 @@
 """Every error as an RFC 9457 problem-details response, mapped in one place.
 
-``{type, title, status, detail, instance, errors: [{field, message, limit}]}``
-with ``Content-Type: application/problem+json``. Validation errors name the
-field as a dotted path (``genotype.grid.width``, ``genotype.grid.breaks[3].at``)
-and the limit it broke (``200``) when the error carries one.
+``{type, title, status, detail, instance, errors: [{field, in?, message, limit?}]}``
+with ``Content-Type: application/problem+json``.
+
+Where an error is (``field``):
+
+* in the JSON body: an RFC 6901 JSON pointer into it — ``/genotype/grid/width``,
+  ``/genotype/grid/breaks/3/at``, ``""`` for the whole body; ``~`` and ``/`` in
+  a key are written ``~0`` and ``~1``. A render of a stored document points into
+  that document the same way (``/genotype/...``).
+* in a query parameter, a header or a path parameter: its name as sent
+  (``size``, ``If-Match``, ``id``) with ``in`` saying which — ``"query"``,
+  ``"header"`` or ``"path"`` (OpenAPI's names for them);
+* a limit of the server, not of the request (``CELTIC_MAX_JOBS``): ``in`` is
+  ``"settings"``.
+
+An entry carries the ``limit`` it broke (``200``) when there is one. Messages
+are the validators' own (pydantic's ``"Value error, "`` left off, see
+:mod:`schemas.errors`); ``detail`` is the first entry as ``"<field>: <message>"``.
 
 Also here: :class:`BodyLimit`, the middleware that refuses bodies over the limit
 (413) from ``Content-Length`` before reading, and while reading for chunked
@@ -27,6 +41,7 @@ from starlette.responses import Response
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from engine.errors import CelticError, CompositionConflict, CrossingConflict
+from schemas.errors import document_path, error_message, json_pointer
 from service.render_pool import RenderInputError
 from service.rendering import RenderBusy, RenderTimeout, RenderWorkerError
 from service.store import InvalidCursor, NotFound, ReadOnly, VersionMismatch
@@ -36,7 +51,10 @@ __all__ = [
     "BodyLimit",
     "BodyTooLarge",
     "ProblemException",
+    "field_problem",
     "install_handlers",
+    "invalid",
+    "problem_detail",
     "problem_response",
     "validation_problems",
 ]
@@ -105,43 +123,73 @@ class BodyTooLarge(HTTPException):
         self.limit = limit
 
 
-def _field(loc: Sequence[Any]) -> str:
+#: Where FastAPI says a request error is, as OpenAPI names the parameter locations.
+_PARAMETER_LOCATIONS = ("query", "header", "path", "cookie")
+
+
+def field_problem(field: str, message: str, *, limit: Any = None,
+                  where: str | None = None) -> dict[str, Any]:
+    """One ``errors`` entry: ``field`` a JSON pointer into the body, or with ``where``
+    (``"query"``, ``"header"``, ``"path"``, ``"settings"``) the name of what is wrong."""
+    entry: dict[str, Any] = {"field": field}
+    if where is not None:
+        entry["in"] = where
+    entry["message"] = message
+    if limit is not None:
+        entry["limit"] = limit
+    return entry
+
+
+def _header_name(name: Any) -> str:
+    return "-".join(p.capitalize() for p in str(name).split("-"))
+
+
+def _located(loc: Sequence[Any], document: Any) -> tuple[str, str | None]:
+    """``(field, in)`` of a pydantic location, FastAPI's ``body``/``query``/… first."""
     parts = list(loc)
-    if parts and parts[0] in ("body", "query", "path", "header"):
-        where, parts = parts[0], parts[1:]
-        if where == "header" and parts:
-            return "-".join(p.capitalize() for p in str(parts[0]).split("-"))
-    out = ""
-    for p in parts:
-        if isinstance(p, int):
-            out += f"[{p}]"
-        elif p:
-            out += f".{p}" if out else str(p)
-    return out or "body"
+    if parts and parts[0] in _PARAMETER_LOCATIONS:
+        where, name = parts[0], parts[1] if len(parts) > 1 else ""
+        return (_header_name(name) if where == "header" else str(name)), where
+    if parts and parts[0] == "body":
+        parts = parts[1:]
+    return json_pointer(document_path(parts, document)), None
 
 
 def validation_problems(
-    errors: Sequence[Any], prefix: Sequence[Any] = ()
+    errors: Sequence[Any], prefix: Sequence[Any] = (), document: Any = None
 ) -> list[dict[str, Any]]:
-    """Pydantic errors as ``[{field, message, limit?}]``."""
+    """Pydantic errors as ``errors`` entries.
+
+    ``prefix`` is where the validated document sits (``("genotype",)``, or
+    ``("query",)`` for query parameters); ``document`` is what was validated,
+    prefix included, so that the pointers can leave out the tags of tagged unions
+    (:func:`schemas.errors.document_path`). Without it they are pydantic's
+    locations as they are.
+    """
     out = []
     for e in errors:
-        item: dict[str, Any] = {"field": _field([*prefix, *e.get("loc", ())]), "message": e["msg"]}
+        field, where = _located([*prefix, *e.get("loc", ())], document)
         ctx = e.get("ctx") or {}
-        for key in _LIMIT_KEYS:
-            if key in ctx and isinstance(ctx[key], int | float | str):
-                item["limit"] = ctx[key]
-                break
-        out.append(item)
+        limit = next((ctx[k] for k in _LIMIT_KEYS
+                      if k in ctx and isinstance(ctx[k], int | float | str)), None)
+        out.append(field_problem(field, error_message(e), limit=limit, where=where))
     return out
 
 
-def _invalid(errors: list[dict[str, Any]]) -> Response:
+def problem_detail(errors: Sequence[dict[str, Any]]) -> str:
+    """The ``detail`` line of a problem with these entries: the first, and how many more."""
     first = errors[0]
     more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
-    return problem_response(
-        422, f"{first['field']}: {first['message']}{more}", slug="validation", errors=errors
-    )
+    return f"{first['field'] or 'the body'}: {first['message']}{more}"
+
+
+def invalid(errors: list[dict[str, Any]]) -> ProblemException:
+    """The 422 for these entries (raise it)."""
+    return ProblemException(422, problem_detail(errors), slug="validation", errors=errors)
+
+
+def _invalid(errors: list[dict[str, Any]]) -> Response:
+    return problem_response(422, problem_detail(errors), slug="validation", errors=errors)
 
 
 def install_handlers(app: FastAPI) -> None:
@@ -159,7 +207,7 @@ def install_handlers(app: FastAPI) -> None:
                 400, f"the body is not valid JSON: {reason} at character {pos}",
                 slug="malformed-json",
             )
-        return _invalid(validation_problems(errs))
+        return _invalid(validation_problems(errs, document=exc.body))
 
     @app.exception_handler(ValidationError)
     async def _model_invalid(request: Request, exc: ValidationError) -> Response:
@@ -175,7 +223,7 @@ def install_handlers(app: FastAPI) -> None:
     async def _http(request: Request, exc: HTTPException) -> Response:
         errors = None
         if isinstance(exc, BodyTooLarge):
-            errors = [{"field": "body", "message": "too large", "limit": exc.limit}]
+            errors = [field_problem("", "too large", limit=exc.limit)]
         slug = {404: "not-found", 405: "method-not-allowed", 413: "body-too-large"}.get(
             exc.status_code
         )
@@ -197,33 +245,31 @@ def install_handlers(app: FastAPI) -> None:
         return problem_response(
             412, f"If-Match names another version: the document is at \"{exc.current}\"",
             slug="precondition-failed",
-            errors=[{"field": "If-Match", "message": "stale entity tag",
-                     "limit": f'"{exc.current}"'}],
+            errors=[field_problem("If-Match", "stale entity tag", limit=f'"{exc.current}"',
+                                  where="header")],
             headers={"ETag": f'"{exc.current}"'},
         )
 
     @app.exception_handler(InvalidCursor)
     async def _cursor(request: Request, exc: InvalidCursor) -> Response:
-        return _invalid([{"field": "cursor", "message": str(exc)}])
+        return _invalid([field_problem("cursor", str(exc), where="query")])
 
     @app.exception_handler(CelticError)
     async def _engine(request: Request, exc: CelticError) -> Response:
-        errors = None
+        errors, detail = None, str(exc)
         if isinstance(exc, RenderInputError) and exc.errors:
-            errors = [
-                {"field": ".".join(str(p) for p in e.get("loc", ())) or "genotype",
-                 "message": e.get("msg", "")}
-                for e in exc.errors
-            ]
+            # The worker validated the genotype on its own: its locations start there.
+            errors = validation_problems(exc.errors, ("genotype",))
+            detail = problem_detail(errors)  # not pydantic's multi-line summary
         if isinstance(exc, CompositionConflict):
-            errors = [{"field": f"genotype.elements.{e}",
+            errors = [{"field": f"/genotype/elements/{e}",
                        "message": f"in conflict at intersections {list(exc.intersections)}"}
                       for e in exc.elements]
         elif isinstance(exc, CrossingConflict):
-            errors = [{"field": "genotype", "message":
+            errors = [{"field": "/genotype", "message":
                        f"intersections {list(exc.intersections)} on curves {list(exc.curves)}"}]
         name = exc.cause if isinstance(exc, RenderInputError) and exc.cause else type(exc).__name__
-        return problem_response(422, str(exc), slug=name.lower(), errors=errors)
+        return problem_response(422, detail, slug=name.lower(), errors=errors)
 
     @app.exception_handler(RenderTimeout)
     @app.exception_handler(TimeoutError)  # whichever renderer raised it
@@ -267,7 +313,7 @@ class BodyLimit:
             response = problem_response(
                 413, f"the request body is larger than {self.max_bytes} bytes",
                 slug="body-too-large",
-                errors=[{"field": "body", "message": "too large", "limit": self.max_bytes}],
+                errors=[field_problem("", "too large", limit=self.max_bytes)],
                 headers={"Connection": "close"},
             )
             await response(scope, receive, send)

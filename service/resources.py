@@ -19,12 +19,12 @@ from uuid import UUID
 from fastapi import APIRouter, Depends, Header, Query, Request, Response
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, ValidationError
 
 from schemas.api import MAX_NAME_LENGTH, MAX_PAGE_SIZE, MAX_TAG_LENGTH, MAX_TAGS, Problem, Tag
 from schemas.grid import MAX_GRID_SIZE
 from service.kinds import Kind
-from service.problems import ProblemException
+from service.problems import ProblemException, field_problem, invalid, validation_problems
 from service.rendering import Format, render_bytes, run_engine
 from service.settings import MIN_RENDER_PX, Settings
 from service.store import Document, NotFound, Store, VersionMismatch
@@ -69,7 +69,7 @@ def _image(media_type: str, what: str) -> dict[int | str, dict[str, Any]]:
 async def prepared(kind: Kind, genotype: BaseModel, store: Store) -> BaseModel:
     """The genotype with its references to stored documents resolved (``kind.prepare``).
 
-    A reference to a missing document is a 422 naming the field.
+    A reference to a missing document is a 422 naming the field (a JSON pointer).
     """
     if kind.prepare is None:
         return genotype
@@ -78,10 +78,7 @@ async def prepared(kind: Kind, genotype: BaseModel, store: Store) -> BaseModel:
         try:
             return store.get(other, id_).genotype
         except NotFound:
-            raise ProblemException(
-                422, f"{field}: no stored {other} with id {id_}", slug="validation",
-                errors=[{"field": field, "message": f"no stored {other} with this id"}],
-            ) from None
+            raise invalid([field_problem(field, f"no stored {other} with id {id_}")]) from None
 
     return await run_in_threadpool(kind.prepare, genotype, lookup)
 
@@ -107,7 +104,8 @@ def require_json(request: Request) -> None:
         raise ProblemException(
             415, f"the body must be application/json, not {media or 'untyped'}",
             slug="unsupported-media-type",
-            errors=[{"field": "Content-Type", "message": "not JSON", "limit": "application/json"}],
+            errors=[field_problem("Content-Type", "not JSON", limit="application/json",
+                                  where="header")],
         )
 
 
@@ -128,7 +126,7 @@ def _if_match_versions(header: str | None) -> set[int] | None:
         raise ProblemException(
             428, "this request needs If-Match with the ETag of the version it replaces",
             slug="precondition-required",
-            errors=[{"field": "If-Match", "message": "missing"}],
+            errors=[field_problem("If-Match", "missing", where="header")],
         )
     if "*" in tags:
         return None
@@ -203,6 +201,15 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
 
     async def load(store: Store, id_: UUID) -> Document:
         return await run_in_threadpool(store.get, kind.name, str(id_))
+
+    def stored_genotype(doc: Document) -> BaseModel:
+        """A stored document's genotype as its model; should the schema have changed
+        since it was stored, a 422 pointing into the document."""
+        try:
+            return kind.schema.model_validate(doc.genotype)
+        except ValidationError as exc:
+            raise invalid(validation_problems(exc.errors(include_input=False), ("genotype",),
+                                              {"genotype": doc.genotype})) from None
 
     @router.post(
         "", status_code=201, response_model=Public, dependencies=json_only,
@@ -283,7 +290,11 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
             {"name": current.name, "tags": current.tags, "genotype": current.genotype},
             body.model_dump(exclude_unset=True),
         )
-        new = Create.model_validate(merged)
+        try:
+            new = Create.model_validate(merged)
+        except ValidationError as exc:
+            raise invalid(validation_problems(exc.errors(include_input=False),
+                                              document=merged)) from None
         genotype = await checked(new, store)
         doc = await run_in_threadpool(
             store.replace, kind.name, str(id), expected, new.name, new.tags, genotype)
@@ -308,13 +319,13 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     )
     async def info(id: UUID, store: StoreDep) -> JSONResponse:
         doc = await load(store, id)
-        genotype = await prepared(kind, kind.schema.model_validate(doc.genotype), store)
+        genotype = await prepared(kind, stored_genotype(doc), store)
         return JSONResponse(await run_engine(timeout, kind.info, genotype))
 
     async def render(request: Request, store: Store, id_: UUID, fmt: Format,
                      size: int | None) -> Response:
         doc = await load(store, id_)
-        genotype = await prepared(kind, kind.schema.model_validate(doc.genotype), store)
+        genotype = await prepared(kind, stored_genotype(doc), store)
         data, etag = await render_bytes(request.app.state, kind.name, genotype, fmt, size)
         media = "image/png" if fmt == "png" else "image/svg+xml"
         return _image_response(request, data, etag, media, ID_CACHE)

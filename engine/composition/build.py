@@ -79,7 +79,7 @@ def composition_from_dict(doc: Mapping[str, Any] | CompositionGenotype) -> Compo
     try:
         return CompositionGenotype.model_validate(doc)
     except ValidationError as exc:
-        raise CelticError(validation_message(exc, "composition")) from None
+        raise CelticError(validation_message(exc, "composition", doc)) from None
 
 
 def build_composition(genotype: Mapping[str, Any] | CompositionGenotype) -> Composition:

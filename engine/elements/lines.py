@@ -23,6 +23,7 @@ from pydantic import ValidationError
 from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from engine.errors import CelticError, GeometryError
+from schemas.errors import error_line
 
 __all__ = [
     "ElementError",
@@ -38,12 +39,11 @@ class ElementError(CelticError):
     """A sleeve or form genotype that is not well formed (names the field and the rule)."""
 
 
-def validation_message(exc: ValidationError, document: str) -> str:
-    """The first error of a schema validation as ``"field.path: message"``; an error of
-    the whole document is named ``document``."""
-    err = exc.errors()[0]
-    where = ".".join(str(p) for p in err.get("loc", ())) or document
-    return f"{where}: {err.get('msg', 'invalid')}"
+def validation_message(exc: ValidationError, document: str, data: Any = None) -> str:
+    """The first error of a schema validation as ``"/json/pointer: message"``; an error
+    of the whole document is named ``document``. With the validated ``data`` the
+    pointer leaves the tags of tagged unions out."""
+    return error_line(exc.errors(include_input=False)[0], document, data)
 
 
 Span = tuple[float, float, int]

@@ -150,7 +150,7 @@ def test_validation_names_fields():
     with pytest.raises(ValidationError, match="end"):
         CompositionGenotype.model_validate({"elements": [
             snake({"type": "polyline", "points": [[0, 0], [9, 0]]}, start=2.0, end=1.0)]})
-    with pytest.raises(CelticError, match=r"style\.output"):
+    with pytest.raises(CelticError, match=r"^/style/output: "):
         build_composition({"elements": [polyline([[0, 0], [1, 1]])],
                            "style": {"output": "dots"}})
     unresolved = {"type": "design", "design_id": str(uuid.uuid4())}

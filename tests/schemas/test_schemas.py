@@ -49,9 +49,13 @@ def test_bad_grids_are_refused_with_a_clear_message(grid: dict, expected: str) -
 
 
 def test_breaks_name_their_index() -> None:
-    message = _error({"grid": {"width": 3, "height": 3, "breaks": [{"at": [3, 2]},
-                                                                   {"at": [4, 4]}]}})
-    assert "breaks[1].at = [4, 4]" in message
+    # The error sits at the break's site, not at the whole list of breaks.
+    with pytest.raises(ValidationError) as info:
+        DesignGenotype.model_validate({"grid": {"width": 3, "height": 3, "breaks": [
+            {"at": [3, 2]}, {"at": [4, 4]}]}})
+    [error] = info.value.errors(include_input=False)
+    assert error["loc"] == ("grid", "breaks", 1, "at")
+    assert error["msg"] == "[4, 4] is not a site: X + Y must be odd"
 
 
 @pytest.mark.parametrize(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import anyio
@@ -86,3 +87,34 @@ def test_a_bug_is_a_logged_500_problem(tmp_path: Path, caplog: pytest.LogCapture
     assert r.status_code == 500 and r.json()["type"] == "/problems/internal"
     assert "a genuine bug" not in r.text
     assert any("unhandled error" in rec.message for rec in caplog.records)
+
+
+def test_a_workers_validation_errors_point_into_the_genotype(tmp_path: Path) -> None:
+    # The worker's own validation (the render pool's job function, run here in-process)
+    # locates errors inside the genotype; the problem points at them from the document.
+    from service.render_pool import RenderInputError, _render_job
+
+    bad = {"grid": {"width": 0, "height": 2}, "style": {"cord_width": 0.42, "gap": 0.1},
+           "a/b": 1}
+    with pytest.raises(RenderInputError) as info:
+        _render_job("designs", json.dumps(bad), "svg", None)
+    app = create_app(Settings(data_dir=tmp_path))
+
+    async def from_a_worker() -> None:
+        raise info.value
+
+    app.add_api_route("/from-a-worker", from_a_worker)
+
+    async def call() -> httpx.Response:
+        transport = httpx.ASGITransport(app=app)  # no lifespan: the handler needs none
+        async with httpx.AsyncClient(transport=transport, base_url="http://t") as c:
+            return await c.get("/from-a-worker")
+
+    r = anyio.run(call)
+    assert r.status_code == 422 and r.headers["content-type"] == "application/problem+json"
+    errors = {e["field"]: e for e in r.json()["errors"]}
+    assert set(errors) == {"/genotype/grid/width", "/genotype/style", "/genotype/a~1b"}
+    assert errors["/genotype/grid/width"]["limit"] == 1
+    assert errors["/genotype/style"]["message"].startswith("cord_width")
+    assert r.json()["detail"].startswith("/genotype/grid/width: ")
+    assert "Value error" not in r.text

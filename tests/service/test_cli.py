@@ -51,7 +51,7 @@ def test_flip_changes_the_pd_code_not_the_counts() -> None:
     ("args", "expected"),
     [
         (["info"], "give a DESIGN.json or --grid"),
-        (["info", "--grid", "0x3"], "grid.width"),
+        (["info", "--grid", "0x3"], "/grid/width: "),
         (["info", "--grid", "axb"], "--grid wants PxQ"),
         (["info", "--grid", "3x3", "--break", "2,2"], "not a site"),
         (["info", "--grid", "3x3", "--break", "3,2,q"], "mirror"),

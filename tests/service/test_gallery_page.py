@@ -129,6 +129,7 @@ def test_bad_parameters_answer_a_4xx_page_naming_them(
     assert problem.status_code == status
     assert problem.headers["content-type"] == "application/problem+json"
     assert problem.json()["errors"][0]["field"] == field
+    assert problem.json()["errors"][0]["in"] == "query"
 
 
 def test_blank_form_fields_mean_no_filter(http: httpx.Client) -> None:

@@ -52,7 +52,7 @@ def test_an_impossible_tangle_names_its_elements(client: httpx.Client) -> None:
     problem = answer.json()
     assert problem["type"].endswith("compositionconflict")
     fields = {e["field"] for e in problem["errors"]}
-    assert fields == {"genotype.elements.0", "genotype.elements.1", "genotype.elements.2"}
+    assert fields == {"/genotype/elements/0", "/genotype/elements/1", "/genotype/elements/2"}
 
 
 def test_unknown_references_are_422(client: httpx.Client) -> None:
@@ -60,4 +60,4 @@ def test_unknown_references_are_422(client: httpx.Client) -> None:
     comp = {"elements": [{"type": "design", "design_id": ghost}]}
     answer = client.post("/v1/compositions", json={"name": "x", "genotype": comp})
     assert answer.status_code == 422
-    assert answer.json()["errors"][0]["field"] == "genotype.elements.0.design_id"
+    assert answer.json()["errors"][0]["field"] == "/genotype/elements/0/design_id"

@@ -42,13 +42,14 @@ def test_mirror_guide_resolves_a_stored_design(client: httpx.Client) -> None:
     missing = dict(guide, design_id="00000000-0000-4000-8000-000000000000")
     answer = client.post("/v1/guide-curves", json={"name": "x", "genotype": missing})
     assert answer.status_code == 422
-    assert answer.json()["errors"][0]["field"] == "genotype.design_id"
+    assert answer.json()["errors"][0]["field"] == "/genotype/design_id"
 
 
 def test_bad_guides_name_the_field(client: httpx.Client) -> None:
     bad = {"type": "spline", "points": [[0, 0]]}
     answer = client.post("/v1/render", json={"kind": "guide-curves", "genotype": bad})
     assert answer.status_code == 422
+    assert answer.json()["errors"][0]["field"].startswith("/genotype/")
     assert "points" in answer.json()["errors"][0]["field"]
 
 

@@ -150,6 +150,7 @@ def test_idempotency_key_replays_the_same_job(c: httpx.Client) -> None:
     assert other.status_code == 422
     assert other.headers["content-type"] == "application/problem+json"
     assert other.json()["errors"][0]["field"] == "Idempotency-Key"
+    assert other.json()["errors"][0]["in"] == "header"
     assert post_job(c, spec)["id"] != first["id"]  # no key: a new job
     wait_for(c, first["id"], finished)
 
@@ -157,23 +158,24 @@ def test_idempotency_key_replays_the_same_job(c: httpx.Client) -> None:
 def test_limits_are_422_problems_naming_the_field_and_limit(c: httpx.Client) -> None:
     big = {**ISSUE_SPEC, "population": 500, "generations": 1000}
     p = problem(c.post("/v1/jobs", json=big), 422)
-    assert p["errors"][0]["field"] == "population" and p["errors"][0]["limit"] == MAX_WORK
+    assert p["errors"][0]["field"] == "/population" and p["errors"][0]["limit"] == MAX_WORK
     unknown = str(uuid.uuid4())
     p = problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "initial": [unknown]}), 422)
-    assert p["errors"][0]["field"] == "initial[0]" and unknown in p["detail"]
+    assert p["errors"][0]["field"] == "/initial/0" and unknown in p["detail"]
     small = c.post("/v1/designs", json={"name": "3x2", "genotype": {"grid": {
         "width": 3, "height": 2}}}).json()["id"]
     other = c.post("/v1/designs", json={"name": "4x4", "genotype": {"grid": {
         "width": 4, "height": 4}}}).json()["id"]
     p = problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "initial": [small, other]}), 422)
-    assert p["errors"][0]["field"] == "initial[1]"
+    assert p["errors"][0]["field"] == "/initial/1"
     p = problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "init": {"grid": {
         "width": 500, "height": 2}}, "generations": 1, "population": 2}), 422)
-    assert p["errors"][0]["field"] == "init.grid.width"
+    assert p["errors"][0]["field"] == "/init/grid/width" and p["errors"][0]["limit"] == 200
+    assert p["detail"].startswith("/init/grid/width: ")
     p = problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "fitness": {"beauty": 1.0}}), 422)
-    assert p["errors"][0]["field"] == "fitness"
+    assert p["errors"][0]["field"] == "/fitness"
     p = problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "population": 100_000}), 422)
-    assert p["errors"][0]["field"] == "population"
+    assert p["errors"][0]["field"] == "/population"
     problem(c.get("/v1/jobs", params={"cursor": "nonsense"}), 422)
     problem(c.get(f"/v1/jobs/{uuid.uuid4()}"), 404)
 

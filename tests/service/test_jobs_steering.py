@@ -42,10 +42,10 @@ def test_an_interactive_job_waits_for_the_designers_choice(c: httpx.Client) -> N
     stranger = str(uuid.uuid4())
     p = problem(c.post(f"/v1/jobs/{job['id']}/choice",
                         json={"parents": [population[0], stranger]}), 422)
-    assert p["errors"][0]["field"] == "parents[1]" and stranger in p["errors"][0]["message"]
+    assert p["errors"][0]["field"] == "/parents/1" and stranger in p["errors"][0]["message"]
     p = problem(c.post(f"/v1/jobs/{job['id']}/choice",
                         json={"ratings": {stranger: 0.5}}), 422)
-    assert p["errors"][0]["field"] == f"ratings.{stranger}"
+    assert p["errors"][0]["field"] == f"/ratings/{stranger}"
     problem(c.post(f"/v1/jobs/{job['id']}/choice", json={"ratings": {population[0]: 2}}), 422)
     picked = population[:2]
     r = c.post(f"/v1/jobs/{job['id']}/choice",
@@ -125,7 +125,7 @@ def test_gallery_pages_by_fitness_and_time_with_filters(c: httpx.Client) -> None
     # A cursor of one sort is refused by the other; nonsense and bad sorts are 422s.
     fit_cursor = c.get("/v1/gallery", params={"job": job["id"], "limit": 1}).json()["next"]
     p = problem(c.get("/v1/gallery", params={"sort": "created", "cursor": fit_cursor}), 422)
-    assert p["errors"][0]["field"] == "cursor"
+    assert p["errors"][0]["field"] == "cursor" and p["errors"][0]["in"] == "query"
     problem(c.get("/v1/gallery", params={"cursor": "x"}), 422)
     problem(c.get("/v1/gallery", params={"sort": "beauty"}), 422)
     problem(c.get("/v1/gallery", params={"limit": 1000}), 422)
