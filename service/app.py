@@ -28,6 +28,7 @@ from service.job_runner import JobRunner
 from service.job_store import JobStore
 from service.jobs_api import jobs_router
 from service.kinds import KINDS
+from service.methods import AllowedMethods
 from service.problems import PROBLEM_JSON, BodyLimit, install_handlers
 from service.rendering import make_cache, make_renderer
 from service.resources import problems, render_router, resource_router
@@ -127,6 +128,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     install_handlers(app)
     app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
+    app.add_middleware(AllowedMethods)
 
     @app.get("/healthz", response_model=Health, tags=["health"],
              summary="Liveness and database reachability", responses=problems(503))

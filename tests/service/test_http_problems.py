@@ -32,8 +32,49 @@ def test_404_unknown_id_and_route(client: httpx.Client) -> None:
     problem(client.get("/v1/nothing-here"), 404)
 
 
-def test_405_method(client: httpx.Client) -> None:
-    problem(client.delete("/v1/designs"), 405)
+#: Methods a client may try on any path.
+METHODS = ("GET", "POST", "PUT", "PATCH", "DELETE")
+
+
+def _allow(r: httpx.Response) -> set[str]:
+    return {m.strip() for m in r.headers["allow"].split(",")}
+
+
+def _paths(client: httpx.Client) -> dict[str, set[str]]:
+    """Every path of the API with its methods (the OpenAPI document's), plus the pages."""
+    doc = client.get("/openapi.json").json()
+    paths = {p.replace("{id}", str(uuid.uuid4())): {m.upper() for m in ops}
+             for p, ops in doc["paths"].items()}
+    # /v1/forms/{id} matches this path too (the id is checked after routing: a 422),
+    # so its methods are allowed here as well.
+    paths["/v1/forms/import-svg"] |= {m.upper() for m in doc["paths"]["/v1/forms/{id}"]}
+    # The pages are Starlette's routes, which answer HEAD with GET.
+    for page in ("/gallery", "/gallery/icon.svg", "/docs", "/redoc", "/openapi.json"):
+        paths[page] = {"GET", "HEAD"} if page in ("/docs", "/redoc", "/openapi.json") \
+            else {"GET"}
+    return paths
+
+
+def test_405_names_the_allowed_methods_on_every_path(client: httpx.Client) -> None:
+    r = client.delete("/v1/designs")
+    problem(r, 405)
+    assert _allow(r) == {"GET", "POST", "OPTIONS"}
+    for path, methods in _paths(client).items():
+        for wrong in sorted(set(METHODS) - methods)[:2]:
+            r = client.request(wrong, path)
+            body = problem(r, 405)
+            assert body["type"] == "/problems/method-not-allowed"
+            assert _allow(r) == methods | {"OPTIONS"}, (wrong, path)
+            assert wrong in body["detail"]
+
+
+def test_options_answers_the_allowed_methods(client: httpx.Client) -> None:
+    for path, methods in _paths(client).items():
+        r = client.options(path)
+        assert r.status_code == 204 and not r.content, (path, r.text)
+        assert _allow(r) == methods | {"OPTIONS"}, path
+    problem(client.options("/v1/nothing-here"), 404)
+    problem(client.request("PURGE", "/v1/nothing-here"), 404)
 
 
 def test_412_and_428_on_update(client: httpx.Client) -> None:
