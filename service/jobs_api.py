@@ -41,6 +41,9 @@ __all__ = ["job_public", "jobs_router"]
 
 #: How often the event stream looks at the job.
 POLL_S = 0.2
+#: ``Retry-After`` when the queue is full: a job runs for seconds to minutes, so a
+#: client asking again every half minute finds room soon without hammering the queue.
+QUEUE_FULL_RETRY_S = 30
 
 
 def _time(t: Any) -> str | None:
@@ -91,10 +94,10 @@ def jobs_router(settings: Settings) -> APIRouter:
         description="Answers 202 Accepted with `Location`; the job runs in a worker process. "
         "A retried POST with the same `Idempotency-Key` and spec answers the same job; the "
         "same key with another spec is a 422. Refused (422, naming the limit) when "
-        "population × generations × genes is over the work limit, an `initial[i]` id is "
-        "unknown or does not fit the layout, or "
+        "population × generations × genes is over the work limit, or an `initial` id is "
+        "unknown or does not fit the layout; 429 with `Retry-After` while "
         f"{max_active} jobs (CELTIC_MAX_JOBS + CELTIC_MAX_QUEUED_JOBS) are queued or running.",
-        responses=problems(400, 413, 415, 422),
+        responses=problems(400, 413, 415, 422, 429),
     )
     async def create(
         request: Request, spec: JobSpec, store: StoreDep, jobs: Jobs,
@@ -115,11 +118,14 @@ def jobs_router(settings: Settings) -> APIRouter:
                                       where="header")],
             ) from None
         except TooManyJobs as exc:
+            # Nothing is wrong with the spec: the server is full for now (429, not 422).
             raise ProblemException(
-                422, f"too many jobs: {exc.limit} are already queued or running",
+                429, f"too many jobs: {exc.limit} are already queued or running",
                 slug="too-many-jobs",
-                errors=[{"field": "CELTIC_MAX_JOBS", "limit": exc.limit,
-                         "message": "queued and running jobs (+ CELTIC_MAX_QUEUED_JOBS)"}],
+                errors=[field_problem(
+                    "CELTIC_MAX_JOBS", "queued and running jobs (+ CELTIC_MAX_QUEUED_JOBS)",
+                    limit=exc.limit, where="settings")],
+                headers={"Retry-After": str(QUEUE_FULL_RETRY_S)},
             ) from None
         wake(request)
         return JSONResponse(job_public(job), status_code=202,

@@ -46,9 +46,14 @@ _DESCRIPTIONS = {
     415: "Unsupported Media Type: the body must be application/json",
     422: "Unprocessable Content: a field is invalid; the problem names it and its limit",
     428: "Precondition Required: send If-Match with the ETag you last read",
+    429: "Too Many Requests: the server is full for now; ask again after Retry-After seconds",
     503: "Service Unavailable: every render slot is busy",
     504: "Gateway Timeout: the render ran past its time limit",
 }
+
+
+#: Answers that tell the client when to ask again.
+_RETRY_AFTER = {429, 503}
 
 
 def problems(*codes: int) -> dict[int | str, dict[str, Any]]:
@@ -58,6 +63,10 @@ def problems(*codes: int) -> dict[int | str, dict[str, Any]]:
         entry: dict[str, Any] = {"description": _DESCRIPTIONS[code]}
         if code != 304:
             entry["model"] = Problem
+        if code in _RETRY_AFTER:
+            entry["headers"] = {"Retry-After": {
+                "description": "seconds to wait before asking again",
+                "schema": {"type": "integer", "minimum": 0}}}
         out[code] = entry
     return out
 

@@ -73,12 +73,16 @@ def test_cancel_a_job_waiting_for_a_choice(c: httpx.Client) -> None:
     assert r.json()["result"]["population"]
 
 
-def test_too_many_queued_jobs_is_a_422_naming_the_limit(c: httpx.Client) -> None:
+def test_too_many_queued_jobs_is_a_429_naming_the_limit(c: httpx.Client) -> None:
     long = {**SMALL, "generations": 400, "population": 20, "seed": 13}
     first = post_job(c, long)
     second = post_job(c, {**long, "seed": 14})  # queued behind the first
-    p = problem(c.post("/v1/jobs", json={**long, "seed": 15}), 422)
+    refused = c.post("/v1/jobs", json={**long, "seed": 15})
+    p = problem(refused, 429)
+    assert p["type"] == "/problems/too-many-jobs"
+    assert int(refused.headers["retry-after"]) > 0
     assert p["errors"][0]["field"] == "CELTIC_MAX_JOBS" and p["errors"][0]["limit"] == 2
+    assert p["errors"][0]["in"] == "settings"
     assert c.get(f"/v1/jobs/{second['id']}").json()["status"] == "queued"
     assert c.post(f"/v1/jobs/{second['id']}/cancel").json()["status"] == "cancelled"
     c.post(f"/v1/jobs/{first['id']}/cancel")
