@@ -20,6 +20,7 @@ __all__ = [
     "Choice",
     "GalleryItem",
     "GalleryPage",
+    "JobEvent",
     "JobProgress",
     "JobPublic",
     "JobResult",
@@ -59,6 +60,25 @@ class LogEntry(BaseModel):
     std: float
     worst: float
     terms: dict[str, TermStats]
+
+
+class JobEvent(BaseModel):
+    """The data of one server-sent event of ``GET /v1/jobs/{id}/events`` (JSON).
+
+    A ``generation`` event carries that generation's logbook entry; the
+    ``awaiting_choice`` and ``end`` events only the job's state.
+    """
+
+    generation: int | None = None
+    evaluations: int | None = None
+    best: float | None = None
+    mean: float | None = None
+    std: float | None = None
+    worst: float | None = None
+    terms: dict[str, TermStats] | None = None
+    status: JobStatus
+    awaiting_choice: bool
+    error: str | None
 
 
 class JobProgress(BaseModel):

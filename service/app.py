@@ -16,7 +16,6 @@ from typing import Any
 
 import anyio.to_thread
 from fastapi import FastAPI
-from fastapi.openapi.utils import get_openapi
 
 from schemas.api import MAX_NAME_LENGTH, MAX_TAG_LENGTH, MAX_TAGS, Health
 from schemas.grid import MAX_GRID_SIZE
@@ -29,7 +28,8 @@ from service.job_store import JobStore
 from service.jobs_api import jobs_router
 from service.kinds import KINDS
 from service.methods import AllowedMethods
-from service.problems import PROBLEM_JSON, BodyLimit, install_handlers
+from service.openapi import problem_openapi
+from service.problems import BodyLimit, install_handlers
 from service.rendering import make_cache, make_renderer
 from service.resources import problems, render_router, resource_router
 from service.settings import MIN_RENDER_PX, Settings, get_settings
@@ -51,30 +51,6 @@ refused (422). PNG sizes {min_px}–{max_px} pixels. A render has {timeout:g} s
 the field and the limit. **Concurrency:** documents carry an ETag; `PUT` and
 `PATCH` need `If-Match` (428 without it, 412 when it is stale).
 """
-
-
-def _problem_openapi(app: FastAPI) -> dict[str, Any]:
-    """The OpenAPI document with every error answer as ``application/problem+json``."""
-    if app.openapi_schema:
-        return app.openapi_schema
-    schema = get_openapi(title=app.title, version=app.version, description=app.description,
-                         routes=app.routes)
-    ref = {"$ref": "#/components/schemas/Problem"}
-    for path in schema.get("paths", {}).values():
-        for op in path.values():
-            responses = op.get("responses", {})
-            if "422" in responses:  # FastAPI's own validation answer is ours, a problem
-                responses["422"]["content"] = {}
-            for code, resp in responses.items():
-                if code.isdigit() and int(code) >= 400:
-                    resp["content"] = {PROBLEM_JSON: {"schema": ref}}
-                elif code == "304":
-                    resp.pop("content", None)
-    components = schema.get("components", {}).get("schemas", {})
-    for unused in ("HTTPValidationError", "ValidationError"):
-        components.pop(unused, None)
-    app.openapi_schema = schema
-    return schema
 
 
 async def _maybe_await(method: Any) -> None:
@@ -142,5 +118,5 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(render_router(list(KINDS.values()), settings))
     app.include_router(jobs_router(settings))
     app.include_router(gallery_page_router())
-    app.openapi = lambda: _problem_openapi(app)  # type: ignore[method-assign]
+    app.openapi = lambda: problem_openapi(app)  # type: ignore[method-assign]
     return app

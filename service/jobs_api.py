@@ -21,7 +21,7 @@ from fastapi.sse import EventSourceResponse, ServerSentEvent
 
 from schemas.errors import json_pointer
 from schemas.evolution import JobSpec
-from schemas.jobs import Choice, GalleryPage, JobPublic, JobsPublic
+from schemas.jobs import Choice, GalleryPage, JobEvent, JobPublic, JobsPublic
 from service.gallery import MAX_GALLERY_PAGE, gallery_query
 from service.job_admission import admit
 from service.job_store import (
@@ -161,7 +161,10 @@ def jobs_router(settings: Settings) -> APIRouter:
     async def events(
         request: Request, id: UUID, job: Annotated[dict[str, Any], Depends(existing)],
         last_event_id: Annotated[str | None, Header(alias="Last-Event-ID")] = None,
-    ) -> AsyncIterator[ServerSentEvent]:
+    ) -> AsyncIterator[JobEvent]:
+        # The annotation is what FastAPI documents as each event's data. The events are
+        # yielded as ServerSentEvents (to set their id and type), whose data FastAPI
+        # sends as it is: JobEvent's fields.
         jobs = job_store(request)
         try:
             sent = int(last_event_id) if last_event_id is not None else -1

@@ -71,8 +71,17 @@ def problems(*codes: int) -> dict[int | str, dict[str, Any]]:
     return out
 
 
-def _image(media_type: str, what: str) -> dict[int | str, dict[str, Any]]:
-    return {200: {"description": what, "content": {media_type: {}}}}
+#: The OpenAPI schema of each picture format: PNG bytes, SVG text.
+IMAGE_SCHEMAS = {
+    "image/png": {"type": "string", "format": "binary"},
+    "image/svg+xml": {"type": "string", "description": "an SVG document"},
+}
+
+
+def _image(what: str, *media_types: str) -> dict[int | str, dict[str, Any]]:
+    """The OpenAPI ``200`` of an answer that is a picture in one of ``media_types``."""
+    return {200: {"description": what,
+                  "content": {m: {"schema": IMAGE_SCHEMAS[m]} for m in media_types}}}
 
 
 async def prepared(kind: Kind, genotype: BaseModel, store: Store) -> BaseModel:
@@ -344,7 +353,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     @router.get(
         "/{id}/render.svg", response_class=Response, summary=f"Render a {title} as SVG",
         description="ETag is the content hash; Cache-Control public, max-age=60.",
-        responses={**_image("image/svg+xml", "the SVG document"), **render_errors},
+        responses={**_image("the SVG document", "image/svg+xml"), **render_errors},
     )
     async def render_svg(request: Request, id: UUID, store: StoreDep) -> Response:
         return await render(request, store, id, "svg", None)
@@ -352,7 +361,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     @router.get(
         "/{id}/render.png", response_class=Response, summary=f"Render a {title} as PNG",
         description=f"`size` is the width in pixels, {MIN_RENDER_PX}–{max_px}.",
-        responses={**_image("image/png", "the PNG image"), **render_errors},
+        responses={**_image("the PNG image", "image/png"), **render_errors},
     )
     async def render_png(
         request: Request, id: UUID, store: StoreDep,
@@ -363,7 +372,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     @router.get(
         "/{id}/thumbnail.png", response_class=Response, summary=f"A {title}'s thumbnail",
         description=f"A PNG {settings.thumbnail_px} pixels wide, for galleries.",
-        responses={**_image("image/png", "the thumbnail"), **render_errors},
+        responses={**_image("the thumbnail", "image/png"), **render_errors},
     )
     async def thumbnail(request: Request, id: UUID, store: StoreDep) -> Response:
         return await render(request, store, id, "png", settings.thumbnail_px)
@@ -389,8 +398,7 @@ def render_router(kinds: list[Kind], settings: Settings) -> APIRouter:
         "The ETag is the content hash and the answer is cacheable forever. "
         f"Body at most {settings.max_body_bytes} bytes.",
         responses={
-            200: {"description": "the picture",
-                  "content": {"image/svg+xml": {}, "image/png": {}}},
+            **_image("the picture", "image/svg+xml", "image/png"),
             **problems(304, 400, 413, 415, 422, 503, 504),
         },
     )

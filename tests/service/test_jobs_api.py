@@ -12,6 +12,7 @@ import httpx
 import pytest
 
 from schemas.evolution import MAX_WORK
+from schemas.jobs import JobEvent
 from tests.service.conftest import Server, problem
 from tests.service.jobs_support import (
     ISSUE_SPEC,
@@ -91,6 +92,8 @@ def test_events_one_per_generation_resumable_with_last_event_id(
     assert [e[0] for e in gens] == ["0", "1", "2", "3", "4", "5"]
     assert gens[3][2]["best"] == issue_job["progress"]["logbook"][3]["best"]
     assert events[-1][1] == "end" and events[-1][2]["status"] == "succeeded"
+    for _, _, data in events:  # what the OpenAPI document says each event's data is
+        JobEvent.model_validate(data)
     later = _events(c, issue_job["id"], **{"Last-Event-ID": "3"})
     assert [e[0] for e in later if e[1] == "generation"] == ["4", "5"]
     assert c.get(f"/v1/jobs/{uuid.uuid4()}/events").status_code == 404

@@ -1,0 +1,78 @@
+"""The OpenAPI document as clients' generators read it: OpenAPI 3.1, problems as problems.
+
+:func:`problem_openapi` builds FastAPI's document once and corrects what FastAPI
+writes otherwise:
+
+* every error answer is ``application/problem+json`` with the ``Problem``
+  schema (FastAPI's own ``HTTPValidationError`` is dropped: our 422 is a
+  problem), and a ``304`` has no content;
+* a streamed answer (server-sent events) has a ``schema`` — a string, its
+  events' data named in the description and kept under ``components`` —
+  instead of ``itemSchema``, an OpenAPI 3.2 keyword a 3.1 document may not use;
+* an operation that reads its body raw (``POST /v1/forms/import-svg``) declares
+  it: FastAPI sees no body parameter there.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import FastAPI
+from fastapi.openapi.utils import get_openapi
+
+from service.imports import SVG_MEDIA_TYPES
+from service.problems import PROBLEM_JSON
+
+__all__ = ["RAW_BODIES", "problem_openapi"]
+
+#: Operations that read their body themselves: (path, method) → (media types, what it is).
+RAW_BODIES: dict[tuple[str, str], tuple[tuple[str, ...], str]] = {
+    ("/v1/forms/import-svg", "post"): (SVG_MEDIA_TYPES, "the SVG line art, as a document"),
+}
+
+_PROBLEM = {"$ref": "#/components/schemas/Problem"}
+
+
+def problem_openapi(app: FastAPI) -> dict[str, Any]:
+    """The app's OpenAPI document (built once, then cached on the app)."""
+    if app.openapi_schema:
+        return app.openapi_schema
+    schema = get_openapi(title=app.title, version=app.version, description=app.description,
+                         routes=app.routes)
+    for path, operations in schema.get("paths", {}).items():
+        for method, op in operations.items():
+            _problems_as_problems(op.get("responses", {}))
+            for response in op.get("responses", {}).values():
+                for media in response.get("content", {}).values():
+                    _without_item_schema(media)
+            if (path, method) in RAW_BODIES:
+                media_types, what = RAW_BODIES[path, method]
+                op["requestBody"] = {"required": True, "description": what, "content": {
+                    m: {"schema": {"type": "string"}} for m in media_types}}
+    components = schema.get("components", {}).get("schemas", {})
+    for unused in ("HTTPValidationError", "ValidationError"):
+        components.pop(unused, None)
+    app.openapi_schema = schema
+    return schema
+
+
+def _problems_as_problems(responses: dict[str, Any]) -> None:
+    for code, response in responses.items():
+        if code.isdigit() and int(code) >= 400:
+            response["content"] = {PROBLEM_JSON: {"schema": _PROBLEM}}
+        elif code == "304":
+            response.pop("content", None)
+
+
+def _without_item_schema(media: dict[str, Any]) -> None:
+    """A 3.1 ``schema`` for a stream FastAPI described with 3.2's ``itemSchema``."""
+    item = media.pop("itemSchema", None)
+    if item is None:
+        return
+    described = "A stream of server-sent events (lines `id:`, `event:`, `data:`)."
+    data = item.get("properties", {}).get("data", {})
+    ref = data.get("contentSchema", {}).get("$ref")
+    if ref:
+        described += f" Each event's `data` is one JSON document, a {ref.rsplit('/', 1)[-1]} " \
+                     f"(`{ref}`)."
+    media.setdefault("schema", {"type": "string", "description": described})
