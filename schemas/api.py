@@ -27,6 +27,7 @@ from schemas.design import DesignGenotype
 from schemas.form import FormGenotype
 from schemas.guide import GuideCurveGenotype
 from schemas.jobs import Lineage
+from schemas.page import Page
 from schemas.sleeve import SleeveGenotype
 
 __all__ = [
@@ -152,12 +153,8 @@ class ResourcePublic(ResourceCreate[G], Generic[G]):
     lineage: Lineage | None = Field(default=None, description="parents, operator, scores")
 
 
-class ResourcePage(BaseModel, Generic[P]):
-    """One page of a listing, newest first."""
-
-    data: list[P]
-    count: int = Field(ge=0, description="how many documents match the filter in all")
-    next: str | None = Field(description="cursor of the next page, null on the last")
+class ResourcePage(Page[P], Generic[P]):
+    """One page of a listing of documents, newest first."""
 
 
 class FieldProblem(BaseModel):

@@ -15,6 +15,7 @@ from uuid import UUID
 from pydantic import BaseModel, ConfigDict, Field
 
 from schemas.evolution import MAX_POPULATION, JobSpec
+from schemas.page import Page
 
 __all__ = [
     "Choice",
@@ -123,11 +124,8 @@ class JobPublic(BaseModel):
     finished_at: datetime | None
 
 
-class JobsPublic(BaseModel):
+class JobsPublic(Page[JobPublic]):
     """A page of jobs, newest first."""
-
-    data: list[JobPublic]
-    next: str | None
 
 
 class Choice(BaseModel):
@@ -159,8 +157,5 @@ class GalleryItem(BaseModel):
     created_at: datetime
 
 
-class GalleryPage(BaseModel):
+class GalleryPage(Page[GalleryItem]):
     """One page of the gallery."""
-
-    data: list[GalleryItem]
-    next: str | None = Field(description="cursor of the next page, null on the last")

@@ -54,10 +54,11 @@ def gallery_query(store: Store, *, kind: str | None = None,
                   job: str | None = None, generation: int | None = None,
                   current: bool = False, sort: Sort = "fitness", limit: int = 24,
                   cursor: str | None = None) -> dict[str, Any]:
-    """``{"data": [gallery items], "next": cursor or None}``.
+    """``{"data": [gallery items], "count": all that match, "next": cursor or None}``.
 
     ``current`` (with ``job``) keeps only the job's current population — what a
-    designer may pick parents from.
+    designer may pick parents from. ``count`` counts every genotype the filters
+    match, not only this page's (as a listing of documents does).
 
     Raises :class:`~service.store.InvalidCursor` for a cursor of another sort or
     not ours (the API answers 422 naming ``cursor``).
@@ -77,15 +78,17 @@ def gallery_query(store: Store, *, kind: str | None = None,
     else:
         key = GenotypeRow.created_at
         order = [key.desc(), GenotypeRow.id.desc()]
+    after_cursor = []
     if cursor is not None:
         value, after = _decode(cursor, sort)
-        where.append(or_(key < value, and_(key == value, GenotypeRow.id < after)))
+        after_cursor.append(or_(key < value, and_(key == value, GenotypeRow.id < after)))
     with store.db.read() as s:
         if current and job is not None:  # none for an unknown job or one not started
             row = s.get(JobRow, str(job))
             ids = population_ids(row.checkpoint, row.key_ids) if row is not None else None
             where.append(GenotypeRow.id.in_(ids or []))
-        rows = s.scalars(select(GenotypeRow).where(*where).order_by(*order)
+        count = s.scalar(select(func.count()).select_from(GenotypeRow).where(*where)) or 0
+        rows = s.scalars(select(GenotypeRow).where(*where, *after_cursor).order_by(*order)
                          .limit(limit + 1)).all()
     page = rows[:limit]
     nxt = None
@@ -94,4 +97,4 @@ def gallery_query(store: Store, *, kind: str | None = None,
         value = ((NO_FITNESS if last.fitness is None else last.fitness) if sort == "fitness"
                  else last.created_at.isoformat())
         nxt = pack_cursor(sort, value, last.id)
-    return {"data": [gallery_item(r) for r in page], "next": nxt}
+    return {"data": [gallery_item(r) for r in page], "count": count, "next": nxt}

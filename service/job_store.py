@@ -185,19 +185,20 @@ class JobStore:
             return row._asdict()
 
     def list(self, *, limit: int, cursor: str | None = None
-             ) -> tuple[list[dict[str, Any]], str | None]:
-        """One page of jobs, newest first, and the next cursor."""
+             ) -> tuple[list[dict[str, Any]], int, str | None]:
+        """One page of jobs, newest first: ``(jobs, count of all jobs, next cursor)``."""
         q = select(JobRow)
         if cursor is not None:
             at, after = decode_cursor(cursor)
             q = q.where((JobRow.created_at < at)
                         | ((JobRow.created_at == at) & (JobRow.id < after)))
         with self.db.read() as s:
+            count = s.scalar(select(func.count()).select_from(JobRow)) or 0
             rows = s.scalars(q.order_by(JobRow.created_at.desc(), JobRow.id.desc())
                              .limit(limit + 1)).all()
             jobs = [_as_dict(r) for r in rows[:limit]]
         nxt = encode_cursor(jobs[-1]["created_at"], jobs[-1]["id"]) if len(rows) > limit else None
-        return jobs, nxt
+        return jobs, count, nxt
 
     def cancel(self, id_: str) -> dict[str, Any]:
         """Ask a job to stop. A queued or waiting job ends at once; a running one

@@ -139,8 +139,9 @@ def jobs_router(settings: Settings) -> APIRouter:
         limit: Annotated[int, Query(ge=1, le=MAX_GALLERY_PAGE)] = 20,
         cursor: Annotated[str | None, Query(max_length=512)] = None,
     ) -> JSONResponse:
-        page, nxt = await run_in_threadpool(jobs.list, limit=limit, cursor=cursor)
-        return JSONResponse({"data": [job_public(j) for j in page], "next": nxt})
+        page, count, nxt = await run_in_threadpool(jobs.list, limit=limit, cursor=cursor)
+        return JSONResponse({"data": [job_public(j) for j in page], "count": count,
+                             "next": nxt})
 
     @router.get("/jobs/{id}", response_model=JobPublic, summary="A job: status, progress, result",
                 responses=problems(404, 422))

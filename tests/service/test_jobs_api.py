@@ -65,6 +65,10 @@ def test_progress_reports_every_generation(c: httpx.Client, issue_job: dict[str,
     assert issue_job["finished_at"] >= issue_job["started_at"] >= issue_job["created_at"]
     listed = c.get("/v1/jobs", params={"limit": 100}).json()
     assert issue_job["id"] in [j["id"] for j in listed["data"]]
+    assert set(listed) == {"data", "count", "next"}  # the shape of every page
+    assert listed["count"] == len(listed["data"]) >= 1
+    one = c.get("/v1/jobs", params={"limit": 1}).json()
+    assert len(one["data"]) == 1 and one["count"] == listed["count"]
 
 
 def _events(c: httpx.Client, job_id: str, **headers: str) -> list[tuple[str | None, str, Any]]:

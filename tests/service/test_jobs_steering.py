@@ -92,18 +92,22 @@ def test_too_many_queued_jobs_is_a_429_naming_the_limit(c: httpx.Client) -> None
 def test_gallery_pages_by_fitness_and_time_with_filters(c: httpx.Client) -> None:
     job = wait_for(c, post_job(c, {**SMALL, "seed": 21})["id"], finished)
     everyone: list[dict[str, Any]] = []
+    counts = []
     cursor = None
     while True:
         params: dict[str, Any] = {"job": job["id"], "limit": 4}
         if cursor:
             params["cursor"] = cursor
         page = c.get("/v1/gallery", params=params).json()
+        assert set(page) == {"data", "count", "next"}  # the shape of every page
         assert len(page["data"]) <= 4
         everyone += page["data"]
+        counts.append(page["count"])
         cursor = page["next"]
         if cursor is None:
             break
     ids = [g["id"] for g in everyone]
+    assert counts == [len(ids)] * len(counts)  # all that match, on every page
     assert len(ids) == len(set(ids)) > 6
     fits = [(g["fitness"], g["id"]) for g in everyone]
     assert fits == sorted(fits, reverse=True)
@@ -116,6 +120,9 @@ def test_gallery_pages_by_fitness_and_time_with_filters(c: httpx.Client) -> None
     assert set(first) == {"id", "kind", "name", "fitness", "scores", "generation", "job",
                           "parents", "operator", "thumbnail_url", "thumbnail_2x_url",
                           "render_url", "created_at"}
+    gen0_page = c.get("/v1/gallery", params={"job": job["id"], "generation": 0, "limit": 2}
+                      ).json()
+    assert gen0_page["count"] == 6 and len(gen0_page["data"]) == 2
     gen0 = c.get("/v1/gallery", params={"job": job["id"], "generation": 0, "limit": 100}
                  ).json()["data"]
     assert len(gen0) == 6 and {g["generation"] for g in gen0} == {0}
@@ -125,7 +132,7 @@ def test_gallery_pages_by_fitness_and_time_with_filters(c: httpx.Client) -> None
     stamps = [(g["created_at"], g["id"]) for g in by_time]
     assert stamps == sorted(stamps, reverse=True)
     assert c.get("/v1/gallery", params={"kind": "forms", "job": job["id"]}).json() == {
-        "data": [], "next": None}
+        "data": [], "count": 0, "next": None}
     # A cursor of one sort is refused by the other; nonsense and bad sorts are 422s.
     fit_cursor = c.get("/v1/gallery", params={"job": job["id"], "limit": 1}).json()["next"]
     p = problem(c.get("/v1/gallery", params={"sort": "created", "cursor": fit_cursor}), 422)
@@ -142,9 +149,11 @@ def test_the_gallery_shows_a_jobs_current_population(c: httpx.Client) -> None:
     r = c.post(f"/v1/jobs/{job['id']}/choice", json={"parents": population[:2]})
     assert r.status_code == 202, r.text
     after = wait_for(c, job["id"], lambda j: j["awaiting_choice"] or finished(j))
-    current = c.get("/v1/gallery", params={"job": job["id"], "current": "true",
-                                           "limit": 100}).json()["data"]
+    page = c.get("/v1/gallery", params={"job": job["id"], "current": "true", "limit": 100}
+                 ).json()
+    current = page["data"]
     assert sorted(i["id"] for i in current) == sorted(after["population"])
+    assert page["count"] == len(current)
     everyone = c.get("/v1/gallery", params={"job": job["id"], "limit": 100}).json()["data"]
     assert len(everyone) > len(current)
     c.post(f"/v1/jobs/{job['id']}/cancel")
