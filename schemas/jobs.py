@@ -148,7 +148,7 @@ class GalleryItem(BaseModel):
     fitness: float | None
     scores: dict[str, float]
     generation: int | None
-    job: UUID | None
+    job_id: UUID | None = Field(description="the evolution job that bred it, as on its document")
     parents: list[UUID]
     operator: str | None
     thumbnail_url: str

@@ -44,7 +44,7 @@ def gallery_item(row: GenotypeRow) -> dict[str, Any]:
     base = f"/v1/{row.kind}/{row.id}"
     return {"id": row.id, "kind": row.kind, "name": row.name, "fitness": row.fitness,
             "scores": lineage.get("scores", {}), "generation": row.generation,
-            "job": row.job_id, "parents": lineage.get("parents", []),
+            "job_id": row.job_id, "parents": lineage.get("parents", []),
             "operator": lineage.get("operator"), "thumbnail_url": f"{base}/thumbnail.png",
             "thumbnail_2x_url": f"{base}/render.png?size={HIGH_DENSITY_PX}",
             "render_url": f"{base}/render.svg", "created_at": aware(row.created_at).isoformat()}

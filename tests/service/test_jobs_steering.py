@@ -111,13 +111,15 @@ def test_gallery_pages_by_fitness_and_time_with_filters(c: httpx.Client) -> None
     assert len(ids) == len(set(ids)) > 6
     fits = [(g["fitness"], g["id"]) for g in everyone]
     assert fits == sorted(fits, reverse=True)
-    assert {g["job"] for g in everyone} == {job["id"]}
+    assert {g["job_id"] for g in everyone} == {job["id"]}
+    # The gallery names the job as the genotype's own document does.
+    assert c.get(f"/v1/designs/{everyone[0]['id']}").json()["job_id"] == job["id"]
     assert set(job["result"]["population"]) <= set(ids)
     first = everyone[0]
     assert first["thumbnail_url"] == f"/v1/designs/{first['id']}/thumbnail.png"
     assert first["render_url"] == f"/v1/designs/{first['id']}/render.svg"
     assert c.get(first["thumbnail_url"]).headers["content-type"] == "image/png"
-    assert set(first) == {"id", "kind", "name", "fitness", "scores", "generation", "job",
+    assert set(first) == {"id", "kind", "name", "fitness", "scores", "generation", "job_id",
                           "parents", "operator", "thumbnail_url", "thumbnail_2x_url",
                           "render_url", "created_at"}
     gen0_page = c.get("/v1/gallery", params={"job": job["id"], "generation": 0, "limit": 2}
@@ -166,7 +168,7 @@ def test_hand_made_genotypes_are_in_the_gallery_after_evolved_ones(c: httpx.Clie
     hand = made.json()["id"]
     newest = c.get("/v1/gallery", params={"sort": "created", "kind": "designs",
                                           "limit": 1}).json()["data"][0]
-    assert newest["id"] == hand and newest["fitness"] is None and newest["job"] is None
+    assert newest["id"] == hand and newest["fitness"] is None and newest["job_id"] is None
     seen, cursor = [], None
     while True:
         page = c.get("/v1/gallery", params={"kind": "designs", "limit": 7,
