@@ -121,13 +121,7 @@ def solve_passes(
 
     odd_closed = np.flatnonzero(closed & (counts % 2 == 1))
     if odd_closed.size:
-        bad = np.unique(inter[np.isin(pass_curve, odd_closed)])
-        raise CrossingConflict(
-            f"closed curve(s) {odd_closed.tolist()} meet an odd number of intersections, "
-            "so their states cannot alternate",
-            intersections=bad.tolist(),
-            curves=odd_closed.tolist(),
-        )
+        raise _odd_closed_conflict(odd_closed, pass_curve, inter)
 
     if pairs is None:
         order = np.argsort(inter, kind="stable")
@@ -158,6 +152,37 @@ def solve_passes(
             curves=involved,
         )
     return CrossingSolution(pass_curve, inter, above, start, counts)
+
+
+def _odd_closed_conflict(odd_closed: np.ndarray, pass_curve: np.ndarray,
+                         inter: np.ndarray) -> CrossingConflict:
+    """The conflict of closed curves that meet an odd number of passes, with its cause.
+
+    A closed curve's self-crossings give it two passes each, and two closed curves
+    cross an even number of times: an odd count comes from a curve (an open one,
+    ending inside it) that crosses it an odd number of times. Those curves, and
+    their crossings with it, are the conflict — not the closed curve alone.
+    """
+    odd = set(odd_closed.tolist())
+    passes: dict[int, list[int]] = {}
+    for c, x in zip(pass_curve.tolist(), inter.tolist(), strict=True):
+        passes.setdefault(x, []).append(c)
+    between: dict[tuple[int, int], list[int]] = {}  # (closed curve, other curve) → ids
+    for x, (a, b) in passes.items():
+        for c, other in ((a, b), (b, a)):
+            if c in odd and other != c:
+                between.setdefault((c, other), []).append(x)
+    odd_pairs = {pair: ids for pair, ids in between.items() if len(ids) % 2}
+    crossing = sorted({other for _, other in odd_pairs} - odd)
+    ids = sorted({x for found in odd_pairs.values() for x in found}) or sorted(
+        {x for x, cs in passes.items() if odd & set(cs)})
+    by = f" (crossed an odd number of times by curve(s) {crossing})" if crossing else ""
+    return CrossingConflict(
+        f"closed curve(s) {sorted(odd)} meet an odd number of intersections{by}, "
+        "so their states cannot alternate",
+        intersections=ids,
+        curves=sorted(odd | set(crossing)),
+    )
 
 
 def _odd_cycle(

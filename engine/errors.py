@@ -7,7 +7,7 @@ family to problem-details responses in one place and the CLI to one-line message
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 __all__ = [
     "CelticError",
@@ -49,19 +49,30 @@ class CompositionConflict(CrossingConflict):
     """A :class:`CrossingConflict` among the elements of a composition (the tangle case).
 
     Attributes:
-        elements: indices (into the composition's ``elements``) of every element
-            involved: those on the contradictory cycle and those whose crossings
-            between the cycle's intersections make its parity odd.
+        elements: indices (into the composition's ``elements``) of the elements that
+            cause the conflict: those that have no alternating solution on their
+            own (``alone``) — the elements beside them are innocent — and those of a
+            conflict the others still have together: every element of the
+            contradictory cycle, and those whose crossings between the cycle's
+            intersections make its parity odd.
+        alone: the elements of ``elements`` that conflict on their own, with their own
+            strands only.
         intersections: ids of the intersections on the cycle.
         between: ids of the intersections met between them along the cycle's curves.
         points: (x, y) of each intersection in ``intersections``.
+        sites: per element of ``elements``, the (x, y) of the intersections of
+            ``intersections`` and ``between`` on its strands.
         curves: ids of the curves on the cycle (the composition's strands).
     """
 
     def __init__(self, message: str, intersections: Sequence[int], curves: Sequence[int],
                  elements: Sequence[int], between: Sequence[int] = (),
-                 points: Sequence[tuple[float, float]] = ()):
+                 points: Sequence[tuple[float, float]] = (), *, alone: Sequence[int] = (),
+                 sites: Mapping[int, Sequence[tuple[float, float]]] | None = None):
         super().__init__(message, intersections, curves)
         self.elements = tuple(int(e) for e in elements)
+        self.alone = tuple(int(e) for e in alone)
         self.between = tuple(int(i) for i in between)
         self.points = tuple((float(x), float(y)) for x, y in points)
+        self.sites = {int(e): tuple((float(x), float(y)) for x, y in at)
+                      for e, at in (sites or {}).items()}

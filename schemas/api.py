@@ -173,6 +173,11 @@ class FieldProblem(BaseModel):
     )
     message: str
     limit: int | float | str | None = None
+    element: int | None = Field(
+        default=None, ge=0, description="a composition's conflict: the element's index")
+    sites: list[tuple[float, float]] | None = Field(
+        default=None, description="a composition's conflict: the (x, y) of the element's "
+        "crossings that cannot alternate")
 
 
 class Problem(BaseModel):

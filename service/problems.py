@@ -192,6 +192,24 @@ def _invalid(errors: list[dict[str, Any]]) -> Response:
     return problem_response(422, problem_detail(errors), slug="validation", errors=errors)
 
 
+def _conflict_problems(exc: CompositionConflict) -> list[dict[str, Any]]:
+    """One entry per element that causes a composition's conflict: where it is, and the
+    crossings (``sites``, canvas coordinates) that cannot alternate."""
+    out = []
+    for e in exc.elements:
+        if e in exc.alone:
+            message = "no alternating solution on its own: its strands cross each other"
+        else:
+            others = [o for o in exc.elements if o != e and o not in exc.alone]
+            message = (f"no alternating solution together with elements {others}" if others
+                       else "no alternating solution")
+        entry = field_problem(json_pointer(["genotype", "elements", e]), message)
+        entry["element"] = e
+        entry["sites"] = [[round(x, 6), round(y, 6)] for x, y in exc.sites.get(e, ())]
+        out.append(entry)
+    return out
+
+
 def install_handlers(app: FastAPI) -> None:
     """Register the one mapping of exceptions to problem responses."""
 
@@ -262,9 +280,7 @@ def install_handlers(app: FastAPI) -> None:
             errors = validation_problems(exc.errors, ("genotype",))
             detail = problem_detail(errors)  # not pydantic's multi-line summary
         if isinstance(exc, CompositionConflict):
-            errors = [{"field": f"/genotype/elements/{e}",
-                       "message": f"in conflict at intersections {list(exc.intersections)}"}
-                      for e in exc.elements]
+            errors = _conflict_problems(exc)
         elif isinstance(exc, CrossingConflict):
             errors = [{"field": "/genotype", "message":
                        f"intersections {list(exc.intersections)} on curves {list(exc.curves)}"}]

@@ -97,7 +97,7 @@ def build_composition(genotype: Mapping[str, Any] | CompositionGenotype) -> Comp
     try:
         solution, overrides = solve_with_depth(curves, found, inputs, flip=genotype.flip)
     except CrossingConflict as exc:
-        raise _conflict(exc, strands, found, inputs) from None
+        raise _conflict(exc, strands, curves, found, inputs, genotype.flip) from None
     knot = Interlace(tuple(curves), found, solution, tuple(inputs.crossing_s), overrides)
     return Composition(genotype, strands, knot)
 
@@ -122,13 +122,22 @@ def _crossings(curves: Sequence[SampledCurve], tol: float = 1e-6) -> Intersectio
                          found.angle[keep], found.sign[keep])
 
 
-def _conflict(exc: CrossingConflict, strands: Sequence[Strand], found: Intersections,
-              inputs: SolverInput) -> CompositionConflict:
-    """The solver's conflict restated in terms of the composition's elements.
+@dataclass(frozen=True)
+class _Conflict:
+    """A contradiction found among some of the strands, in the whole's ids."""
 
-    Along each curve of the contradictory cycle, the passes met between the
-    cycle's intersections fix the cycle's parity: their intersections (and the
-    elements they belong to) are part of the conflict too.
+    cycle: frozenset[int]  # intersections on the contradictory cycle
+    between: frozenset[int]  # intersections between them along the cycle's curves
+    curves: frozenset[int]  # the curves on the cycle
+    closed_odd: bool  # a closed curve meets an odd number of passes
+
+
+def _restated(exc: CrossingConflict, inputs: SolverInput, ids: np.ndarray,
+              curves: np.ndarray) -> _Conflict:
+    """A sub-problem's conflict with its intersection and curve ids mapped to the whole's.
+
+    Along each curve of the contradictory cycle, the passes met between the cycle's
+    intersections fix the cycle's parity: their intersections are part of it too.
     """
     cycle = set(exc.intersections)
     between: set[int] = set()
@@ -137,11 +146,70 @@ def _conflict(exc: CrossingConflict, strands: Sequence[Strand], found: Intersect
         at = [k for k, x in enumerate(seq) if x in cycle]
         if len(at) >= 2:
             between.update(x for x in seq[min(at) + 1: max(at)] if x not in cycle)
-    between_l = sorted(between)
-    elem = sorted({strands[c].element for c in exc.curves}
-                  | {strands[int(c)].element for i in between_l for c in found.curve[i]})
-    points = [tuple(float(v) for v in found.point[i]) for i in sorted(cycle)] \
-        if len(found) else []
+    return _Conflict(frozenset(int(ids[i]) for i in cycle),
+                     frozenset(int(ids[i]) for i in between),
+                     frozenset(int(curves[c]) for c in exc.curves),
+                     str(exc).startswith("closed curve"))
+
+
+def _conflict_among(keep: np.ndarray, curves: Sequence[SampledCurve], found: Intersections,
+                    flip: bool) -> _Conflict | None:
+    """The conflict of the strands ``keep`` (sorted ids) with the crossings among them
+    only, solved as the whole is; None when they solve."""
+    rows = np.flatnonzero(np.isin(found.curve, keep).all(axis=1)) if len(found) else keep[:0]
+    if not rows.size:
+        return None
+    # Curve ids renumbered 0.. in order, so each intersection keeps curve[0] ≤ curve[1].
+    sub = Intersections(np.searchsorted(keep, found.curve[rows]), found.s[rows],
+                        found.point[rows], found.angle[rows], found.sign[rows])
+    sub_curves = [curves[int(c)] for c in keep]
+    inputs = solver_input(sub, sub_curves)
+    try:
+        solve_with_depth(sub_curves, sub, inputs, flip=flip)
+    except CrossingConflict as exc:
+        return _restated(exc, inputs, rows, keep)
+    return None
+
+
+def _conflict(exc: CrossingConflict, strands: Sequence[Strand], curves: Sequence[SampledCurve],
+              found: Intersections, inputs: SolverInput, flip: bool) -> CompositionConflict:
+    """The solver's conflict restated in terms of the composition's elements, its causes.
+
+    The cause is looked for first in each element alone: an element whose own
+    strands have no alternating solution (an open guide tangled on itself) causes
+    the conflict wherever the solver met the contradiction — the odd cycle it
+    finds may run through an innocent design the tangle crosses — and the
+    elements beside it are innocent, unless the others still conflict without it:
+    then the elements of that conflict are named too. When every element solves
+    on its own, the conflict is the combination's: every element on the solver's
+    cycle, and those whose crossings between the cycle's intersections make its
+    parity odd.
+    """
+    element_of = np.array([s.element for s in strands], dtype=np.int64)
+    alone: dict[int, _Conflict] = {}
+    for element in np.unique(element_of).tolist():
+        found_alone = _conflict_among(np.flatnonzero(element_of == element), curves, found,
+                                      flip)
+        if found_alone is not None:
+            alone[element] = found_alone
+    if alone:
+        rest = _conflict_among(np.flatnonzero(~np.isin(element_of, list(alone))), curves,
+                               found, flip)
+    else:
+        rest = _restated(exc, inputs, found.ids, np.arange(len(curves)))
+    parts = [*alone.values(), *([rest] if rest is not None else [])]
+    cycle = set().union(*(p.cycle for p in parts))
+    between = set().union(*(p.between for p in parts)) - cycle
+    on_cycle = set().union(*(p.curves for p in parts))
+
+    def elements_at(i: int) -> set[int]:
+        return {strands[int(c)].element for c in found.curve[i]}
+
+    together = sorted({strands[c].element for c in rest.curves}.union(
+        *(elements_at(i) for i in rest.cycle | rest.between))) if rest is not None else []
+    elements = sorted(set(alone) | set(together))
+    sites = {e: [_point(found, i) for i in sorted(cycle | between) if e in elements_at(i)]
+             for e in elements}
 
     def describe(ids: Sequence[int]) -> str:
         parts = []
@@ -151,12 +219,28 @@ def _conflict(exc: CrossingConflict, strands: Sequence[Strand], found: Intersect
             parts.append(f"{i} (elements {a} and {b} at ({x:.3g}, {y:.3g}))")
         return ", ".join(parts)
 
-    if str(exc).startswith("closed curve"):
-        why = "a closed strand meets an odd number of crossings, so its states cannot alternate,"
+    heads = []
+    if alone:
+        heads.append(f"element {min(alone)} has no alternating solution on its own"
+                     if len(alone) == 1 else
+                     f"elements {sorted(alone)} have no alternating solution, each on its own")
+    if together:
+        heads.append(f"no alternating solution for the crossings of elements {together}"
+                     + (" together" if alone else ""))
+    if any(p.closed_odd for p in parts):
+        why = ("a closed strand meets an odd number of crossings (another strand crosses it "
+               "an odd number of times), so its states cannot alternate,")
     else:
         why = "a needed reservation is already taken (an odd cycle of constraints)"
-    msg = (f"no alternating solution for the crossings of elements {elem}: {why} around "
-           f"intersections {describe(sorted(cycle))}")
+    cycle_l, between_l = sorted(cycle), sorted(between)
+    msg = f"{'; '.join(heads)}: {why} around intersections {describe(cycle_l)}"
     if between_l:
         msg += f", with intersections {describe(between_l)} between them"
-    return CompositionConflict(msg, sorted(cycle), exc.curves, elem, between_l, points)
+    return CompositionConflict(msg, cycle_l, sorted(on_cycle), elements, between_l,
+                               [_point(found, i) for i in cycle_l], alone=sorted(alone),
+                               sites=sites)
+
+
+def _point(found: Intersections, i: int) -> tuple[float, float]:
+    x, y = found.point[i]
+    return float(x), float(y)

@@ -21,3 +21,16 @@ def lattice(seed: int) -> dict:
 
 #: Three serpents on open lattice guides, crossing each other and themselves.
 TANGLE = {"elements": [snake(lattice(s)) for s in (4, 7, 13)]}
+
+#: An open polyline whose crossings with itself come in the order X Y X Y along it:
+#: between its two passes of X it meets Y once, so it has no alternating solution on
+#: its own — a tangle.
+SELF_TANGLE = [[0, 0], [4, 0], [4, 3], [1, 3], [1, -1], [3, -1], [3, 1.5]]
+#: A plain 2 × 2 knot (two cords in [0.24, 1.76]²): solvable on its own.
+PLAIN_DESIGN = {"type": "design", "design": {"grid": {"width": 2, "height": 2}}}
+
+
+def self_tangle(offset: tuple[float, float] = (0.0, 0.0)) -> dict:
+    """The tangle as a guide element moved by ``offset`` (at (1, 1) it crosses the knot)."""
+    return {"type": "guide", "offset": list(offset),
+            "guide": {"type": "polyline", "points": SELF_TANGLE, "smoothing": 0.0}}

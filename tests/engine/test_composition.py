@@ -19,9 +19,17 @@ from engine.composition import (
     strand_pieces,
 )
 from engine.composition.order import over_pieces, paint_order
+from engine.composition.strands import gather_strands
 from engine.errors import CelticError, CompositionConflict, CrossingConflict
+from engine.intersect import find_intersections
 from schemas.composition import MAX_ELEMENTS, CompositionGenotype
-from tests.engine.composition_support import SERPENT, TANGLE, snake
+from tests.engine.composition_support import (
+    PLAIN_DESIGN,
+    SERPENT,
+    TANGLE,
+    self_tangle,
+    snake,
+)
 
 
 def polyline(points, **kw) -> dict:
@@ -64,6 +72,41 @@ def test_impossible_tangle_names_the_elements():
     assert len(err.points) == 2 and np.allclose([y for _, y in err.points], 0.0, atol=1e-6)
     # Without C it solves.
     build_composition({"elements": [a, b]})
+
+
+def test_a_tangle_beside_a_plain_design_is_named_alone():
+    # The solver meets the contradiction on the design's cords (the tangle ends inside
+    # one, crossing it an odd number of times), but the design solves on its own and
+    # the tangle does not: the tangle is the cause, the design innocent.
+    comp = CompositionGenotype.model_validate({"elements": [PLAIN_DESIGN, self_tangle((1, 1))]})
+    strands = list(gather_strands(comp))
+    cc = find_intersections([s.curve for s in strands]).curve
+    elements = {tuple(sorted({strands[int(c)].element for c in pair})) for pair in cc}
+    assert (0, 1) in elements  # the tangle does cross the design
+    with pytest.raises(CompositionConflict) as info:
+        build_composition(comp)
+    err = info.value
+    assert err.elements == (1,) and err.alone == (1,)
+    assert "element 1 has no alternating solution on its own" in str(err)
+    assert set(err.sites) == {1} and len(err.sites[1]) >= 2  # X, and Y between its passes
+    assert all(strands[c].element == 1 for c in err.curves)
+    # On its own it is just as impossible; the design alone solves.
+    with pytest.raises(CompositionConflict):
+        build_composition({"elements": [self_tangle()]})
+    build_composition({"elements": [PLAIN_DESIGN]})
+
+
+def test_an_open_strand_ending_inside_a_cord_is_named_with_the_design():
+    # Neither conflicts on its own: the guide crosses each closed cord once (it ends
+    # inside), so the cords cannot alternate. Both elements are the cause together.
+    stroke = polyline([[-1, 0.9], [0.9, 0.9]])
+    with pytest.raises(CompositionConflict) as info:
+        build_composition({"elements": [PLAIN_DESIGN, stroke]})
+    err = info.value
+    assert err.elements == (0, 1) and err.alone == ()
+    assert "elements [0, 1]" in str(err) and "odd number" in str(err)
+    assert err.sites[0] == err.sites[1] and len(err.sites[0]) == 2
+    build_composition({"elements": [PLAIN_DESIGN, polyline([[-1, 0.9], [3, 0.9]])]})
 
 
 def test_knot_design_and_snake_solve_and_render():

@@ -81,6 +81,16 @@ def test_closed_curve_with_odd_passes_conflicts() -> None:
     assert info.value.curves == (0, 1)
 
 
+def test_an_open_curve_ending_inside_a_closed_one_is_part_of_its_conflict() -> None:
+    # Closed curve 0 crosses itself (5) and closed curve 1 twice (6, 7), evenly; open
+    # curve 2 crosses it once (8) and ends inside: that crossing makes 0's count odd.
+    with pytest.raises(CrossingConflict) as info:
+        solve_crossings([[5, 6, 5, 7, 8], [6, 7], [8]], [True, True, False])
+    assert info.value.curves == (0, 2)
+    assert info.value.intersections == (8,)
+    assert "curve(s) [2]" in str(info.value)
+
+
 def test_each_intersection_must_be_met_twice() -> None:
     with pytest.raises(ValueError, match="exactly two"):
         solve_crossings([[0, 1], [0]], [False, False])

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import httpx
 
-from tests.service.conftest import create
+from tests.engine.composition_support import PLAIN_DESIGN, self_tangle
+from tests.service.conftest import create, problem
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -49,10 +50,29 @@ def test_an_impossible_tangle_names_its_elements(client: httpx.Client) -> None:
     answer = client.post("/v1/compositions", json={"name": "tangle",
                                                    "genotype": {"elements": elements}})
     assert answer.status_code == 422, answer.text
-    problem = answer.json()
-    assert problem["type"].endswith("compositionconflict")
-    fields = {e["field"] for e in problem["errors"]}
+    body = answer.json()
+    assert body["type"].endswith("compositionconflict")
+    fields = {e["field"] for e in body["errors"]}
     assert fields == {"/genotype/elements/0", "/genotype/elements/1", "/genotype/elements/2"}
+    by_element = {e["element"]: e for e in body["errors"]}
+    assert "together with elements [1, 2]" in by_element[0]["message"]
+    # A meets B at two sites (y = 0); C meets B once, between them.
+    assert len(by_element[0]["sites"]) == 2 and {y for _, y in by_element[0]["sites"]} == {0}
+    assert len(by_element[1]["sites"]) == 3 and len(by_element[2]["sites"]) == 1
+
+
+def test_a_tangle_beside_a_plain_design_is_named_alone(client: httpx.Client) -> None:
+    # The tangle crosses the design and ends inside one of its cords; the design solves
+    # on its own, the tangle does not: only the tangle is named.
+    genotype = {"elements": [PLAIN_DESIGN, self_tangle((1, 1))]}
+    body = problem(client.post("/v1/compositions", json={"name": "x", "genotype": genotype}),
+                   422)
+    assert body["type"] == "/problems/compositionconflict"
+    [entry] = body["errors"]
+    assert entry["field"] == "/genotype/elements/1" and entry["element"] == 1
+    assert "on its own" in entry["message"]
+    assert len(entry["sites"]) >= 2 and all(len(xy) == 2 for xy in entry["sites"])
+    assert body["detail"].startswith("element 1 has no alternating solution on its own")
 
 
 def test_unknown_references_are_422(client: httpx.Client) -> None:
