@@ -21,6 +21,7 @@ from schemas.api import MAX_NAME_LENGTH, MAX_TAG_LENGTH, MAX_TAGS, Health
 from schemas.grid import MAX_GRID_SIZE
 from service import migrations
 from service.db import Database
+from service.docs_pages import serve_docs_offline
 from service.gallery_page import gallery_page_router
 from service.imports import import_router
 from service.job_runner import JobRunner
@@ -118,5 +119,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(render_router(list(KINDS.values()), settings))
     app.include_router(jobs_router(settings))
     app.include_router(gallery_page_router())
+    serve_docs_offline(app)
     app.openapi = lambda: problem_openapi(app)  # type: ignore[method-assign]
     return app

@@ -10,25 +10,17 @@ fixture installs it once with apt-get (as root), else the browser tests skip.
 from __future__ import annotations
 
 import json
-import os
 import re
-import shutil
-import subprocess
 from collections.abc import Iterator
-from pathlib import Path
 from typing import Any
 
 import httpx
 import pytest
 
+from tests.service.browser_support import launched_chromium
 from tests.service.conftest import Server
 from tests.service.jobs_support import client_of, serving, wait_for
 
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMIUM_ARGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-]
 #: The job's name reaches every individual's name: HTML the page must escape.
 HOSTILE = '<script>alert("x")</script> & <b>co</b>'
 JOB_SPEC = {
@@ -139,39 +131,10 @@ def test_blank_form_fields_mean_no_filter(http: httpx.Client) -> None:
 
 # ---- the browser ----------------------------------------------------------------------
 
-_install_tried = False
-
-
-def chromium() -> Path | None:
-    """Debian's Chromium, installed once (quietly, as root) when it is missing."""
-    global _install_tried
-    if CHROMIUM.exists():
-        return CHROMIUM
-    if _install_tried or not hasattr(os, "geteuid") or os.geteuid() != 0 \
-            or shutil.which("apt-get") is None:
-        return None
-    _install_tried = True
-    subprocess.run(
-        "apt-get update -qq && apt-get install -y -qq --no-install-recommends chromium",
-        shell=True, env={**os.environ, "DEBIAN_FRONTEND": "noninteractive"},
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=900, check=False,
-    )
-    return CHROMIUM if CHROMIUM.exists() else None
-
-
 @pytest.fixture(scope="module")
 def browser() -> Iterator[Any]:
-    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
-    path = chromium()
-    if path is None:
-        pytest.skip(f"no Chromium at {CHROMIUM}; install Debian's package "
-                    "(apt-get install chromium) to run the browser tests")
-    with sync_api.sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=str(path), args=CHROMIUM_ARGS)
-        try:
-            yield b
-        finally:
-            b.close()
+    with launched_chromium() as b:
+        yield b
 
 
 class Tab:

@@ -48,10 +48,9 @@ def _paths(client: httpx.Client) -> dict[str, set[str]]:
     # /v1/forms/{id} matches this path too (the id is checked after routing: a 422),
     # so its methods are allowed here as well.
     paths["/v1/forms/import-svg"] |= {m.upper() for m in doc["paths"]["/v1/forms/{id}"]}
-    # The pages are Starlette's routes, which answer HEAD with GET.
-    for page in ("/gallery", "/gallery/icon.svg", "/docs", "/redoc", "/openapi.json"):
-        paths[page] = {"GET", "HEAD"} if page in ("/docs", "/redoc", "/openapi.json") \
-            else {"GET"}
+    for page in ("/gallery", "/gallery/icon.svg", "/docs", "/redoc"):
+        paths[page] = {"GET"}
+    paths["/openapi.json"] = {"GET", "HEAD"}  # FastAPI's own, a Starlette route: HEAD too
     return paths
 
 
