@@ -124,7 +124,7 @@ class BodyTooLarge(HTTPException):
 
 
 #: Where FastAPI says a request error is, as OpenAPI names the parameter locations.
-_PARAMETER_LOCATIONS = ("query", "header", "path", "cookie")
+_PARAMETER_LOCATIONS = ("query", "header", "path")
 
 
 def field_problem(field: str, message: str, *, limit: Any = None,
@@ -282,8 +282,8 @@ def install_handlers(app: FastAPI) -> None:
         if isinstance(exc, CompositionConflict):
             errors = _conflict_problems(exc)
         elif isinstance(exc, CrossingConflict):
-            errors = [{"field": "/genotype", "message":
-                       f"intersections {list(exc.intersections)} on curves {list(exc.curves)}"}]
+            errors = [field_problem("/genotype", f"intersections {list(exc.intersections)} "
+                                    f"on curves {list(exc.curves)}")]
         name = exc.cause if isinstance(exc, RenderInputError) and exc.cause else type(exc).__name__
         return problem_response(422, detail, slug=name.lower(), errors=errors)
 
