@@ -27,6 +27,7 @@ from schemas.design import DesignGenotype
 from schemas.form import FormGenotype
 from schemas.guide import GuideCurveGenotype
 from schemas.jobs import Lineage
+from schemas.page import Page
 from schemas.sleeve import SleeveGenotype
 
 __all__ = [
@@ -152,20 +153,31 @@ class ResourcePublic(ResourceCreate[G], Generic[G]):
     lineage: Lineage | None = Field(default=None, description="parents, operator, scores")
 
 
-class ResourcePage(BaseModel, Generic[P]):
-    """One page of a listing, newest first."""
-
-    data: list[P]
-    count: int = Field(ge=0, description="how many documents match the filter in all")
-    next: str | None = Field(description="cursor of the next page, null on the last")
+class ResourcePage(Page[P], Generic[P]):
+    """One page of a listing of documents, newest first."""
 
 
 class FieldProblem(BaseModel):
-    """One invalid field: its dotted path, what is wrong, and the limit it broke."""
+    """One invalid field: where it is, what is wrong, and the limit it broke."""
 
-    field: str = Field(examples=["genotype.grid.width"])
+    model_config = ConfigDict(populate_by_name=True, serialize_by_alias=True)
+
+    field: str = Field(
+        examples=["/genotype/grid/width", "size"],
+        description="a JSON pointer (RFC 6901) into the request body, \"\" for the whole "
+        "body; with `in`, the name of a query parameter, header or path parameter",
+    )
+    where: Literal["query", "header", "path", "settings"] | None = Field(
+        default=None, alias="in",
+        description="absent for the body; `settings` names a limit of the server",
+    )
     message: str
     limit: int | float | str | None = None
+    element: int | None = Field(
+        default=None, ge=0, description="a composition's conflict: the element's index")
+    sites: list[tuple[float, float]] | None = Field(
+        default=None, description="a composition's conflict: the (x, y) of the element's "
+        "crossings that cannot alternate")
 
 
 class Problem(BaseModel):

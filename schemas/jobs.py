@@ -15,11 +15,13 @@ from uuid import UUID
 from pydantic import BaseModel, ConfigDict, Field
 
 from schemas.evolution import MAX_POPULATION, JobSpec
+from schemas.page import Page
 
 __all__ = [
     "Choice",
     "GalleryItem",
     "GalleryPage",
+    "JobEvent",
     "JobProgress",
     "JobPublic",
     "JobResult",
@@ -59,6 +61,25 @@ class LogEntry(BaseModel):
     std: float
     worst: float
     terms: dict[str, TermStats]
+
+
+class JobEvent(BaseModel):
+    """The data of one server-sent event of ``GET /v1/jobs/{id}/events`` (JSON).
+
+    A ``generation`` event carries that generation's logbook entry; the
+    ``awaiting_choice`` and ``end`` events only the job's state.
+    """
+
+    generation: int | None = None
+    evaluations: int | None = None
+    best: float | None = None
+    mean: float | None = None
+    std: float | None = None
+    worst: float | None = None
+    terms: dict[str, TermStats] | None = None
+    status: JobStatus
+    awaiting_choice: bool
+    error: str | None
 
 
 class JobProgress(BaseModel):
@@ -103,11 +124,8 @@ class JobPublic(BaseModel):
     finished_at: datetime | None
 
 
-class JobsPublic(BaseModel):
+class JobsPublic(Page[JobPublic]):
     """A page of jobs, newest first."""
-
-    data: list[JobPublic]
-    next: str | None
 
 
 class Choice(BaseModel):
@@ -130,7 +148,7 @@ class GalleryItem(BaseModel):
     fitness: float | None
     scores: dict[str, float]
     generation: int | None
-    job: UUID | None
+    job_id: UUID | None = Field(description="the evolution job that bred it, as on its document")
     parents: list[UUID]
     operator: str | None
     thumbnail_url: str
@@ -139,8 +157,5 @@ class GalleryItem(BaseModel):
     created_at: datetime
 
 
-class GalleryPage(BaseModel):
+class GalleryPage(Page[GalleryItem]):
     """One page of the gallery."""
-
-    data: list[GalleryItem]
-    next: str | None = Field(description="cursor of the next page, null on the last")

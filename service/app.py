@@ -11,23 +11,24 @@ from __future__ import annotations
 import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
-from typing import Any
 
 import anyio.to_thread
 from fastapi import FastAPI
-from fastapi.openapi.utils import get_openapi
 
 from schemas.api import MAX_NAME_LENGTH, MAX_TAG_LENGTH, MAX_TAGS, Health
 from schemas.grid import MAX_GRID_SIZE
 from service import migrations
 from service.db import Database
+from service.docs_pages import serve_docs_offline
 from service.gallery_page import gallery_page_router
 from service.imports import import_router
 from service.job_runner import JobRunner
 from service.job_store import JobStore
 from service.jobs_api import jobs_router
 from service.kinds import KINDS
-from service.problems import PROBLEM_JSON, BodyLimit, install_handlers
+from service.methods import AllowedMethods
+from service.openapi import problem_openapi
+from service.problems import BodyLimit, install_handlers
 from service.rendering import make_cache, make_pool
 from service.resources import problems, render_router, resource_router
 from service.settings import MIN_RENDER_PX, Settings, get_settings
@@ -53,28 +54,6 @@ the field and the limit. **Concurrency:** documents carry an ETag; `PUT` and
 """
 
 
-def _problem_openapi(app: FastAPI) -> dict[str, Any]:
-    """The OpenAPI document with every error answer as ``application/problem+json``."""
-    if app.openapi_schema:
-        return app.openapi_schema
-    schema = get_openapi(title=app.title, version=app.version, description=app.description,
-                         routes=app.routes)
-    ref = {"$ref": "#/components/schemas/Problem"}
-    for path in schema.get("paths", {}).values():
-        for op in path.values():
-            responses = op.get("responses", {})
-            if "422" in responses:  # FastAPI's own validation answer is ours, a problem
-                responses["422"]["content"] = {}
-            for code, resp in responses.items():
-                if code.isdigit() and int(code) >= 400:
-                    resp["content"] = {PROBLEM_JSON: {"schema": ref}}
-                elif code == "304":
-                    resp.pop("content", None)
-    components = schema.get("components", {}).get("schemas", {})
-    for unused in ("HTTPValidationError", "ValidationError"):
-        components.pop(unused, None)
-    app.openapi_schema = schema
-    return schema
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
@@ -123,6 +102,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     install_handlers(app)
     app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
+    app.add_middleware(AllowedMethods)
 
     @app.get("/healthz", response_model=Health, tags=["health"],
              summary="Liveness and database reachability", responses=problems(503))
@@ -136,5 +116,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(render_router(list(KINDS.values()), settings))
     app.include_router(jobs_router(settings))
     app.include_router(gallery_page_router())
-    app.openapi = lambda: _problem_openapi(app)  # type: ignore[method-assign]
+    serve_docs_offline(app)
+    app.openapi = lambda: problem_openapi(app)  # type: ignore[method-assign]
     return app

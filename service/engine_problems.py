@@ -4,7 +4,7 @@ Engine work runs in worker processes (:mod:`service.worker_main`); an error
 there cannot travel back as a Python object (nothing is pickled), so the
 worker turns it into the problem it stands for with :func:`problem_for` and
 sends that as JSON. The server's exception handlers use the same function for
-the rare engine error raised in the server process itself, so both answer alike.
+an engine error raised in the server process itself, so both answer alike.
 """
 
 from __future__ import annotations
@@ -14,43 +14,58 @@ from typing import Any
 from pydantic import ValidationError
 
 from engine.errors import CelticError, CompositionConflict, CrossingConflict
-from service.problems import validation_problems
+from schemas.errors import json_pointer
+from service.problems import field_problem, problem_detail, validation_problems
 
 __all__ = ["Problem", "problem_for"]
 
-#: ``{status, detail, slug, errors}``: the keyword arguments of a ProblemException.
+#: ``{status, detail, slug, errors}``: the keyword arguments of :func:`problem_response`.
 Problem = dict[str, Any]
 
 
-def _invalid(errors: list[dict[str, Any]]) -> Problem:
-    first = errors[0]
-    more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
-    return {"status": 422, "detail": f"{first['field']}: {first['message']}{more}",
-            "slug": "validation", "errors": errors}
+def _conflict_problems(exc: CompositionConflict) -> list[dict[str, Any]]:
+    """One entry per element that causes a composition's conflict: where it is, and the
+    crossings (``sites``, canvas coordinates) that cannot alternate."""
+    out = []
+    for e in exc.elements:
+        if e in exc.alone:
+            message = "no alternating solution on its own: its strands cross each other"
+        else:
+            others = [o for o in exc.elements if o != e and o not in exc.alone]
+            message = (f"no alternating solution together with elements {others}" if others
+                       else "no alternating solution")
+        entry = field_problem(json_pointer(["genotype", "elements", e]), message)
+        entry["element"] = e
+        entry["sites"] = [[round(x, 6), round(y, 6)] for x, y in exc.sites.get(e, ())]
+        out.append(entry)
+    return out
 
 
 def _engine_errors(exc: CelticError) -> list[dict[str, Any]] | None:
     if isinstance(exc, CompositionConflict):
-        return [{"field": f"genotype.elements.{e}",
-                 "message": f"in conflict at intersections {list(exc.intersections)}"}
-                for e in exc.elements]
+        return _conflict_problems(exc)
     if isinstance(exc, CrossingConflict):
-        return [{"field": "genotype", "message":
-                 f"intersections {list(exc.intersections)} on curves {list(exc.curves)}"}]
+        return [field_problem("/genotype", f"intersections {list(exc.intersections)} "
+                              f"on curves {list(exc.curves)}")]
     limit = getattr(exc, "limit", None)
     if limit is not None:
-        return [{"field": "genotype", "message": str(exc), "limit": limit}]
+        return [field_problem("/genotype", str(exc), limit=limit)]
     return None
 
 
-def problem_for(exc: Exception, prefix: tuple[Any, ...] = ()) -> Problem | None:
+def problem_for(exc: Exception, prefix: tuple[Any, ...] = (),
+                document: Any = None) -> Problem | None:
     """The problem a validation or engine error stands for; None for any other error.
 
-    ``prefix`` is prepended to a validation error's location: a worker validates
-    the bare genotype, which the request carried under ``genotype``.
+    ``prefix`` is where the validated document sat in the request (a worker
+    validates the bare genotype, which the request carried under ``genotype``),
+    and ``document`` that request document, so the pointers leave out the tags
+    of tagged unions (:func:`service.problems.validation_problems`).
     """
     if isinstance(exc, ValidationError):
-        return _invalid(validation_problems(exc.errors(include_input=False), prefix))
+        errors = validation_problems(exc.errors(include_input=False), prefix, document)
+        return {"status": 422, "detail": problem_detail(errors), "slug": "validation",
+                "errors": errors}
     if isinstance(exc, CelticError):
         return {"status": 422, "detail": str(exc), "slug": type(exc).__name__.lower(),
                 "errors": _engine_errors(exc)}

@@ -19,8 +19,9 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
 from fastapi.sse import EventSourceResponse, ServerSentEvent
 
+from schemas.errors import json_pointer
 from schemas.evolution import JobSpec
-from schemas.jobs import Choice, GalleryPage, JobPublic, JobsPublic
+from schemas.jobs import Choice, GalleryPage, JobEvent, JobPublic, JobsPublic
 from service.gallery import MAX_GALLERY_PAGE, gallery_query
 from service.job_admission import resolve_initial
 from service.job_store import (
@@ -31,7 +32,7 @@ from service.job_store import (
     TooManyJobs,
     population_ids,
 )
-from service.problems import ProblemException
+from service.problems import ProblemException, field_problem, invalid
 from service.resources import StoreDep, WorkersDep, problems, require_json
 from service.settings import Settings
 from service.store import aware
@@ -40,6 +41,9 @@ __all__ = ["job_public", "jobs_router"]
 
 #: How often the event stream looks at the job.
 POLL_S = 0.2
+#: ``Retry-After`` when the queue is full: a job runs for seconds to minutes, so a
+#: client asking again every half minute finds room soon without hammering the queue.
+QUEUE_FULL_RETRY_S = 30
 
 
 def _time(t: Any) -> str | None:
@@ -90,10 +94,10 @@ def jobs_router(settings: Settings) -> APIRouter:
         description="Answers 202 Accepted with `Location`; the job runs in a worker process. "
         "A retried POST with the same `Idempotency-Key` and spec answers the same job; the "
         "same key with another spec is a 422. Refused (422, naming the limit) when "
-        "population × generations × genes is over the work limit, an `initial[i]` id is "
-        "unknown or does not fit the layout, or "
+        "population × generations × genes is over the work limit, or an `initial` id is "
+        "unknown or does not fit the layout; 429 with `Retry-After` while "
         f"{max_active} jobs (CELTIC_MAX_JOBS + CELTIC_MAX_QUEUED_JOBS) are queued or running.",
-        responses=problems(400, 413, 415, 422),
+        responses=problems(400, 413, 415, 422, 429),
     )
     async def create(
         request: Request, spec: JobSpec, store: StoreDep, jobs: Jobs, workers: WorkersDep,
@@ -113,14 +117,18 @@ def jobs_router(settings: Settings) -> APIRouter:
             raise ProblemException(
                 422, "Idempotency-Key: this key was used with another spec",
                 slug="idempotency-key-reused",
-                errors=[{"field": "Idempotency-Key", "message": "used before with another spec"}],
+                errors=[field_problem("Idempotency-Key", "used before with another spec",
+                                      where="header")],
             ) from None
         except TooManyJobs as exc:
+            # Nothing is wrong with the spec: the server is full for now (429, not 422).
             raise ProblemException(
-                422, f"too many jobs: {exc.limit} are already queued or running",
+                429, f"too many jobs: {exc.limit} are already queued or running",
                 slug="too-many-jobs",
-                errors=[{"field": "CELTIC_MAX_JOBS", "limit": exc.limit,
-                         "message": "queued and running jobs (+ CELTIC_MAX_QUEUED_JOBS)"}],
+                errors=[field_problem(
+                    "CELTIC_MAX_JOBS", "queued and running jobs (+ CELTIC_MAX_QUEUED_JOBS)",
+                    limit=exc.limit, where="settings")],
+                headers={"Retry-After": str(QUEUE_FULL_RETRY_S)},
             ) from None
         wake(request)
         return JSONResponse(job_public(job), status_code=202,
@@ -134,8 +142,9 @@ def jobs_router(settings: Settings) -> APIRouter:
         limit: Annotated[int, Query(ge=1, le=MAX_GALLERY_PAGE)] = 20,
         cursor: Annotated[str | None, Query(max_length=512)] = None,
     ) -> JSONResponse:
-        page, nxt = await run_in_threadpool(jobs.list, limit=limit, cursor=cursor)
-        return JSONResponse({"data": [job_public(j) for j in page], "next": nxt})
+        page, count, nxt = await run_in_threadpool(jobs.list, limit=limit, cursor=cursor)
+        return JSONResponse({"data": [job_public(j) for j in page], "count": count,
+                             "next": nxt})
 
     @router.get("/jobs/{id}", response_model=JobPublic, summary="A job: status, progress, result",
                 responses=problems(404, 422))
@@ -156,7 +165,10 @@ def jobs_router(settings: Settings) -> APIRouter:
     async def events(
         request: Request, id: UUID, job: Annotated[dict[str, Any], Depends(existing)],
         last_event_id: Annotated[str | None, Header(alias="Last-Event-ID")] = None,
-    ) -> AsyncIterator[ServerSentEvent]:
+    ) -> AsyncIterator[JobEvent]:
+        # The annotation is what FastAPI documents as each event's data. The events are
+        # yielded as ServerSentEvents (to set their id and type), whose data FastAPI
+        # sends as it is: JobEvent's fields.
         jobs = job_store(request)
         try:
             sent = int(last_event_id) if last_event_id is not None else -1
@@ -207,13 +219,14 @@ def jobs_router(settings: Settings) -> APIRouter:
                                    slug="not-awaiting-choice")
         keys = {job["key_ids"][r["key"]]: r["key"] for r in job["checkpoint"]["population"]
                 if r["key"] in job["key_ids"]}
-        errors = [{"field": f"parents[{i}]", "message": f"{p} is not in the current population"}
+        errors = [field_problem(json_pointer(["parents", i]),
+                                f"{p} is not in the current population")
                   for i, p in enumerate(body.parents) if str(p) not in keys]
-        errors += [{"field": f"ratings.{r}", "message": f"{r} is not in the current population"}
+        errors += [field_problem(json_pointer(["ratings", r]),
+                                 f"{r} is not in the current population")
                    for r in body.ratings if str(r) not in keys]
         if errors:
-            raise ProblemException(422, f"{errors[0]['field']}: {errors[0]['message']}",
-                                   slug="validation", errors=errors)
+            raise invalid(errors)
         choice = {"parents": [keys[str(p)] for p in body.parents],
                   "ratings": {keys[str(r)]: v for r, v in body.ratings.items()}}
         try:

@@ -19,12 +19,12 @@ from uuid import UUID
 from fastapi import APIRouter, Depends, Header, Query, Request, Response
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, ValidationError
 
 from schemas.api import MAX_NAME_LENGTH, MAX_PAGE_SIZE, MAX_TAG_LENGTH, MAX_TAGS, Problem, Tag
 from schemas.grid import MAX_GRID_SIZE
 from service.kinds import Kind
-from service.problems import ProblemException
+from service.problems import ProblemException, field_problem, invalid, validation_problems
 from service.rendering import Format, canonical_json, render_bytes
 from service.settings import MIN_RENDER_PX, Settings
 from service.store import Document, NotFound, Store, VersionMismatch
@@ -47,9 +47,14 @@ _DESCRIPTIONS = {
     415: "Unsupported Media Type: the body must be application/json",
     422: "Unprocessable Content: a field is invalid; the problem names it and its limit",
     428: "Precondition Required: send If-Match with the ETag you last read",
+    429: "Too Many Requests: the server is full for now; ask again after Retry-After seconds",
     503: "Service Unavailable: every render slot is busy",
     504: "Gateway Timeout: the render ran past its time limit",
 }
+
+
+#: Answers that tell the client when to ask again.
+_RETRY_AFTER = {429, 503}
 
 
 def problems(*codes: int) -> dict[int | str, dict[str, Any]]:
@@ -59,18 +64,31 @@ def problems(*codes: int) -> dict[int | str, dict[str, Any]]:
         entry: dict[str, Any] = {"description": _DESCRIPTIONS[code]}
         if code != 304:
             entry["model"] = Problem
+        if code in _RETRY_AFTER:
+            entry["headers"] = {"Retry-After": {
+                "description": "seconds to wait before asking again",
+                "schema": {"type": "integer", "minimum": 0}}}
         out[code] = entry
     return out
 
 
-def _image(media_type: str, what: str) -> dict[int | str, dict[str, Any]]:
-    return {200: {"description": what, "content": {media_type: {}}}}
+#: The OpenAPI schema of each picture format: PNG bytes, SVG text.
+IMAGE_SCHEMAS = {
+    "image/png": {"type": "string", "format": "binary"},
+    "image/svg+xml": {"type": "string", "description": "an SVG document"},
+}
+
+
+def _image(what: str, *media_types: str) -> dict[int | str, dict[str, Any]]:
+    """The OpenAPI ``200`` of an answer that is a picture in one of ``media_types``."""
+    return {200: {"description": what,
+                  "content": {m: {"schema": IMAGE_SCHEMAS[m]} for m in media_types}}}
 
 
 async def prepared(kind: Kind, genotype: BaseModel, store: Store) -> BaseModel:
     """The genotype with its references to stored documents resolved (``kind.prepare``).
 
-    A reference to a missing document is a 422 naming the field.
+    A reference to a missing document is a 422 naming the field (a JSON pointer).
     """
     if kind.prepare is None:
         return genotype
@@ -79,10 +97,7 @@ async def prepared(kind: Kind, genotype: BaseModel, store: Store) -> BaseModel:
         try:
             return store.get(other, id_).genotype
         except NotFound:
-            raise ProblemException(
-                422, f"{field}: no stored {other} with id {id_}", slug="validation",
-                errors=[{"field": field, "message": f"no stored {other} with this id"}],
-            ) from None
+            raise invalid([field_problem(field, f"no stored {other} with id {id_}")]) from None
 
     return await run_in_threadpool(kind.prepare, genotype, lookup)
 
@@ -116,7 +131,8 @@ def require_json(request: Request) -> None:
         raise ProblemException(
             415, f"the body must be application/json, not {media or 'untyped'}",
             slug="unsupported-media-type",
-            errors=[{"field": "Content-Type", "message": "not JSON", "limit": "application/json"}],
+            errors=[field_problem("Content-Type", "not JSON", limit="application/json",
+                                  where="header")],
         )
 
 
@@ -137,7 +153,7 @@ def _if_match_versions(header: str | None) -> set[int] | None:
         raise ProblemException(
             428, "this request needs If-Match with the ETag of the version it replaces",
             slug="precondition-required",
-            errors=[{"field": "If-Match", "message": "missing"}],
+            errors=[field_problem("If-Match", "missing", where="header")],
         )
     if "*" in tags:
         return None
@@ -213,6 +229,15 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
 
     async def load(store: Store, id_: UUID) -> Document:
         return await run_in_threadpool(store.get, kind.name, str(id_))
+
+    def stored_genotype(doc: Document) -> BaseModel:
+        """A stored document's genotype as its model; should the schema have changed
+        since it was stored, a 422 pointing into the document."""
+        try:
+            return kind.schema.model_validate(doc.genotype)
+        except ValidationError as exc:
+            raise invalid(validation_problems(exc.errors(include_input=False), ("genotype",),
+                                              {"genotype": doc.genotype})) from None
 
     @router.post(
         "", status_code=201, response_model=Public, dependencies=json_only,
@@ -297,7 +322,11 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
             {"name": current.name, "tags": current.tags, "genotype": current.genotype},
             body.model_dump(exclude_unset=True),
         )
-        new = Create.model_validate(merged)
+        try:
+            new = Create.model_validate(merged)
+        except ValidationError as exc:
+            raise invalid(validation_problems(exc.errors(include_input=False),
+                                              document=merged)) from None
         genotype = await checked(new, store, workers)
         doc = await run_in_threadpool(
             store.replace, kind.name, str(id), expected, new.name, new.tags, genotype)
@@ -322,7 +351,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     )
     async def info(id: UUID, store: StoreDep, workers: WorkersDep) -> JSONResponse:
         doc = await load(store, id)
-        genotype = await prepared(kind, kind.schema.model_validate(doc.genotype), store)
+        genotype = await prepared(kind, stored_genotype(doc), store)
         summary, _ = await workers.run(
             "info", {"kind": kind.name, "genotype": canonical_json(genotype)})
         return JSONResponse(summary)
@@ -330,7 +359,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     async def render(request: Request, store: Store, id_: UUID, fmt: Format,
                      size: int | None) -> Response:
         doc = await load(store, id_)
-        genotype = await prepared(kind, kind.schema.model_validate(doc.genotype), store)
+        genotype = await prepared(kind, stored_genotype(doc), store)
         data, etag = await render_bytes(request.app.state, kind.name, genotype, fmt, size)
         media = "image/png" if fmt == "png" else "image/svg+xml"
         return _image_response(request, data, etag, media, ID_CACHE)
@@ -340,7 +369,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     @router.get(
         "/{id}/render.svg", response_class=Response, summary=f"Render a {title} as SVG",
         description="ETag is the content hash; Cache-Control public, max-age=60.",
-        responses={**_image("image/svg+xml", "the SVG document"), **render_errors},
+        responses={**_image("the SVG document", "image/svg+xml"), **render_errors},
     )
     async def render_svg(request: Request, id: UUID, store: StoreDep) -> Response:
         return await render(request, store, id, "svg", None)
@@ -348,7 +377,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     @router.get(
         "/{id}/render.png", response_class=Response, summary=f"Render a {title} as PNG",
         description=f"`size` is the width in pixels, {MIN_RENDER_PX}–{max_px}.",
-        responses={**_image("image/png", "the PNG image"), **render_errors},
+        responses={**_image("the PNG image", "image/png"), **render_errors},
     )
     async def render_png(
         request: Request, id: UUID, store: StoreDep,
@@ -359,7 +388,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     @router.get(
         "/{id}/thumbnail.png", response_class=Response, summary=f"A {title}'s thumbnail",
         description=f"A PNG {settings.thumbnail_px} pixels wide, for galleries.",
-        responses={**_image("image/png", "the thumbnail"), **render_errors},
+        responses={**_image("the thumbnail", "image/png"), **render_errors},
     )
     async def thumbnail(request: Request, id: UUID, store: StoreDep) -> Response:
         return await render(request, store, id, "png", settings.thumbnail_px)
@@ -385,8 +414,7 @@ def render_router(kinds: list[Kind], settings: Settings) -> APIRouter:
         "The ETag is the content hash and the answer is cacheable forever. "
         f"Body at most {settings.max_body_bytes} bytes.",
         responses={
-            200: {"description": "the picture",
-                  "content": {"image/svg+xml": {}, "image/png": {}}},
+            **_image("the picture", "image/svg+xml", "image/png"),
             **problems(304, 400, 413, 415, 422, 503, 504),
         },
     )

@@ -19,6 +19,7 @@ up, and says it is ready. A reply's ``error`` is one of
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 import traceback
@@ -30,9 +31,17 @@ from service.worker_protocol import encode, read_message
 __all__ = ["main"]
 
 
-def _error(exc: Exception, memory_mb: int | None) -> dict[str, Any]:
+def _request_document(args: dict[str, Any]) -> Any:
+    """The request document a task's genotype came in, for the problem's pointers."""
+    try:
+        return {"genotype": json.loads(args["genotype"])}
+    except (KeyError, TypeError, ValueError):
+        return None
+
+
+def _error(exc: Exception, memory_mb: int | None, args: dict[str, Any]) -> dict[str, Any]:
     from service.engine_problems import problem_for
-    from service.problems import ProblemException
+    from service.problems import ProblemException, field_problem, problem_detail
     from service.worker_tasks import TaskRefused
 
     if isinstance(exc, MemoryError):
@@ -42,13 +51,11 @@ def _error(exc: Exception, memory_mb: int | None) -> dict[str, Any]:
             "status": exc.status, "detail": exc.detail, "slug": exc.slug,
             "errors": list(exc.errors or [])}}
     if isinstance(exc, TaskRefused):
-        entry: dict[str, Any] = {"field": exc.field, "message": exc.message}
-        if exc.limit is not None:
-            entry["limit"] = exc.limit
+        errors = [field_problem(exc.field, exc.message, limit=exc.limit, where=exc.where)]
         return {"kind": "problem", "problem": {
-            "status": 422, "detail": f"{exc.field}: {exc.message}", "slug": "validation",
-            "errors": [entry]}}
-    problem = problem_for(exc, ("genotype",))
+            "status": 422, "detail": problem_detail(errors), "slug": "validation",
+            "errors": errors}}
+    problem = problem_for(exc, ("genotype",), _request_document(args))
     if problem is not None:
         return {"kind": "problem", "problem": problem}
     traceback.print_exception(exc, file=sys.stderr)
@@ -71,7 +78,7 @@ def serve(tasks: BinaryIO, replies: BinaryIO, memory_mb: int | None) -> None:
                 raise ValueError(f"unknown operation {header.get('op')!r}")
             result, out = op(header.get("args") or {}, payload)
         except Exception as exc:  # every failure becomes a reply
-            error = _error(exc, memory_mb)
+            error = _error(exc, memory_mb, header.get("args") or {})
             del exc  # frees what the failed task held before the reply is built
             replies.write(encode({"ok": False, "error": error}))
             replies.flush()

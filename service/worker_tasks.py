@@ -33,9 +33,10 @@ Operation = Callable[[dict[str, Any], bytes], tuple[Any, bytes]]
 class TaskRefused(Exception):
     """The task itself is malformed (an unknown kind, format or size): a 422 problem."""
 
-    def __init__(self, field: str, message: str, limit: Any = None) -> None:
+    def __init__(self, field: str, message: str, limit: Any = None,
+                 where: str | None = None) -> None:
         super().__init__(message)
-        self.field, self.message, self.limit = field, message, limit
+        self.field, self.message, self.limit, self.where = field, message, limit, where
 
 
 def _kind(args: dict[str, Any]) -> Any:
@@ -43,7 +44,7 @@ def _kind(args: dict[str, Any]) -> Any:
 
     kind = KINDS.get(args.get("kind", ""))
     if kind is None:
-        raise TaskRefused("kind", f"unknown kind {args.get('kind')!r}: one of {sorted(KINDS)}")
+        raise TaskRefused("/kind", f"unknown kind {args.get('kind')!r}: one of {sorted(KINDS)}")
     return kind
 
 
@@ -56,11 +57,12 @@ def render(args: dict[str, Any], payload: bytes) -> tuple[None, bytes]:
     """``{kind, genotype, format, size}`` → the SVG (UTF-8) or PNG bytes."""
     fmt, size = args.get("format"), args.get("size")
     if fmt not in FORMATS:
-        raise TaskRefused("format", f"unknown format {fmt!r}: one of {list(FORMATS)}")
+        raise TaskRefused("format", f"unknown format {fmt!r}: one of {list(FORMATS)}",
+                          where="query")
     if fmt == "png" and (not isinstance(size, int) or isinstance(size, bool)
                          or not 1 <= size <= MAX_PNG_SIZE):
-        raise TaskRefused("size", f"size must be an integer from 1 to {MAX_PNG_SIZE}, "
-                          f"got {size!r}", MAX_PNG_SIZE)
+        raise TaskRefused("size", f"must be an integer from 1 to {MAX_PNG_SIZE}, "
+                          f"got {size!r}", MAX_PNG_SIZE, where="query")
     kind, genotype = _genotype(args)
     if fmt == "svg":
         return None, kind.render_svg(genotype).encode("utf-8")

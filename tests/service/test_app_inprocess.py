@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import anyio
@@ -74,8 +75,9 @@ async def _call(settings: Settings, method: str, url: str, **kw) -> httpx.Respon
 
 
 def test_a_render_past_its_time_limit_is_a_504_problem(tmp_path: Path) -> None:
-    settings = Settings(data_dir=tmp_path, render_timeout_s=0.05)
-    body = {"kind": "designs", "genotype": {"grid": {"width": 12, "height": 12}}}
+    settings = Settings(data_dir=tmp_path, render_timeout_s=0.05, render_workers=1,
+                        worker_spares=0)
+    body = {"kind": "designs", "genotype": {"grid": {"width": 60, "height": 60}}}
     r = anyio.run(lambda: _call(settings, "POST", "/v1/render", json=body))
     assert r.status_code == 504 and r.headers["content-type"] == "application/problem+json"
     assert r.json()["type"] == "/problems/render-timeout"
@@ -86,3 +88,28 @@ def test_a_bug_is_a_logged_500_problem(tmp_path: Path, caplog: pytest.LogCapture
     assert r.status_code == 500 and r.json()["type"] == "/problems/internal"
     assert "a genuine bug" not in r.text
     assert any("unhandled error" in rec.message for rec in caplog.records)
+
+
+def test_a_workers_validation_errors_point_into_the_genotype() -> None:
+    # The worker validates the genotype on its own; the problem it answers points at
+    # the errors from the request document.
+    from service.worker_pool import WorkerPool, WorkRefused
+
+    bad = {"grid": {"width": 0, "height": 2}, "style": {"cord_width": 0.42, "gap": 0.1},
+           "a/b": 1}
+
+    async def render() -> dict:
+        async with WorkerPool(workers=1, spares=0) as pool:
+            with pytest.raises(WorkRefused) as info:
+                await pool.run("render", {"kind": "designs", "genotype": json.dumps(bad),
+                                          "format": "svg", "size": None})
+            return info.value.problem
+
+    problem = anyio.run(render)
+    assert problem["status"] == 422
+    errors = {e["field"]: e for e in problem["errors"]}
+    assert set(errors) == {"/genotype/grid/width", "/genotype/style", "/genotype/a~1b"}
+    assert errors["/genotype/grid/width"]["limit"] == 1
+    assert errors["/genotype/style"]["message"].startswith("cord_width")
+    assert problem["detail"].startswith("/genotype/grid/width: ")
+    assert "Value error" not in json.dumps(problem)

@@ -12,6 +12,7 @@ import httpx
 import pytest
 
 from schemas.evolution import MAX_WORK
+from schemas.jobs import JobEvent
 from tests.service.conftest import Server, problem
 from tests.service.jobs_support import (
     ISSUE_SPEC,
@@ -64,6 +65,10 @@ def test_progress_reports_every_generation(c: httpx.Client, issue_job: dict[str,
     assert issue_job["finished_at"] >= issue_job["started_at"] >= issue_job["created_at"]
     listed = c.get("/v1/jobs", params={"limit": 100}).json()
     assert issue_job["id"] in [j["id"] for j in listed["data"]]
+    assert set(listed) == {"data", "count", "next"}  # the shape of every page
+    assert listed["count"] == len(listed["data"]) >= 1
+    one = c.get("/v1/jobs", params={"limit": 1}).json()
+    assert len(one["data"]) == 1 and one["count"] == listed["count"]
 
 
 def _events(c: httpx.Client, job_id: str, **headers: str) -> list[tuple[str | None, str, Any]]:
@@ -91,6 +96,8 @@ def test_events_one_per_generation_resumable_with_last_event_id(
     assert [e[0] for e in gens] == ["0", "1", "2", "3", "4", "5"]
     assert gens[3][2]["best"] == issue_job["progress"]["logbook"][3]["best"]
     assert events[-1][1] == "end" and events[-1][2]["status"] == "succeeded"
+    for _, _, data in events:  # what the OpenAPI document says each event's data is
+        JobEvent.model_validate(data)
     later = _events(c, issue_job["id"], **{"Last-Event-ID": "3"})
     assert [e[0] for e in later if e[1] == "generation"] == ["4", "5"]
     assert c.get(f"/v1/jobs/{uuid.uuid4()}/events").status_code == 404
@@ -150,6 +157,7 @@ def test_idempotency_key_replays_the_same_job(c: httpx.Client) -> None:
     assert other.status_code == 422
     assert other.headers["content-type"] == "application/problem+json"
     assert other.json()["errors"][0]["field"] == "Idempotency-Key"
+    assert other.json()["errors"][0]["in"] == "header"
     assert post_job(c, spec)["id"] != first["id"]  # no key: a new job
     wait_for(c, first["id"], finished)
 
@@ -157,23 +165,24 @@ def test_idempotency_key_replays_the_same_job(c: httpx.Client) -> None:
 def test_limits_are_422_problems_naming_the_field_and_limit(c: httpx.Client) -> None:
     big = {**ISSUE_SPEC, "population": 500, "generations": 1000}
     p = problem(c.post("/v1/jobs", json=big), 422)
-    assert p["errors"][0]["field"] == "population" and p["errors"][0]["limit"] == MAX_WORK
+    assert p["errors"][0]["field"] == "/population" and p["errors"][0]["limit"] == MAX_WORK
     unknown = str(uuid.uuid4())
     p = problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "initial": [unknown]}), 422)
-    assert p["errors"][0]["field"] == "initial[0]" and unknown in p["detail"]
+    assert p["errors"][0]["field"] == "/initial/0" and unknown in p["detail"]
     small = c.post("/v1/designs", json={"name": "3x2", "genotype": {"grid": {
         "width": 3, "height": 2}}}).json()["id"]
     other = c.post("/v1/designs", json={"name": "4x4", "genotype": {"grid": {
         "width": 4, "height": 4}}}).json()["id"]
     p = problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "initial": [small, other]}), 422)
-    assert p["errors"][0]["field"] == "initial[1]"
+    assert p["errors"][0]["field"] == "/initial/1"
     p = problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "init": {"grid": {
         "width": 500, "height": 2}}, "generations": 1, "population": 2}), 422)
-    assert p["errors"][0]["field"] == "init.grid.width"
+    assert p["errors"][0]["field"] == "/init/grid/width" and p["errors"][0]["limit"] == 200
+    assert p["detail"].startswith("/init/grid/width: ")
     p = problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "fitness": {"beauty": 1.0}}), 422)
-    assert p["errors"][0]["field"] == "fitness"
+    assert p["errors"][0]["field"] == "/fitness"
     p = problem(c.post("/v1/jobs", json={**ISSUE_SPEC, "population": 100_000}), 422)
-    assert p["errors"][0]["field"] == "population"
+    assert p["errors"][0]["field"] == "/population"
     problem(c.get("/v1/jobs", params={"cursor": "nonsense"}), 422)
     problem(c.get(f"/v1/jobs/{uuid.uuid4()}"), 404)
 

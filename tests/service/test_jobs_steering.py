@@ -42,10 +42,10 @@ def test_an_interactive_job_waits_for_the_designers_choice(c: httpx.Client) -> N
     stranger = str(uuid.uuid4())
     p = problem(c.post(f"/v1/jobs/{job['id']}/choice",
                         json={"parents": [population[0], stranger]}), 422)
-    assert p["errors"][0]["field"] == "parents[1]" and stranger in p["errors"][0]["message"]
+    assert p["errors"][0]["field"] == "/parents/1" and stranger in p["errors"][0]["message"]
     p = problem(c.post(f"/v1/jobs/{job['id']}/choice",
                         json={"ratings": {stranger: 0.5}}), 422)
-    assert p["errors"][0]["field"] == f"ratings.{stranger}"
+    assert p["errors"][0]["field"] == f"/ratings/{stranger}"
     problem(c.post(f"/v1/jobs/{job['id']}/choice", json={"ratings": {population[0]: 2}}), 422)
     picked = population[:2]
     r = c.post(f"/v1/jobs/{job['id']}/choice",
@@ -73,12 +73,16 @@ def test_cancel_a_job_waiting_for_a_choice(c: httpx.Client) -> None:
     assert r.json()["result"]["population"]
 
 
-def test_too_many_queued_jobs_is_a_422_naming_the_limit(c: httpx.Client) -> None:
+def test_too_many_queued_jobs_is_a_429_naming_the_limit(c: httpx.Client) -> None:
     long = {**SMALL, "generations": 400, "population": 20, "seed": 13}
     first = post_job(c, long)
     second = post_job(c, {**long, "seed": 14})  # queued behind the first
-    p = problem(c.post("/v1/jobs", json={**long, "seed": 15}), 422)
+    refused = c.post("/v1/jobs", json={**long, "seed": 15})
+    p = problem(refused, 429)
+    assert p["type"] == "/problems/too-many-jobs"
+    assert int(refused.headers["retry-after"]) > 0
     assert p["errors"][0]["field"] == "CELTIC_MAX_JOBS" and p["errors"][0]["limit"] == 2
+    assert p["errors"][0]["in"] == "settings"
     assert c.get(f"/v1/jobs/{second['id']}").json()["status"] == "queued"
     assert c.post(f"/v1/jobs/{second['id']}/cancel").json()["status"] == "cancelled"
     c.post(f"/v1/jobs/{first['id']}/cancel")
@@ -88,30 +92,39 @@ def test_too_many_queued_jobs_is_a_422_naming_the_limit(c: httpx.Client) -> None
 def test_gallery_pages_by_fitness_and_time_with_filters(c: httpx.Client) -> None:
     job = wait_for(c, post_job(c, {**SMALL, "seed": 21})["id"], finished)
     everyone: list[dict[str, Any]] = []
+    counts = []
     cursor = None
     while True:
         params: dict[str, Any] = {"job": job["id"], "limit": 4}
         if cursor:
             params["cursor"] = cursor
         page = c.get("/v1/gallery", params=params).json()
+        assert set(page) == {"data", "count", "next"}  # the shape of every page
         assert len(page["data"]) <= 4
         everyone += page["data"]
+        counts.append(page["count"])
         cursor = page["next"]
         if cursor is None:
             break
     ids = [g["id"] for g in everyone]
+    assert counts == [len(ids)] * len(counts)  # all that match, on every page
     assert len(ids) == len(set(ids)) > 6
     fits = [(g["fitness"], g["id"]) for g in everyone]
     assert fits == sorted(fits, reverse=True)
-    assert {g["job"] for g in everyone} == {job["id"]}
+    assert {g["job_id"] for g in everyone} == {job["id"]}
+    # The gallery names the job as the genotype's own document does.
+    assert c.get(f"/v1/designs/{everyone[0]['id']}").json()["job_id"] == job["id"]
     assert set(job["result"]["population"]) <= set(ids)
     first = everyone[0]
     assert first["thumbnail_url"] == f"/v1/designs/{first['id']}/thumbnail.png"
     assert first["render_url"] == f"/v1/designs/{first['id']}/render.svg"
     assert c.get(first["thumbnail_url"]).headers["content-type"] == "image/png"
-    assert set(first) == {"id", "kind", "name", "fitness", "scores", "generation", "job",
+    assert set(first) == {"id", "kind", "name", "fitness", "scores", "generation", "job_id",
                           "parents", "operator", "thumbnail_url", "thumbnail_2x_url",
                           "render_url", "created_at"}
+    gen0_page = c.get("/v1/gallery", params={"job": job["id"], "generation": 0, "limit": 2}
+                      ).json()
+    assert gen0_page["count"] == 6 and len(gen0_page["data"]) == 2
     gen0 = c.get("/v1/gallery", params={"job": job["id"], "generation": 0, "limit": 100}
                  ).json()["data"]
     assert len(gen0) == 6 and {g["generation"] for g in gen0} == {0}
@@ -121,11 +134,11 @@ def test_gallery_pages_by_fitness_and_time_with_filters(c: httpx.Client) -> None
     stamps = [(g["created_at"], g["id"]) for g in by_time]
     assert stamps == sorted(stamps, reverse=True)
     assert c.get("/v1/gallery", params={"kind": "forms", "job": job["id"]}).json() == {
-        "data": [], "next": None}
+        "data": [], "count": 0, "next": None}
     # A cursor of one sort is refused by the other; nonsense and bad sorts are 422s.
     fit_cursor = c.get("/v1/gallery", params={"job": job["id"], "limit": 1}).json()["next"]
     p = problem(c.get("/v1/gallery", params={"sort": "created", "cursor": fit_cursor}), 422)
-    assert p["errors"][0]["field"] == "cursor"
+    assert p["errors"][0]["field"] == "cursor" and p["errors"][0]["in"] == "query"
     problem(c.get("/v1/gallery", params={"cursor": "x"}), 422)
     problem(c.get("/v1/gallery", params={"sort": "beauty"}), 422)
     problem(c.get("/v1/gallery", params={"limit": 1000}), 422)
@@ -138,9 +151,11 @@ def test_the_gallery_shows_a_jobs_current_population(c: httpx.Client) -> None:
     r = c.post(f"/v1/jobs/{job['id']}/choice", json={"parents": population[:2]})
     assert r.status_code == 202, r.text
     after = wait_for(c, job["id"], lambda j: j["awaiting_choice"] or finished(j))
-    current = c.get("/v1/gallery", params={"job": job["id"], "current": "true",
-                                           "limit": 100}).json()["data"]
+    page = c.get("/v1/gallery", params={"job": job["id"], "current": "true", "limit": 100}
+                 ).json()
+    current = page["data"]
     assert sorted(i["id"] for i in current) == sorted(after["population"])
+    assert page["count"] == len(current)
     everyone = c.get("/v1/gallery", params={"job": job["id"], "limit": 100}).json()["data"]
     assert len(everyone) > len(current)
     c.post(f"/v1/jobs/{job['id']}/cancel")
@@ -153,7 +168,7 @@ def test_hand_made_genotypes_are_in_the_gallery_after_evolved_ones(c: httpx.Clie
     hand = made.json()["id"]
     newest = c.get("/v1/gallery", params={"sort": "created", "kind": "designs",
                                           "limit": 1}).json()["data"][0]
-    assert newest["id"] == hand and newest["fitness"] is None and newest["job"] is None
+    assert newest["id"] == hand and newest["fitness"] is None and newest["job_id"] is None
     seen, cursor = [], None
     while True:
         page = c.get("/v1/gallery", params={"kind": "designs", "limit": 7,
