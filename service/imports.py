@@ -16,7 +16,7 @@ from fastapi.responses import JSONResponse
 
 from schemas.api import MAX_TAGS, Name, Tag
 from service.kinds import FORMS
-from service.problems import ProblemException
+from service.problems import ProblemException, field_problem
 from service.resources import StoreDep, WorkersDep, problems
 from service.settings import Settings
 
@@ -38,8 +38,12 @@ def import_router(settings: Settings) -> APIRouter:
         "images and event attributes are refused (422); nothing is fetched.",
         responses={
             201: {"description": "the stored form", "model": FORMS.public},
-            **problems(413, 415, 422, 504),
+            **problems(413, 415, 422, 503, 504),
         },
+        # The route reads its body itself, so FastAPI cannot see it: declared here.
+        openapi_extra={"requestBody": {
+            "required": True, "description": "the SVG line art, as a document",
+            "content": {m: {"schema": {"type": "string"}} for m in SVG_MEDIA_TYPES}}},
     )
     async def import_svg(
         request: Request,
@@ -53,8 +57,8 @@ def import_router(settings: Settings) -> APIRouter:
             raise ProblemException(
                 415, f"the body must be image/svg+xml, not {media or 'untyped'}",
                 slug="unsupported-media-type",
-                errors=[{"field": "Content-Type", "message": "not SVG",
-                         "limit": "image/svg+xml"}],
+                errors=[field_problem("Content-Type", "not SVG", limit="image/svg+xml",
+                                      where="header")],
             )
         body = await request.body()
         # Parsed and projected in a worker: a hostile drawing costs a killable process.

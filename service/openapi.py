@@ -20,15 +20,9 @@ from typing import Any
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 
-from service.imports import SVG_MEDIA_TYPES
 from service.problems import PROBLEM_JSON
 
-__all__ = ["RAW_BODIES", "problem_openapi"]
-
-#: Operations that read their body themselves: (path, method) → (media types, what it is).
-RAW_BODIES: dict[tuple[str, str], tuple[tuple[str, ...], str]] = {
-    ("/v1/forms/import-svg", "post"): (SVG_MEDIA_TYPES, "the SVG line art, as a document"),
-}
+__all__ = ["problem_openapi"]
 
 _PROBLEM = {"$ref": "#/components/schemas/Problem"}
 
@@ -39,16 +33,12 @@ def problem_openapi(app: FastAPI) -> dict[str, Any]:
         return app.openapi_schema
     schema = get_openapi(title=app.title, version=app.version, description=app.description,
                          routes=app.routes)
-    for path, operations in schema.get("paths", {}).items():
-        for method, op in operations.items():
+    for operations in schema.get("paths", {}).values():
+        for op in operations.values():
             _problems_as_problems(op.get("responses", {}))
             for response in op.get("responses", {}).values():
                 for media in response.get("content", {}).values():
                     _without_item_schema(media)
-            if (path, method) in RAW_BODIES:
-                media_types, what = RAW_BODIES[path, method]
-                op["requestBody"] = {"required": True, "description": what, "content": {
-                    m: {"schema": {"type": "string"}} for m in media_types}}
     components = schema.get("components", {}).get("schemas", {})
     for unused in ("HTTPValidationError", "ValidationError"):
         components.pop(unused, None)
