@@ -12,17 +12,20 @@ after create, unsupported methods. Every answer passes through
 ``not_a_server_error``: a 5xx fails unless it is one of the limits the API
 documents (:func:`documented_limit`).
 
-The run is derandomized: the same seed gives the same requests on every run, so
-a failure in CI can be reproduced; ``CELTIC_FUZZ_RANDOM=1`` draws a new seed
-(printed, to reproduce with ``--seed``).
+The run is derandomized (hypothesis' ``derandomize``, a fixed seed), so CI sends
+the same requests every time and a failure there can be reproduced;
+``CELTIC_FUZZ_RANDOM=1`` draws a new seed instead (printed; ``--seed`` replays it).
+Findings already reported are in :data:`KNOWN`: listed apart, not failing.
 
-    python bench/fuzz.py                       # a server of its own, ~2,000+ cases
+    python bench/fuzz.py                       # the full run on a server of its own
     python bench/fuzz.py --max-examples 10 --phases fuzzing,stateful
-    python bench/fuzz.py --url http://127.0.0.1:8000   # an already running server
+    python bench/fuzz.py --url http://127.0.0.1:8000   # a running server (loopback)
 
-It prints the case count by phase, a status-code histogram per operation and
-every failure with a ``curl`` line that reproduces it; it exits 1 on a failure.
-``tests/service/test_fuzz.py`` runs the same function as a test.
+It prints a status-code histogram per operation, the case count by phase, and
+every failure with a ``curl`` line that reproduces it; it exits 1 on a new
+failure, an engine error (a request that hung past 30 s is one) or a traceback
+in the server's log. ``tests/service/test_fuzz.py`` runs :data:`QUICK` in the
+normal suite and :data:`FULL` with ``--run-long``.
 """
 
 from __future__ import annotations
@@ -51,7 +54,8 @@ from schemathesis.engine import events, from_schema
 
 from bench.server import check_loopback, running_server, server_log
 
-__all__ = ["PHASES", "FuzzRun", "documented_limit", "fuzz"]
+__all__ = ["FULL", "KNOWN", "PHASES", "QUICK", "SERVER_ENV", "FuzzRun", "documented_limit",
+           "explore_seed", "fuzz", "seed_data"]
 
 PHASES = ("examples", "coverage", "fuzzing", "stateful")
 #: The seed of the derandomized runs (any fixed number does).
@@ -109,8 +113,8 @@ def documented_limit(method: str, path: str, status: int, headers: Any, body: An
       up to 200 × 200 and PNGs up to 4096 px are valid and may take minutes; and
       the checks of the kinds whose building is bounded by the render time limit
       rather than by size: compositions (every element's crossings solved
-      together) and guide curves (a lattice walk of up to 4096 steps), on
-      ``POST``, ``PUT`` and ``PATCH``;
+      together) and guide curves (a lattice walk of 4096 steps, the cord of a
+      200 × 200 design), on ``POST``, ``PUT`` and ``PATCH``;
     * 503 ``render-busy`` with ``Retry-After``: a render while every worker is busy.
     """
     kind = body.get("type") if isinstance(body, dict) else None
