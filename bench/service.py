@@ -1,98 +1,81 @@
-"""Benchmark: the running service under N concurrent clients.
+"""Benchmark: the running service under load from locust, at 8 and 32 connections.
 
-Starts ``celtic serve`` on a free loopback port with a temporary database and data
-directory, creates one design, then measures requests per second and p50/p99
-latency with N client threads for
+Starts ``celtic serve`` on a free loopback port with its own temporary data
+directory (render limit ``CELTIC_RENDER_TIMEOUT_S=2``), stores 60 small designs,
+then drives it with locust (headless, as a library: one closed-loop user per
+connection, no think time) through each scenario in turn, for every connection
+count in the same run:
 
 * ``GET /healthz`` — the baseline: routing, JSON, a database ping;
 * ``GET /v1/designs/{id}/thumbnail.png`` — a cached render (warmed once first);
-* ``POST /v1/render?format=png&size=256`` — an uncached render: every request has a
-  different palette colour, so every one is rendered by the worker pool.
+* ``GET /v1/designs/{id}`` — a stored document;
+* ``GET /v1/designs?limit=50`` — a page of 50 (of 60 stored);
+* ``POST /v1/designs`` — a small design stored (checked by the engine first);
+* the mix — the five above in equal parts, chosen at random (seeded);
+* the mix while one more client POSTs ``/v1/render`` of a 200 × 200 grid at
+  4096 px in a loop, each of which runs into the render time limit (504): what
+  timed-out renders cost everybody else.
 
-A ``503`` (render slots busy) is retried after a short back-off, as a patient client
-would, and counted; the latency then runs from the first attempt. It prints the figures
-with their ratios to the baseline measured in the same run (ratios
-stay meaningful on a shared, noisy machine where absolute figures do not). The
+It prints req/s, p50, p99 and the errors by status for each, with the ratio to
+the baseline measured at the same connection count in the same run (ratios stay
+meaningful on a shared, noisy machine where absolute figures do not). Only the
+HTTP API is used, so the figures survive changes to the render pool. Every
+scenario is bounded by ``--duration`` seconds and ``--max-requests``; the
 server is stopped at the end, whatever happens.
 
-    python bench/service.py [--clients 8] [--duration 5] [--max-requests 5000]
-    python bench/service.py --url http://127.0.0.1:8000   # an already running server
+    pip install -e '.[bench]'      # locust
+    python bench/service.py [--connections 8,32] [--duration 12] [--max-requests 100000]
+    python bench/service.py --url http://127.0.0.1:8000   # a running server (loopback)
 """
 
 from __future__ import annotations
 
+# locust patches the standard library for gevent when it is imported: first, so
+# that ssl and sockets are patched before anything else imports them.
+try:
+    import gevent
+    import gevent.event
+    from locust import FastHttpUser, constant, task
+    from locust.env import Environment
+except ImportError:  # pragma: no cover - an explanation, not a feature
+    raise SystemExit("bench/service.py needs locust: pip install -e '.[bench]'") from None
+
 import argparse
-import contextlib
-import os
 import random
-import signal
-import socket
-import subprocess
 import sys
 import tempfile
-import threading
 import time
-from collections.abc import Callable, Iterator
+from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run as a script: bench.*
 
 import httpx
 
-ROOT = Path(__file__).resolve().parents[1]
-DESIGN = {"name": "bench", "tags": [], "genotype": {"grid": {"width": 8, "height": 8}}}
-STARTUP_S = 90.0
+from bench.server import check_loopback, running_server
 
+SERVER_ENV = {"CELTIC_RENDER_TIMEOUT_S": "2"}
+GENOTYPE = {"grid": {"width": 8, "height": 8}}
+STORED = 60  # a page of 50 needs at least 50
+WARMUP_S = 1.0  # after all users are spawned, before measuring
+#: the render that runs into the time limit: the largest grid at the largest size.
+HEAVY_RENDER = ("/v1/render?format=png&size=4096",
+                {"kind": "designs", "genotype": {"grid": {"width": 200, "height": 200}}})
+PRESSURE = "pressure"  # the name of the timing-out client's requests in the stats
 
-def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-@contextlib.contextmanager
-def running_server(workdir: Path) -> Iterator[str]:
-    """``celtic serve`` in a subprocess on a free port; stopped on exit."""
-    port = free_port()
-    log_path = workdir / "server.log"
-    env = dict(os.environ, CELTIC_DATA_DIR=str(workdir / "data"))
-    cmd = [sys.executable, "-m", "service.cli", "serve", "--host", "127.0.0.1",
-           "--port", str(port), "--db", str(workdir / "bench.db")]
-    with open(log_path, "wb") as log:
-        proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}"
-    try:
-        deadline = time.monotonic() + STARTUP_S
-        while True:
-            if proc.poll() is not None:
-                raise SystemExit(f"the server exited with status {proc.returncode}:\n"
-                                 + log_path.read_text(errors="replace")[-4000:])
-            if time.monotonic() > deadline:
-                raise SystemExit(f"the server did not answer /healthz in {STARTUP_S:g} s:\n"
-                                 + log_path.read_text(errors="replace")[-4000:])
-            try:
-                if httpx.get(f"{url}/healthz", timeout=2).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                pass
-            time.sleep(0.2)
-        yield url
-    finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)  # uvicorn's graceful shutdown
-            try:
-                proc.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
+Request = Callable[[Any, random.Random], None]  # (locust client, rng) → one request
 
 
 @dataclass
 class Result:
-    name: str
-    latencies: list[float] = field(default_factory=list)
-    errors: int = 0
-    busy: int = 0  # 503 answers, retried
-    first_error: str = ""
+    scenario: str
+    connections: int
+    latencies: list[float] = field(default_factory=list)  # ms, of answered requests
+    statuses: Counter[int] = field(default_factory=Counter)  # 0: no answer
+    pressure: Counter[int] = field(default_factory=Counter)  # the timing-out client's, too
     wall_s: float = 0.0
 
     @property
@@ -103,162 +86,206 @@ class Result:
     def rps(self) -> float:
         return self.count / self.wall_s if self.wall_s else 0.0
 
+    @property
+    def errors(self) -> Counter[int]:
+        return Counter({s: n for s, n in self.statuses.items() if not 200 <= s < 400})
+
     def percentile(self, q: float) -> float:
-        """Nearest-rank percentile in milliseconds."""
+        """Nearest-rank percentile, in milliseconds."""
         if not self.latencies:
             return float("nan")
         ordered = sorted(self.latencies)
         rank = max(0, min(len(ordered) - 1, round(q / 100 * len(ordered) + 0.5) - 1))
-        return 1000 * ordered[rank]
+        return ordered[rank]
 
 
-def _backoff(response: httpx.Response) -> float:
+class Load(FastHttpUser):
+    """One connection sending ``request`` back to back (closed loop, no think time)."""
+
+    wait_time = constant(0)
+    network_timeout = connection_timeout = 60.0
+    request: Request  # set per scenario
+
+    def on_start(self) -> None:
+        self.rng = random.Random(id(self))
+
+    @task
+    def one(self) -> None:
+        type(self).request(self.client, self.rng)
+
+
+class TimingOut(FastHttpUser):
+    """The one extra client whose every request runs into the render time limit."""
+
+    fixed_count = 1
+    wait_time = constant(0)
+    network_timeout = connection_timeout = 120.0
+
+    @task
+    def heavy(self) -> None:
+        path, body = HEAVY_RENDER
+        self.client.post(path, json=body, name=PRESSURE)
+
+
+def run_scenario(url: str, name: str, request: Request, *, connections: int,
+                 duration_s: float, max_requests: int, pressure: bool = False) -> Result:
+    """Locust with ``connections`` users of ``request`` (and the timing-out client
+    when ``pressure``); measured for ``duration_s`` after spawning and a warm-up."""
+    result = Result(name, connections)
+    measuring = [False]
+    enough = gevent.event.Event()
+
+    def on_request(name: str, response_time: float, response: Any = None, **_: Any) -> None:
+        if not measuring[0]:
+            return
+        status = getattr(response, "status_code", 0) or 0
+        if name == PRESSURE:
+            result.pressure[status] += 1
+            return
+        result.statuses[status] += 1
+        if status:
+            result.latencies.append(response_time)
+        if sum(result.statuses.values()) >= max_requests:
+            enough.set()
+
+    Load.request = staticmethod(request)
+    users = [Load, TimingOut] if pressure else [Load]
+    env = Environment(user_classes=users, host=url)
+    env.events.request.add_listener(on_request)
+    runner = env.create_local_runner()
     try:
-        return min(0.25, max(0.01, float(response.headers.get("retry-after", ""))))
-    except ValueError:
-        return 0.05
-
-
-Request = Callable[[httpx.Client, int], httpx.Response]
-
-
-def run_phase(name: str, url: str, request: Request, *, clients: int, duration_s: float,
-              max_requests: int) -> Result:
-    """``clients`` threads, each with its own keep-alive connection, issue requests
-    until ``duration_s`` has passed or ``max_requests`` have been sent in all."""
-    result = Result(name)
-    lock = threading.Lock()
-    counter = iter(range(max_requests))
-    start = threading.Barrier(clients + 1)
-    stop_at = [0.0]
-
-    def client() -> None:
-        with httpx.Client(base_url=url, timeout=60) as http:
-            start.wait()
-            while time.perf_counter() < stop_at[0]:
-                with lock:
-                    i = next(counter, None)
-                if i is None:
-                    return
-                t0 = time.perf_counter()
-                busy = 0
-                try:
-                    while True:
-                        response = request(http, i)
-                        if response.status_code != 503 or time.perf_counter() >= stop_at[0]:
-                            break
-                        # Busy: back off as told (briefly) and try again; the latency
-                        # is the patient client's, from first attempt to answer.
-                        busy += 1
-                        time.sleep(_backoff(response))
-                    status = response.status_code
-                    why = f"{status} {response.text[:200]}"
-                except httpx.HTTPError as e:
-                    status, why = 0, repr(e)
-                elapsed = time.perf_counter() - t0
-                with lock:
-                    result.busy += busy
-                    if status == 503:
-                        result.busy += 1  # still busy when the phase ended: not a failure
-                    elif 200 <= status < 400:
-                        result.latencies.append(elapsed)
-                    else:
-                        result.errors += 1
-                        result.first_error = result.first_error or why
-
-    threads = [threading.Thread(target=client, daemon=True) for _ in range(clients)]
-    for t in threads:
-        t.start()
-    stop_at[0] = time.perf_counter() + duration_s
-    t0 = time.perf_counter()
-    start.wait()
-    for t in threads:
-        t.join(timeout=duration_s + 120)
-    result.wall_s = time.perf_counter() - t0
+        total = connections + (1 if pressure else 0)
+        runner.start(total, spawn_rate=total)
+        deadline = time.monotonic() + 30
+        while runner.user_count < total and time.monotonic() < deadline:
+            gevent.sleep(0.05)
+        gevent.sleep(WARMUP_S)
+        measuring[0] = True
+        t0 = time.perf_counter()
+        enough.wait(timeout=duration_s)
+        measuring[0] = False
+        result.wall_s = time.perf_counter() - t0
+    finally:
+        runner.quit()
     return result
 
 
-def create_design(url: str) -> str:
-    response = httpx.post(f"{url}/v1/designs", json=DESIGN, timeout=60)
-    if response.status_code != 201:
-        raise SystemExit(f"POST /v1/designs answered {response.status_code}: {response.text}")
-    return response.json()["id"]
-
-
-def bench(url: str, args: argparse.Namespace) -> list[Result]:
-    design_id = create_design(url)
+def scenarios(design_id: str, salt: int) -> list[tuple[str, Request]]:
     thumb = f"/v1/designs/{design_id}/thumbnail.png"
-    salt = random.randrange(1 << 24)
+    doc = f"/v1/designs/{design_id}"
 
-    def healthz(http: httpx.Client, i: int) -> httpx.Response:
-        return http.get("/healthz")
+    def healthz(c: Any, rng: random.Random) -> None:
+        c.get("/healthz", name="healthz")
 
-    def thumbnail(http: httpx.Client, i: int) -> httpx.Response:
-        return http.get(thumb)
+    def thumbnail(c: Any, rng: random.Random) -> None:
+        c.get(thumb, name="thumbnail")
 
-    def uncached(http: httpx.Client, i: int) -> httpx.Response:
-        colour = f"#{(salt + i) % (1 << 24):06x}"
-        genotype = dict(DESIGN["genotype"], style={"palette": [colour, "#d9a521"]})
-        return http.post("/v1/render", params={"format": "png", "size": 256},
-                         json={"kind": "designs", "genotype": genotype})
+    def document(c: Any, rng: random.Random) -> None:
+        c.get(doc, name="document")
 
-    with httpx.Client(base_url=url, timeout=60) as http:  # warm: first render, caches
-        for path in ("/healthz", thumb):
+    def page(c: Any, rng: random.Random) -> None:
+        c.get("/v1/designs?limit=50", name="list")
+
+    def post(c: Any, rng: random.Random) -> None:
+        c.post("/v1/designs", name="post",
+               json={"name": f"load {salt} {rng.random():.12f}", "tags": ["load"],
+                     "genotype": GENOTYPE})
+
+    single = [
+        ("GET /healthz", healthz),
+        ("GET /v1/designs/{id}/thumbnail.png", thumbnail),
+        ("GET /v1/designs/{id}", document),
+        ("GET /v1/designs?limit=50", page),
+        ("POST /v1/designs", post),
+    ]
+    parts = [request for _, request in single]
+
+    def mix(c: Any, rng: random.Random) -> None:
+        rng.choice(parts)(c, rng)
+
+    return [*single, ("mix of the five", mix)]
+
+
+def prepare(url: str) -> str:
+    """Store ``STORED`` designs; warm one's thumbnail; return its id."""
+    with httpx.Client(base_url=url, timeout=60) as http:
+        for i in range(STORED):
+            r = http.post("/v1/designs", json={"name": f"bench {i}", "tags": ["bench"],
+                                                "genotype": GENOTYPE})
+            if r.status_code != 201:
+                raise SystemExit(f"POST /v1/designs answered {r.status_code}: {r.text[:500]}")
+        design_id = r.json()["id"]
+        for path in ("/healthz", f"/v1/designs/{design_id}/thumbnail.png",
+                     f"/v1/designs/{design_id}", "/v1/designs?limit=50"):
             r = http.get(path)
             if r.status_code != 200:
                 raise SystemExit(f"GET {path} answered {r.status_code}: {r.text[:500]}")
-        r = uncached(http, -1)
-        if r.status_code != 200:
-            raise SystemExit(f"POST /v1/render answered {r.status_code}: {r.text[:500]}")
+        if len(http.get("/v1/designs?limit=50").json()["data"]) != 50:
+            raise SystemExit("GET /v1/designs?limit=50 did not answer 50 designs")
+    return design_id
 
-    phases = [("GET /healthz", healthz), (f"GET {thumb.replace(design_id, '{id}')}", thumbnail),
-              ("POST /v1/render (uncached png 256)", uncached)]
+
+def bench(url: str, args: argparse.Namespace) -> list[Result]:
+    design_id = prepare(url)
+    plan = scenarios(design_id, random.randrange(1 << 30))
     results = []
-    for name, request in phases:
-        print(f"  {name} ...", file=sys.stderr, flush=True)
-        results.append(run_phase(name, url, request, clients=args.clients,
-                                 duration_s=args.duration, max_requests=args.max_requests))
+    for connections in args.connections:
+        runs = [(name, request, False) for name, request in plan]
+        runs.append(("mix + 1 client timing out", plan[-1][1], True))
+        for name, request, pressure in runs:
+            print(f"  {connections} connections: {name} ...", file=sys.stderr, flush=True)
+            results.append(run_scenario(url, name, request, connections=connections,
+                                        duration_s=args.duration,
+                                        max_requests=args.max_requests, pressure=pressure))
     return results
 
 
-def report(results: list[Result], clients: int) -> None:
-    base = results[0]
-    print(f"{clients} concurrent clients, loopback")
-    print(f"{'endpoint':<42} {'reqs':>6} {'err':>4} {'503':>5} {'req/s':>9} {'p50 ms':>9}"
-          f" {'p99 ms':>9} {'req/s ÷ base':>13} {'p50 × base':>11}")
-    for r in results:
-        rps_ratio = r.rps / base.rps if base.rps else float("nan")
-        p50_ratio = r.percentile(50) / base.percentile(50)
-        print(f"{r.name:<42} {r.count:>6} {r.errors:>4} {r.busy:>5} {r.rps:>9.1f}"
-              f" {r.percentile(50):>9.2f} {r.percentile(99):>9.2f}"
-              f" {rps_ratio:>13.3f} {p50_ratio:>11.1f}")
-    for r in results:
-        if r.errors:
-            print(f"first error of {r.name}: {r.first_error}")
-    print("reqs: answered 2xx; err: failed; 503: busy answers, retried after a short "
-          "back-off (latency counts from the first attempt)")
+def _statuses(counter: Counter[int]) -> str:
+    return " ".join(f"{s or 'none'}×{n}" for s, n in sorted(counter.items())) or "-"
+
+
+def report(results: list[Result]) -> None:
+    print(f"{'conn':>4} {'scenario':<34} {'reqs':>7} {'req/s':>8} {'p50 ms':>8} {'p99 ms':>8}"
+          f" {'÷ base':>7} {'p50 × base':>10}  errors")
+    for connections in dict.fromkeys(r.connections for r in results):
+        group = [r for r in results if r.connections == connections]
+        base = group[0]
+        for r in group:
+            ratio = r.rps / base.rps if base.rps else float("nan")
+            p50_ratio = r.percentile(50) / base.percentile(50) if base.latencies else float("nan")
+            print(f"{connections:>4} {r.scenario:<34} {r.count:>7} {r.rps:>8.1f}"
+                  f" {r.percentile(50):>8.2f} {r.percentile(99):>8.2f}"
+                  f" {ratio:>7.3f} {p50_ratio:>10.1f}  {_statuses(r.errors)}")
+        for r in group:
+            if r.pressure:
+                print(f"{'':>4} (the timing-out client, {r.connections} connections: "
+                      f"{_statuses(r.pressure)})")
+    print("reqs: answered (any status) in the measured window; ÷ base: req/s over the "
+          "/healthz baseline at the same connections; errors: non-2xx/3xx by status "
+          "(none: no answer)")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--clients", type=int, default=8, help="concurrent clients (8)")
-    parser.add_argument("--duration", type=float, default=5.0,
-                        help="seconds per endpoint (5)")
-    parser.add_argument("--max-requests", type=int, default=5000,
-                        help="at most this many requests per endpoint (5000)")
+    parser.add_argument("--connections", default="8,32",
+                        type=lambda s: [int(n) for n in s.split(",")],
+                        help="connection counts, comma-separated (8,32)")
+    parser.add_argument("--duration", type=float, default=12.0,
+                        help="measured seconds per scenario (12)")
+    parser.add_argument("--max-requests", type=int, default=100_000,
+                        help="at most this many measured requests per scenario (100000)")
     parser.add_argument("--url", help="bench this running server instead of starting one "
-                                      "(loopback only)")
+                                      "(loopback only; start it with CELTIC_RENDER_TIMEOUT_S=2)")
     args = parser.parse_args()
+    t0 = time.monotonic()
     if args.url:
-        host = httpx.URL(args.url).host
-        if host not in ("127.0.0.1", "localhost", "::1"):
-            raise SystemExit(f"--url must be a loopback address, got {host}")
-        report(bench(args.url, args), args.clients)
-        return
-    with tempfile.TemporaryDirectory(prefix="celtic-bench-") as tmp, \
-            running_server(Path(tmp)) as url:
-        results = bench(url, args)
-    report(results, args.clients)
+        results = bench(check_loopback(args.url), args)
+    else:
+        with tempfile.TemporaryDirectory(prefix="celtic-bench-") as tmp, \
+                running_server(Path(tmp), SERVER_ENV) as url:
+            results = bench(url, args)
+    report(results)
+    print(f"({time.monotonic() - t0:.0f} s in all)")
 
 
 if __name__ == "__main__":
