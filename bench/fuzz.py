@@ -234,7 +234,8 @@ class FuzzRun:
         lines = [
             f"seed {self.seed}: {self.cases} cases in {self.running_time:.0f} s "
             f"({', '.join(f'{p} {n}' for p, n in self.by_phase.items())}; "
-            f"{', '.join(f'{p} {t:.0f} s' for p, t in self.phase_s.items())}); "
+            f"{', '.join(f'{p} {t:.0f} s' for p, t in self.phase_s.items() if p in self.by_phase)}"
+            f"); "
             f"stopped: {self.stop_reason}",
             "statuses: " + ", ".join(f"{s} × {n}" for s, n in sorted(self.statuses.items())),
         ]

@@ -41,6 +41,7 @@ except ImportError:  # pragma: no cover - an explanation, not a feature
     raise SystemExit("bench/service.py needs locust: pip install -e '.[bench]'") from None
 
 import argparse
+import itertools
 import random
 import sys
 import tempfile
@@ -105,9 +106,10 @@ class Load(FastHttpUser):
     wait_time = constant(0)
     network_timeout = connection_timeout = 60.0
     request: Request  # set per scenario
+    seeds = itertools.count(1)  # each user its own seeded random stream (the mix)
 
     def on_start(self) -> None:
-        self.rng = random.Random(id(self))
+        self.rng = random.Random(next(Load.seeds))
 
     @task
     def one(self) -> None:
