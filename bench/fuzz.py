@@ -291,6 +291,8 @@ def _config(url: str, *, seed: int, max_examples: int, phases: Iterable[str],
         raise ValueError(f"unknown phases {sorted(unknown)}; schemathesis has {PHASES}")
     return schemathesis.Config.from_dict({
         "seed": seed,
+        # No cache of earlier runs' answers: each run sends what its seed says.
+        "cache": {"enabled": False},
         "base-url": url,
         "workers": 1,
         # A request that hangs fails as a network error after this long; renders are
