@@ -109,19 +109,21 @@ def documented_limit(method: str, path: str, status: int, headers: Any, body: An
     parsed JSON answer. Explicit and narrow, from the README's limits:
 
     * 504 ``render-timeout``: a render (``render.svg``, ``render.png``,
-      ``thumbnail.png``, ``POST /v1/render``) or a knot summary (``…/info``) — grids
-      up to 200 × 200 and PNGs up to 4096 px are valid and may take minutes; and
-      the checks of the kinds whose building is bounded by the render time limit
-      rather than by size: compositions (every element's crossings solved
-      together) and guide curves (a lattice walk of 4096 steps, the cord of a
-      200 × 200 design), on ``POST``, ``PUT`` and ``PATCH``;
+      ``thumbnail.png``, ``POST /v1/render``), a knot summary (``…/info``) or an
+      SVG import — grids up to 200 × 200 and PNGs up to 4096 px are valid and may
+      take minutes; and the checks of the kinds whose building is bounded by the
+      time limit rather than by size: compositions (every element's crossings
+      solved together) and guide curves (the cord of a 200 × 200 design), on
+      ``POST``, ``PUT`` and ``PATCH``. A design's, sleeve's or form's check is
+      bounded by size (a 200 × 200 design: 0.1 s): its 504 is a finding;
     * 503 ``render-busy`` with ``Retry-After``: a render while every worker is busy.
+      (A ``render-worker`` 503 — a worker that died — is a finding.)
     """
     kind = body.get("type") if isinstance(body, dict) else None
     if status == 503 and kind == RENDER_BUSY and _is_render(path) and "retry-after" in headers:
         return "render slots busy"
     if status == 504 and kind == RENDER_TIMEOUT:
-        if _is_render(path) or path.endswith("/info"):
+        if _is_render(path) or path.endswith("/info") or path == "/v1/forms/import-svg":
             return "render time limit"
         if path.startswith(("/v1/compositions", "/v1/guide-curves")) and method in (
             "POST", "PUT", "PATCH"
@@ -158,15 +160,13 @@ KNOWN = (
     Known("unsupported_method", r"[A-Z]+ /v1/forms/import-svg", "returned 422",
           "/v1/forms/{id} also matches /v1/forms/import-svg: other methods answer "
           "the 422 of a non-UUID id, not 405"),
+    Known("negative_data_rejection", r"GET /v1/[a-z-]+", "/properties/tag (was array, became",
+          "schemathesis' own false positive: its invalid `tag` (an integer, 1) is sent "
+          "as tag=1, which is the valid array [\"1\"] on the wire"),
     Known("status_code_conformance", _WRITES, "Received: 504",
-          "writes run the engine's check under the render time limit, but their "
-          "documented answers have no 504"),
-    Known("tally_and_judge", r"(POST /v1/(designs|sleeves|forms)|(PUT|PATCH) "
-          r"/v1/(designs|sleeves|forms)/\{id\})", "server error 504",
-          "a design's (a 200 × 200 grid: 0.7 s idle) or sleeve's or form's check can "
-          "run past the render time limit; the limits do not say writes may 504"),
+          "writes run the engine's check in a worker under the time limit, but their "
+          "documented answers have no 504 (nor 503)"),
 )
-
 
 @dataclass
 class Failure:

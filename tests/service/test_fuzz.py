@@ -22,10 +22,11 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
+import httpx
 import pytest
 
 from bench.fuzz import FULL, PHASES, QUICK, SERVER_ENV, FuzzRun, explore_seed, fuzz, seed_data
-from tests.service.conftest import Server
+from tests.service.conftest import PROBLEM, Server
 
 #: The full run's floor: schemathesis must really have sent this many.
 MIN_FULL_CASES = 2000
@@ -67,3 +68,25 @@ def test_full_fuzz_finds_nothing(fuzz_server: Server) -> None:
     assert set(run.by_phase) == set(PHASES), run.summary()
     assert run.cases >= MIN_FULL_CASES, run.summary()
     assert_clean(run)
+
+
+THIN = {"type": "polyline", "points": [[0, 0], [1000, 0]], "width": 0.01}
+
+
+@pytest.mark.parametrize(("body", "size", "status"), [
+    # A PNG less than a pixel tall at this width: one row of pixels, not cairo's error.
+    ({"kind": "designs", "genotype": {"grid": {"width": 200, "height": 1}}}, 16, 200),
+    ({"kind": "guide-curves", "genotype": THIN}, 256, 200),
+    # Taller than cairo can make (411,648 px): a 422 naming the limit, not a 500.
+    ({"kind": "designs", "genotype": {"grid": {"width": 1, "height": 200}}}, 4096, 422),
+])
+def test_pictures_fuzzing_found_with_extreme_aspects(
+    client: httpx.Client, body: dict, size: int, status: int
+) -> None:
+    """Found by an exploring run (CELTIC_FUZZ_RANDOM=1): each once answered 500."""
+    r = client.post("/v1/render", params={"format": "png", "size": size}, json=body)
+    assert r.status_code == status, r.text
+    if status == 200:
+        assert r.headers["content-type"] == "image/png" and r.content.startswith(b"\x89PNG")
+    else:
+        assert r.headers["content-type"] == PROBLEM and "at most 32767" in r.json()["detail"]
