@@ -136,7 +136,7 @@ def documented_limit(method: str, path: str, status: int, headers: Any, body: An
 class Known:
     """A finding reported and not fixed yet: a failure of ``check`` on an operation
     matching ``operation`` (a regular expression over ``METHOD /path``) whose
-    message contains ``message``. Delete the entry once its fix lands."""
+    title or message contains ``message``. Delete the entry once its fix lands."""
 
     check: str
     operation: str
@@ -144,7 +144,8 @@ class Known:
     why: str
 
     def matches(self, failure: Failure) -> bool:
-        return (failure.check == self.check and failure.message.find(self.message) >= 0
+        return (failure.check == self.check
+                and self.message in f"{failure.title}\n{failure.message}"
                 and re.fullmatch(self.operation, failure.operation) is not None)
 
 
@@ -163,6 +164,10 @@ KNOWN = (
     Known("negative_data_rejection", r"GET /v1/[a-z-]+", "/properties/tag (was array, became",
           "schemathesis' own false positive: its invalid `tag` (an integer, 1) is sent "
           "as tag=1, which is the valid array [\"1\"] on the wire"),
+    Known("response_schema_conformance", r"GET /v1/jobs/\{id\}/events",
+          "SSE event violates schema",
+          "the stream is described as one string (OpenAPI 3.1 has no itemSchema); "
+          "schemathesis checks each event ({id, event, data}) against that schema"),
     Known("status_code_conformance", _WRITES, "Received: 504",
           "writes run the engine's check in a worker under the time limit, but their "
           "documented answers have no 504 (nor 503)"),
