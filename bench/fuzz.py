@@ -158,9 +158,10 @@ KNOWN = (
     Known("negative_data_rejection", _WRITES + r"|POST /v1/render", "Incorrect type",
           "pydantic's lax mode coerces JSON types the schema forbids: "
           '"flip": 0 or "yes" → true, "width": "8" or true → a number'),
-    Known("unsupported_method", r"[A-Z]+ /v1/forms/import-svg", "returned 422",
+    Known("unsupported_method", r"[A-Z]+ /v1/forms/import-svg",
+          "Wrong response to undeclared method",
           "/v1/forms/{id} also matches /v1/forms/import-svg: other methods answer "
-          "the 422 of a non-UUID id, not 405"),
+          "that route's 415 (not JSON) or 422 (not a UUID), not 405"),
     Known("negative_data_rejection", r"GET /v1/[a-z-]+", "/properties/tag (was array, became",
           "schemathesis' own false positive: its invalid `tag` (an integer, 1) is sent "
           "as tag=1, which is the valid array [\"1\"] on the wire"),
