@@ -74,7 +74,7 @@ Request = Callable[[Any, random.Random], None]  # (locust client, rng) → one r
 class Result:
     scenario: str
     connections: int
-    latencies: list[float] = field(default_factory=list)  # ms, of answered requests
+    latencies: list[float] = field(default_factory=list)  # ms, of 2xx/3xx answers
     statuses: Counter[int] = field(default_factory=Counter)  # 0: no answer
     pressure: Counter[int] = field(default_factory=Counter)  # the timing-out client's, too
     wall_s: float = 0.0
@@ -145,7 +145,7 @@ def run_scenario(url: str, name: str, request: Request, *, connections: int,
             result.pressure[status] += 1
             return
         result.statuses[status] += 1
-        if status:
+        if 200 <= status < 400:  # a fast refusal is no throughput: errors count apart
             result.latencies.append(response_time)
         if sum(result.statuses.values()) >= max_requests:
             enough.set()
@@ -262,9 +262,9 @@ def report(results: list[Result]) -> None:
             if r.pressure:
                 print(f"{'':>4} (the timing-out client, {r.connections} connections: "
                       f"{_statuses(r.pressure)})")
-    print("reqs: answered (any status) in the measured window; ÷ base: req/s over the "
-          "/healthz baseline at the same connections; errors: non-2xx/3xx by status "
-          "(none: no answer)")
+    print("reqs, req/s, p50, p99: 2xx/3xx answers in the measured window; ÷ base: req/s "
+          "over the /healthz baseline at the same connections; errors: other answers by "
+          "status (none: no answer)")
 
 
 def main() -> None:
