@@ -102,6 +102,13 @@ def _is_render(path: str) -> bool:
     return path.endswith((".svg", ".png")) or path == "/v1/render"
 
 
+def _uses_a_worker(method: str, path: str) -> bool:
+    """Whether the operation runs a task on the worker pool (and may wait for one)."""
+    return (_is_render(path) or path.endswith("/info") or path == "/v1/forms/import-svg"
+            or (method in ("POST", "PUT", "PATCH") and path.startswith("/v1/")
+                and not path.endswith(("/cancel", "/choice"))))
+
+
 def documented_limit(method: str, path: str, status: int, headers: Any, body: Any) -> str | None:
     """The limit a 5xx answer is, when the API documents it; ``None`` for a server error.
 
@@ -116,12 +123,16 @@ def documented_limit(method: str, path: str, status: int, headers: Any, body: An
       solved together) and guide curves (the cord of a 200 × 200 design), on
       ``POST``, ``PUT`` and ``PATCH``. A design's, sleeve's or form's check is
       bounded by size (a 200 × 200 design: 0.1 s): its 504 is a finding;
-    * 503 ``render-busy`` with ``Retry-After``: a render while every worker is busy.
+    * 503 ``render-busy`` with ``Retry-After``: an operation that runs in a worker
+      (a render, ``/info``, an import, a write's check, a job's layout) while every
+      worker is busy.
       (A ``render-worker`` 503 — a worker that died — is a finding.)
     """
     kind = body.get("type") if isinstance(body, dict) else None
-    if status == 503 and kind == RENDER_BUSY and _is_render(path) and "retry-after" in headers:
-        return "render slots busy"
+    if status == 503 and kind == RENDER_BUSY and _uses_a_worker(method, path) and (
+        "retry-after" in headers
+    ):
+        return "worker slots busy"
     if status == 504 and kind == RENDER_TIMEOUT:
         if _is_render(path) or path.endswith("/info") or path == "/v1/forms/import-svg":
             return "render time limit"
@@ -169,9 +180,6 @@ KNOWN = (
           "SSE event violates schema",
           "the stream is described as one string (OpenAPI 3.1 has no itemSchema); "
           "schemathesis checks each event ({id, event, data}) against that schema"),
-    Known("status_code_conformance", _WRITES, "Received: 504",
-          "writes run the engine's check in a worker under the time limit, but their "
-          "documented answers have no 504 (nor 503)"),
 )
 
 @dataclass

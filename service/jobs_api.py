@@ -97,7 +97,7 @@ def jobs_router(settings: Settings) -> APIRouter:
         "population × generations × genes is over the work limit, or an `initial` id is "
         "unknown or does not fit the layout; 429 with `Retry-After` while "
         f"{max_active} jobs (CELTIC_MAX_JOBS + CELTIC_MAX_QUEUED_JOBS) are queued or running.",
-        responses=problems(400, 413, 415, 422, 429),
+        responses=problems(400, 413, 415, 422, 429, 503, 504),
     )
     async def create(
         request: Request, spec: JobSpec, store: StoreDep, jobs: Jobs, workers: WorkersDep,

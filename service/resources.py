@@ -246,7 +246,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         f"name 1–{MAX_NAME_LENGTH} characters, at most {MAX_TAGS} tags of 1–{MAX_TAG_LENGTH} "
         f"characters, grid at most {MAX_GRID_SIZE} × {MAX_GRID_SIZE}, unknown fields refused. "
         "Answers 201 with Location and ETag.",
-        responses=problems(400, 413, 415, 422),
+        responses=problems(400, 413, 415, 422, 503, 504),
     )
     async def create(
         body: Create, store: StoreDep, workers: WorkersDep  # type: ignore[valid-type]
@@ -287,7 +287,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         summary=f"Replace a {title}",
         description="Full replacement; needs If-Match with the current ETag "
         "(428 without, 412 when stale). Limits as for POST.",
-        responses=problems(400, 404, 409, 412, 413, 415, 422, 428),
+        responses=problems(400, 404, 409, 412, 413, 415, 422, 428, 503, 504),
     )
     async def replace(
         id: UUID, body: Create, store: StoreDep, workers: WorkersDep,  # type: ignore[valid-type]
@@ -309,7 +309,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         description="A JSON merge patch (RFC 7396; application/json or "
         "application/merge-patch+json) of name, tags and genotype, validated again as a "
         "whole; needs If-Match (428 without, 412 when stale).",
-        responses=problems(400, 404, 409, 412, 413, 415, 422, 428),
+        responses=problems(400, 404, 409, 412, 413, 415, 422, 428, 503, 504),
     )
     async def patch(
         id: UUID, body: Patch, store: StoreDep, workers: WorkersDep,  # type: ignore[valid-type]
@@ -347,7 +347,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     @router.get(
         "/{id}/info", response_model=kind.info_model, summary=f"Describe a {title}'s knot",
         description="The same JSON as `celtic info --json`.",
-        responses=problems(404, 422, 504),
+        responses=problems(404, 422, 503, 504),
     )
     async def info(id: UUID, store: StoreDep, workers: WorkersDep) -> JSONResponse:
         doc = await load(store, id)

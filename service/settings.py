@@ -55,7 +55,8 @@ class Settings(BaseSettings):
         3072, ge=0, description="address-space limit of each worker process, MiB; 0 = none",
     )
     render_queue: int = Field(
-        16, ge=0, description="computations that may wait for a busy worker before a 503"
+        # Waiting costs a coroutine, not a process: the waiting time is the real bound.
+        64, ge=0, description="computations that may wait for a busy worker before a 503"
     )
     render_queue_wait_s: float = Field(
         5.0, ge=0, le=600, description="how long a computation may wait for a worker "

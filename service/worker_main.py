@@ -39,12 +39,17 @@ def _request_document(args: dict[str, Any]) -> Any:
         return None
 
 
+def _out_of_memory_in_cairo(exc: Exception) -> bool:
+    # cairo reports a failed allocation as its own error, not as MemoryError.
+    return type(exc).__name__ == "CairoError" and "NO_MEMORY" in str(exc)
+
+
 def _error(exc: Exception, memory_mb: int | None, args: dict[str, Any]) -> dict[str, Any]:
     from service.engine_problems import problem_for
     from service.problems import ProblemException, field_problem, problem_detail
     from service.worker_tasks import TaskRefused
 
-    if isinstance(exc, MemoryError):
+    if isinstance(exc, MemoryError) or _out_of_memory_in_cairo(exc):
         return {"kind": "memory", "limit_mb": memory_mb}
     if isinstance(exc, ProblemException):
         return {"kind": "problem", "problem": {
