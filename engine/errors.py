@@ -3,6 +3,8 @@
 Every error the engine raises on bad input or an impossible request derives from
 :class:`CelticError` (itself a ``ValueError``), so the service can map the whole
 family to problem-details responses in one place and the CLI to one-line messages.
+An error that refuses input for breaking a limit carries that limit as ``limit``
+(``None`` otherwise), so a problem document can name it in ``errors[].limit``.
 """
 
 from __future__ import annotations
@@ -19,7 +21,22 @@ __all__ = [
 
 
 class CelticError(ValueError):
-    """Base class of every error the engine raises on bad input."""
+    """Base class of every error the engine raises on bad input.
+
+    Attributes:
+        limit: the limit the input broke (a number, or a short text such as a
+            media type), or ``None`` when the error is not about a limit. The
+            message names it too; this is the machine-readable copy.
+    """
+
+    limit: int | float | str | None = None
+
+    def __init__(self, *args: object, limit: int | float | str | None = None) -> None:
+        super().__init__(*args)
+        # Kept in the instance __dict__, so it survives pickling (BaseException.__reduce__
+        # carries __dict__) when a worker process raises it.
+        if limit is not None:
+            self.limit = limit
 
 
 class GridError(CelticError):

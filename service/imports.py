@@ -43,7 +43,18 @@ def import_router(settings: Settings) -> APIRouter:
         f"{settings.max_body_bytes} bytes): the path with `id=\"symmetry\"` is the skeleton, "
         "the other paths, lines, polylines and polygons of class `exterior` or `interior` "
         "become distance functions along it. Entities, external references, scripts, "
-        "images and event attributes are refused (422); nothing is fetched.",
+        "images and event attributes are refused (422); nothing is fetched.\n\n"
+        "The importer's limits (`engine.elements.svg_limits`), each checked before the "
+        "work it bounds and refused with a 422 naming it: nesting depth `MAX_DEPTH` (64 "
+        "levels, the root `<svg>` being 1); elements `MAX_ELEMENTS` (5000); an attribute "
+        "value `MAX_ATTRIBUTE_CHARS` (10000 characters), path data (`d`, `points`) "
+        "`MAX_PATH_DATA_CHARS` (400000); path commands in the drawing `MAX_PATH_COMMANDS` "
+        "(100000); points of one element `MAX_ELEMENT_POINTS` (20000, a curve or arc "
+        "making 24), of the drawing `MAX_POINTS` (200000); every number's magnitude "
+        "`MAX_COORDINATE` (1e9: `1e308`, `inf` and `nan` are refused); operations in one "
+        "`transform` `MAX_TRANSFORMS` (32), none singular (`scale(0)`); line points × "
+        "skeleton segments `MAX_PROJECTION_PAIRS` (50000000); and the form's own limits, "
+        "256 lines and a symmetry at most 1000 long.",
         responses={
             201: {"description": "the stored form", "model": FORMS.public},
             **problems(413, 415, 422, 504),

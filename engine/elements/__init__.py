@@ -5,7 +5,9 @@
   knotwork cords chosen from their turns and joined seamlessly
 * :mod:`.form` — forms: anatomy, symmetry, segmentation, pivots
 * :mod:`.pose` — posing a form on a guide curve (only stretch segments stretch)
-* :mod:`.svg_import` — a designer's SVG line art to a form genotype, safely
+* :mod:`.svg_import` — a designer's SVG line art to a form genotype, safely; reading
+  within bounds (:mod:`.svg_parse`), path data and transforms (:mod:`.svg_path`), and
+  the limits that bound a document's work (:mod:`.svg_limits`)
 * :mod:`.render` — posed forms and sleeved cords as SVG; a form back to SVG
 * :mod:`.builtins` — the built-in sleeves and forms (``data/*.json``)
 """

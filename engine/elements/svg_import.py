@@ -9,147 +9,150 @@ turns the drawing into distance functions d(s). A closed drawn line (``Z``,
 a polygon, a circle) stays a closed line; an open one is split where its arc
 length turns back, so each piece is a function of s.
 
-The parser is defusedxml's ElementTree: DTDs, entity declarations and external
-entities are refused before anything expands. Only geometry, grouping and
-descriptive elements are accepted; ``<script>``, ``<image>``, ``<use>``,
-``<foreignObject>``, event attributes (``on…``), and any ``href``, ``url(…)``
-or ``@import`` that points outside the document are refused with
-:class:`SvgImportError` naming the problem. Nothing is ever fetched. SVG y
-points down; the importer flips it (engine y up). ``transform`` attributes
-(matrix, translate, scale, rotate, skewX, skewY) are applied.
+The parser is defusedxml's ``iterparse`` (:mod:`.svg_parse`): DTDs, entity
+declarations and external entities are refused before anything expands. Only
+geometry, grouping and descriptive elements are accepted; ``<script>``,
+``<image>``, ``<use>``, ``<foreignObject>``, event attributes (``on…``), and
+any ``href``, ``url(…)`` or ``@import`` that points outside the document are
+refused with :class:`SvgImportError` naming the problem. Nothing is ever
+fetched. SVG y points down; the importer flips it (engine y up). ``transform``
+attributes (matrix, translate, scale, rotate, skewX, skewY) are applied.
+
+Limits (:mod:`.svg_limits`), each checked before the work it bounds, so no
+document makes the importer work without bound. A refusal is an
+:class:`SvgImportError` whose message names the limit and whose ``limit``
+attribute holds its value:
+
+* ``max_bytes`` (argument, default 1,000,000) — the document's size, before parsing;
+* ``MAX_DEPTH`` (64) — nesting depth, the root ``<svg>`` at level 1, detected
+  while parsing (no deep tree is ever built, no recursion follows it);
+* ``MAX_ELEMENTS`` (5000) — elements in all, counted as each one starts;
+* ``MAX_ATTRIBUTE_CHARS`` (10,000) — an attribute's value, path data aside;
+  ``MAX_PATH_DATA_CHARS`` (400,000) — ``d`` or ``points``;
+* ``MAX_PATH_COMMANDS`` (100,000) — path commands in the whole drawing,
+  implicit repeats counted one each;
+* ``MAX_ELEMENT_POINTS`` (20,000) — points one element makes (a curve or arc
+  is flattened to 24); ``MAX_POINTS`` (200,000) — points of the whole drawing;
+* ``MAX_COORDINATE`` (1e9) — magnitude of every number in geometry and
+  transforms (``1e308``, ``inf`` and ``nan`` are refused; arc radii below 1e-9
+  are a straight line, as radius 0 is);
+* ``MAX_TRANSFORMS`` (32) — operations in one ``transform``; an operation with
+  determinant 0 (``scale(0)``) and nested transforms that overflow or
+  underflow to determinant 0 are refused;
+* ``MAX_PROJECTION_PAIRS`` (50,000,000) — line points × skeleton segments,
+  the projection's work;
+* ``MAX_LINES`` (256) and ``MAX_FORM_LENGTH`` (1000) of the form schema, checked
+  as lines are made and before any is projected.
 """
 
 from __future__ import annotations
 
-import math
 import re
 from typing import Any
 
 import numpy as np
-from defusedxml import DefusedXmlException
-from defusedxml import ElementTree as DET
+
+from engine.errors import CelticError
+from schemas.form import MAX_FORM_LENGTH
+from schemas.sleeve import MAX_LINES
 
 from .form import form_from_dict
-from .lines import ElementError
-from .svg_path import MAX_POINTS, SvgImportError, parse_path, parse_transform
+from .svg_limits import (
+    MAX_ATTRIBUTE_CHARS,
+    MAX_COORDINATE,
+    MAX_DEPTH,
+    MAX_ELEMENT_POINTS,
+    MAX_ELEMENTS,
+    MAX_PATH_COMMANDS,
+    MAX_PATH_DATA_CHARS,
+    MAX_POINTS,
+    MAX_PROJECTION_PAIRS,
+    MAX_TRANSFORMS,
+    Budget,
+    SvgImportError,
+)
+from .svg_parse import geometry_elements
+from .svg_path import bounded, parse_path
 
-__all__ = ["SvgImportError", "form_from_svg"]
+__all__ = [
+    "MAX_ATTRIBUTE_CHARS",
+    "MAX_COORDINATE",
+    "MAX_DEPTH",
+    "MAX_ELEMENTS",
+    "MAX_ELEMENT_POINTS",
+    "MAX_PATH_COMMANDS",
+    "MAX_PATH_DATA_CHARS",
+    "MAX_POINTS",
+    "MAX_PROJECTION_PAIRS",
+    "MAX_TRANSFORMS",
+    "SvgImportError",
+    "form_from_svg",
+]
 
-SVG_NS = "http://www.w3.org/2000/svg"
-MAX_ELEMENTS = 5000
 #: Samples kept per imported line.
 LINE_SAMPLES = 96
 
-_GEOMETRY = {"path", "line", "polyline", "polygon", "circle", "ellipse"}
-_HARMLESS = {"svg", "g", "title", "desc", "metadata", "defs", "style", "rect",
-             "linearGradient", "radialGradient", "stop"}
-_FORBIDDEN = {
-    "script": "scripts are not allowed",
-    "image": "<image> would reference external content",
-    "use": "<use> references other content; convert it to paths",
-    "foreignObject": "<foreignObject> embeds non-SVG content",
-    "iframe": "<iframe> embeds external content",
-    "a": "<a> links are not allowed",
-    "animate": "animation elements are not allowed",
-    "set": "animation elements are not allowed",
-    "animateTransform": "animation elements are not allowed",
-    "animateMotion": "animation elements are not allowed",
-    "feImage": "<feImage> would reference external content",
-    "font-face-uri": "external fonts are not allowed",
-}
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9 _.\-]{0,59}")
-_URL = re.compile(r"url\s*\(\s*['\"]?\s*([^)'\"\s]*)", re.IGNORECASE)
-
-
-def _local(tag: str) -> tuple[str | None, str]:
-    if tag.startswith("{"):
-        ns, _, name = tag[1:].partition("}")
-        return ns, name
-    return None, tag
-
-
-def _check_references(value: str, where: str) -> None:
-    for m in _URL.finditer(value):
-        if not m.group(1).startswith("#"):
-            raise SvgImportError(f"{where}: external reference url({m.group(1)}) is not allowed")
-    if "@import" in value.lower():
-        raise SvgImportError(f"{where}: @import is not allowed")
-
-
-def _check_element(el: Any) -> None:
-    ns, name = _local(el.tag)
-    where = f"<{name}>"
-    for key, value in el.attrib.items():
-        _, attr = _local(key)
-        if attr.lower().startswith("on"):
-            raise SvgImportError(f"{where}: event attribute {attr!r} is not allowed")
-        if attr == "href" and not str(value).strip().startswith("#"):
-            raise SvgImportError(f"{where}: external reference href={value!r} is not allowed")
-        _check_references(str(value), where)
-    if name == "style" and el.text:
-        _check_references(el.text, where)
-    if ns not in (None, SVG_NS):
-        return  # editor metadata (Inkscape, RDF): checked above, otherwise ignored
-    if name in _FORBIDDEN:
-        raise SvgImportError(f"{where}: {_FORBIDDEN[name]}")
-    if name not in _GEOMETRY and name not in _HARMLESS:
-        raise SvgImportError(f"{where}: unsupported element (only geometry is accepted)")
 
 
 # ---------------------------------------------------------------- element geometry
 
-def _floats(el: Any, *names: str) -> list[float]:
+def _floats(el: Any, name: str, *attrs: str) -> list[float]:
     out = []
-    for n in names:
+    for n in attrs:
         try:
-            v = float(el.attrib.get(n, "0"))
+            out.append(float(el.attrib.get(n, "0")))
         except ValueError:
-            raise SvgImportError(f"<{_local(el.tag)[1]}>: attribute {n} is not a number") from None
-        if not math.isfinite(v):
-            raise SvgImportError(f"<{_local(el.tag)[1]}>: attribute {n} is not finite")
-        out.append(v)
-    return out
+            raise SvgImportError(f"<{name}>: attribute {n} is not a number") from None
+    return bounded(out, f"<{name}>")
 
 
-def _element_geometry(el: Any, name: str) -> list[tuple[np.ndarray, bool]]:
+def _element_geometry(el: Any, name: str, budget: Budget) -> list[tuple[np.ndarray, bool]]:
+    """The element's polylines in its own coordinates, spending ``budget``."""
     if name == "path":
-        return parse_path(el.attrib.get("d", ""))
+        return parse_path(el.attrib.get("d", ""), budget=budget)
     if name == "line":
-        x1, y1, x2, y2 = _floats(el, "x1", "y1", "x2", "y2")
+        x1, y1, x2, y2 = _floats(el, name, "x1", "y1", "x2", "y2")
+        budget.spend_points(2)
         return [(np.array([[x1, y1], [x2, y2]]), False)]
     if name in ("polyline", "polygon"):
-        nums = re.split(r"[\s,]+", el.attrib.get("points", "").strip())
+        nums = [x for x in re.split(r"[\s,]+", el.attrib.get("points", "").strip()) if x]
+        if len(nums) // 2 > MAX_ELEMENT_POINTS:  # counted before anything is converted
+            raise SvgImportError(
+                f"<{name}>: {len(nums) // 2} points; the limit is {MAX_ELEMENT_POINTS} "
+                "points per element", limit=MAX_ELEMENT_POINTS)
         try:
-            v = [float(x) for x in nums if x]
+            v = bounded([float(x) for x in nums], f"<{name}> points")
         except ValueError:
             raise SvgImportError(f"<{name}>: points is not a list of numbers") from None
         if len(v) % 2 or len(v) < 4:
             raise SvgImportError(f"<{name}>: points needs an even count of at least 4 numbers")
-        if len(v) // 2 > MAX_POINTS:
-            raise SvgImportError(f"<{name}>: more than {MAX_POINTS} points")
+        budget.spend_points(len(v) // 2)
         return [(np.array(v).reshape(-1, 2), name == "polygon")]
     if name in ("circle", "ellipse"):
         if name == "circle":
-            cx, cy, r = _floats(el, "cx", "cy", "r")
+            cx, cy, r = _floats(el, name, "cx", "cy", "r")
             rx = ry = r
         else:
-            cx, cy, rx, ry = _floats(el, "cx", "cy", "rx", "ry")
+            cx, cy, rx, ry = _floats(el, name, "cx", "cy", "rx", "ry")
         t = np.linspace(0.0, 2 * np.pi, 32, endpoint=False)
+        budget.spend_points(t.shape[0])
         return [(np.column_stack([cx + rx * np.cos(t), cy + ry * np.sin(t)]), True)]
     return []
 
 
-def _walk(el: Any, m: np.ndarray, out: list[tuple[Any, str, np.ndarray]], count: list[int]) -> None:
-    count[0] += 1
-    if count[0] > MAX_ELEMENTS:
-        raise SvgImportError(f"the drawing has more than {MAX_ELEMENTS} elements")
-    _check_element(el)
-    ns, name = _local(el.tag)
-    here = m @ parse_transform(el.attrib.get("transform"))
-    if ns in (None, SVG_NS) and name in _GEOMETRY:
-        out.append((el, name, here))
-    for child in el:
-        _walk(child, here, out, count)
+def _placed_geometry(el: Any, name: str, m: np.ndarray, budget: Budget
+                     ) -> list[tuple[np.ndarray, bool]]:
+    """The element's polylines in engine coordinates (transformed, y up)."""
+    out = []
+    for pts, closed in _element_geometry(el, name, budget):
+        h = np.column_stack([pts, np.ones(len(pts))]) @ m.T
+        xy = h[:, :2].copy()
+        xy[:, 1] = -xy[:, 1]  # SVG y down → engine y up
+        if not np.isfinite(xy).all():  # bounded numbers, but many large transforms
+            raise SvgImportError(f"<{name}>: the transformed points are not finite")
+        out.append((xy, closed))
+    return out
 
 
 # ---------------------------------------------------------------- projection
@@ -157,32 +160,40 @@ def _walk(el: Any, m: np.ndarray, out: list[tuple[Any, str, np.ndarray]], count:
 def _project(skel: np.ndarray, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Arc length along and signed distance from the polyline ``skel`` (left positive).
 
-    Points beyond the ends are projected on the end segments' extensions.
+    Points beyond the ends are projected on the end segments' extensions. Every
+    point is measured against every segment (the caller bounds points × segments),
+    in chunks of about a million pairs, with squared distances and in-place
+    arithmetic: (points, segments) arrays only, no (points, segments, 2) ones.
     """
-    a, b = skel[:-1], skel[1:]
-    ab = b - a
+    a = skel[:-1]
+    ab = skel[1:] - a
     seg_len = np.hypot(ab[:, 0], ab[:, 1])
     keep = seg_len > 1e-12
     a, ab, seg_len = a[keep], ab[keep], seg_len[keep]
     cum = np.concatenate([[0.0], np.cumsum(seg_len)])
-    chunk = max(1, 2_000_000 // max(1, a.shape[0]))
-    if pts.shape[0] > chunk:
-        parts = [_project(skel, pts[i:i + chunk]) for i in range(0, pts.shape[0], chunk)]
-        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
-    ap = pts[:, None, :] - a[None, :, :]
-    t = np.einsum("pkj,kj->pk", ap, ab) / seg_len**2
-    lo = np.zeros_like(t)
-    hi = np.ones_like(t)
-    lo[:, 0] = -np.inf
-    hi[:, -1] = np.inf
-    tc = np.clip(t, lo, hi)
-    foot = a[None] + tc[..., None] * ab[None]
-    dist = np.hypot(*(pts[:, None, :] - foot).transpose(2, 0, 1))
-    k = np.argmin(dist, axis=1)
-    r = np.arange(pts.shape[0])
-    s = cum[k] + tc[r, k] * seg_len[k]
-    cross = ab[k, 0] * ap[r, k, 1] - ab[k, 1] * ap[r, k, 0]
-    return s, np.sign(cross) * dist[r, k]
+    abx, aby, len2 = ab[:, 0], ab[:, 1], seg_len**2
+    s_out = np.empty(pts.shape[0])
+    d_out = np.empty(pts.shape[0])
+    chunk = max(1, 1_000_000 // a.shape[0])
+    for i in range(0, pts.shape[0], chunk):
+        p = pts[i:i + chunk]
+        apx = p[:, 0, None] - a[None, :, 0]
+        apy = p[:, 1, None] - a[None, :, 1]
+        t = (apx * abx + apy * aby) / len2
+        # clamp to the segment, except the first segment's start and the last one's end
+        np.maximum(t[:, 1:], 0.0, out=t[:, 1:])
+        np.minimum(t[:, :-1], 1.0, out=t[:, :-1])
+        dx = apx - t * abx
+        dy = apy - t * aby
+        dx *= dx
+        dy *= dy
+        dx += dy  # squared distance to each segment
+        k = np.argmin(dx, axis=1)
+        r = np.arange(p.shape[0])
+        s_out[i:i + chunk] = cum[k] + t[r, k] * seg_len[k]
+        cross = abx[k] * apy[r, k] - aby[k] * apx[r, k]
+        d_out[i:i + chunk] = np.sign(cross) * np.sqrt(dx[r, k])
+    return s_out, d_out
 
 
 def _monotone_pieces(s: np.ndarray, d: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -245,40 +256,21 @@ def form_from_svg(
 
     Raises:
         SvgImportError: oversize, not XML, DTD/entities, external references,
-            scripts, forbidden elements, no skeleton, or lines off the skeleton.
+            scripts, forbidden elements, no skeleton, lines off the skeleton, or
+            any limit of the module docstring broken (``limit`` names its value).
     """
     raw = text.encode("utf-8") if isinstance(text, str) else bytes(text)
     if len(raw) > max_bytes:
-        raise SvgImportError(f"the SVG is {len(raw)} bytes, more than the limit of {max_bytes}")
-    try:
-        root = DET.fromstring(raw, forbid_dtd=True, forbid_entities=True,
-                              forbid_external=True)
-    except DefusedXmlException as exc:
-        raise SvgImportError(
-            f"the SVG declares a DTD or entities, which are refused ({type(exc).__name__})"
-        ) from None
-    except DET.ParseError as exc:
-        raise SvgImportError(f"the SVG is not well-formed XML: {exc}") from None
-    if _local(root.tag)[1] != "svg":
-        raise SvgImportError(f"the root element is <{_local(root.tag)[1]}>, not <svg>")
-    found: list[tuple[Any, str, np.ndarray]] = []
-    _walk(root, np.eye(3), found, [0])
-
-    def placed(el: Any, nm: str, m: np.ndarray) -> list[tuple[np.ndarray, bool]]:
-        out = []
-        for pts, closed in _element_geometry(el, nm):
-            h = np.column_stack([pts, np.ones(len(pts))]) @ m.T
-            xy = h[:, :2].copy()
-            xy[:, 1] = -xy[:, 1]  # SVG y down → engine y up
-            out.append((xy, closed))
-        return out
-
+        raise SvgImportError(f"the SVG is {len(raw)} bytes, more than the limit of {max_bytes}",
+                             limit=max_bytes)
+    found = geometry_elements(raw)
+    budget = Budget()
     skeletons = [f for f in found if f[0].attrib.get("id") == "symmetry"]
     if not skeletons:
         raise SvgImportError('no skeleton: the drawing needs a path with id="symmetry"')
     if len(skeletons) > 1:
         raise SvgImportError('more than one element has id="symmetry"')
-    parts = placed(*skeletons[0])
+    parts = _placed_geometry(*skeletons[0], budget)
     if len(parts) != 1 or parts[0][1]:
         raise SvgImportError('the symmetry must be a single open path')
     skel = parts[0][0]
@@ -286,8 +278,23 @@ def form_from_svg(
     length = float(steps.sum())
     if not length > 0:
         raise SvgImportError("the symmetry has zero length")
+    if length > MAX_FORM_LENGTH:  # the schema's limit, before any line is projected
+        raise SvgImportError(
+            f"the symmetry is {length:g} long; the limit is {MAX_FORM_LENGTH:g}",
+            limit=MAX_FORM_LENGTH)
+    skeleton_segments = int(np.count_nonzero(steps > 1e-12))  # the ones _project keeps
+    if skeleton_segments == 0:
+        raise SvgImportError("the symmetry has zero length")
     tol = 1e-3 * length
     lines: list[dict[str, Any]] = []
+
+    def add(entry: dict[str, Any]) -> None:
+        if len(lines) >= MAX_LINES:  # the schema's limit, before more lines are projected
+            raise SvgImportError(
+                f"the drawing makes more than {MAX_LINES} lines; the limit is {MAX_LINES}",
+                limit=MAX_LINES)
+        lines.append(entry)
+
     for el, nm, m in found:
         if el is skeletons[0][0]:
             continue
@@ -301,7 +308,8 @@ def form_from_svg(
         label = el.attrib.get("id")
         if label is not None and not _NAME.fullmatch(label):
             label = None  # not a valid line name: keep the line, drop the name
-        for xy, closed in placed(el, nm, m):
+        for xy, closed in _placed_geometry(el, nm, m, budget):
+            budget.spend_pairs(xy.shape[0], skeleton_segments)
             s, d = _project(skel, xy)
             if s.min() < -tol or s.max() > length + tol:
                 raise SvgImportError(
@@ -316,7 +324,7 @@ def form_from_svg(
                     continue
                 ss, dd = _resample_closed(s, d)
                 entry = {"s": ss, "d": dd, "exterior": exterior, "closed": True}
-                lines.append(entry | ({"name": label} if label else {}))
+                add(entry | ({"name": label} if label else {}))
                 continue
             pieces = _monotone_pieces(s, d)
             for j, (ps, pd) in enumerate(pieces):
@@ -324,7 +332,7 @@ def form_from_svg(
                 entry = {"s": ss, "d": dd, "exterior": exterior}
                 if label:
                     entry["name"] = label if len(pieces) == 1 else f"{label}-{j}"
-                lines.append(entry)
+                add(entry)
     if not lines:
         raise SvgImportError('no lines: draw them with class="exterior" or class="interior"')
     if stretch is None:
@@ -339,7 +347,7 @@ def form_from_svg(
     doc = {"name": name, "symmetry": {"length": length}, "lines": lines,
            "segments": segments, "pivots": []}
     try:
-        form_from_dict(doc)  # validate (sizes, ranges)
-    except ElementError as exc:
+        form_from_dict(doc)  # validate (sizes, ranges) and build every line
+    except CelticError as exc:  # ElementError, or GeometryError (e.g. a degenerate loop)
         raise SvgImportError(f"the imported form is not valid: {exc}") from None
     return doc

@@ -3,7 +3,11 @@
 :func:`parse_path` reads path data (M L H V C S Q T A Z, absolute and
 relative, implicit repeats) into polylines, sampling curves and arcs;
 :func:`parse_transform` reads a ``transform`` attribute into a 3 × 3 matrix.
-Both refuse malformed input with :class:`SvgImportError`. The importer
+Both refuse malformed input with :class:`SvgImportError`, and input beyond
+the bounds of :mod:`engine.elements.svg_limits` (numbers beyond
+``MAX_COORDINATE``, more than ``MAX_PATH_COMMANDS`` commands or
+``MAX_ELEMENT_POINTS`` points, more than ``MAX_TRANSFORMS`` operations, a
+singular transform) before doing the work. The importer
 (:mod:`engine.elements.svg_import`) decides which elements may be read at all.
 """
 
@@ -14,16 +18,30 @@ import re
 
 import numpy as np
 
-from .lines import ElementError
+from .svg_limits import (
+    MAX_COORDINATE,
+    MAX_ELEMENT_POINTS,
+    MAX_POINTS,
+    MAX_TRANSFORMS,
+    Budget,
+    SvgImportError,
+)
 
-__all__ = ["MAX_POINTS", "SvgImportError", "parse_path", "parse_transform"]
+__all__ = ["MAX_POINTS", "SvgImportError", "bounded", "parse_path", "parse_transform"]
 
-#: Most points a drawing may produce in all.
-MAX_POINTS = 200_000
+#: Radii below this are a straight line (as radius 0 is in SVG): their squares
+#: would underflow to zero in the endpoint-to-centre conversion.
+_TINY_RADIUS = 1e-9
 
 
-class SvgImportError(ElementError):
-    """An SVG that cannot or may not be imported (names the problem)."""
+def bounded(values: list[float], what: str) -> list[float]:
+    """``values``, refused if one is not finite or beyond ``MAX_COORDINATE``."""
+    for v in values:
+        if not abs(v) <= MAX_COORDINATE:  # also false for nan
+            raise SvgImportError(
+                f"{what} has the number {v:g}, beyond ±{MAX_COORDINATE:g}; "
+                f"the limit is {MAX_COORDINATE:g}", limit=MAX_COORDINATE)
+    return values
 
 
 _TOKEN = re.compile(r"[MmLlHhVvCcSsQqTtAaZz]|[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
@@ -41,9 +59,9 @@ def _bezier(p: list[np.ndarray], n: int) -> np.ndarray:
 def _arc(p0: np.ndarray, rx: float, ry: float, phi_deg: float, large: bool, sweep: bool,
          p1: np.ndarray, n: int) -> np.ndarray:
     """Points of an SVG elliptical arc (endpoint parametrisation, SVG 1.1 F.6.5)."""
-    if rx == 0 or ry == 0 or np.allclose(p0, p1):
-        return p1[None, :]
     rx, ry = abs(rx), abs(ry)
+    if rx < _TINY_RADIUS or ry < _TINY_RADIUS or np.allclose(p0, p1):
+        return p1[None, :]
     phi = math.radians(phi_deg)
     c, s = math.cos(phi), math.sin(phi)
     dx, dy = (p0 - p1) / 2.0
@@ -74,14 +92,18 @@ def _arc(p0: np.ndarray, rx: float, ry: float, phi_deg: float, large: bool, swee
     return np.column_stack([c * ex - s * ey + cx, s * ex + c * ey + cy])
 
 
-def parse_path(d: str, steps: int = 24) -> list[tuple[np.ndarray, bool]]:
+def parse_path(d: str, steps: int = 24, budget: Budget | None = None
+               ) -> list[tuple[np.ndarray, bool]]:
     """The subpaths of SVG path data as ``(points (m, 2), closed)``, curves flattened.
 
     Supports M L H V C S Q T A Z, absolute and relative, with implicit repeats.
+    ``budget`` carries the drawing-wide limits across calls (commands, points);
+    without one, a fresh budget bounds this path alone.
 
     Raises:
-        SvgImportError: on malformed path data.
+        SvgImportError: on malformed path data, or path data beyond a limit.
     """
+    budget = budget if budget is not None else Budget()
     tokens = _TOKEN.findall(d)
     if re.sub(r"[\s,]", "", d) != "".join(tokens):
         raise SvgImportError("path data contains characters that are not commands or numbers")
@@ -93,14 +115,17 @@ def parse_path(d: str, steps: int = 24) -> list[tuple[np.ndarray, bool]]:
     last_cmd = ""
     i = 0
     cmd = ""
+    flushed = 0  # points in ``out``: a running count, not a sum over ``out`` every step
 
     def flush(closed: bool) -> None:
-        nonlocal pts
+        nonlocal pts, flushed
         if len(pts) >= 2 or (closed and len(pts) >= 3):
             out.append((np.array(pts), closed))
+            flushed += len(pts)
         pts = []
 
     while i < len(tokens):
+        budget.spend_command()  # before the work: a million "z" are a million steps
         tok = tokens[i]
         if tok.isalpha():
             cmd = tok
@@ -113,6 +138,8 @@ def parse_path(d: str, steps: int = 24) -> list[tuple[np.ndarray, bool]]:
                 continue
         elif not cmd:
             raise SvgImportError("path data must start with a moveto (M or m)")
+        elif cmd in "Zz":  # a number after a closepath: it would never be consumed
+            raise SvgImportError(f"path data has the number {tok} after a closepath ({cmd})")
         up = cmd.upper()
         n = _ARGS[up]
         if i + n > len(tokens) or any(t.isalpha() for t in tokens[i:i + n]):
@@ -121,8 +148,7 @@ def parse_path(d: str, steps: int = 24) -> list[tuple[np.ndarray, bool]]:
             a = [float(t) for t in tokens[i:i + n]]
         except ValueError as exc:
             raise SvgImportError(f"bad number in path data: {exc}") from None
-        if not all(math.isfinite(v) for v in a):
-            raise SvgImportError("path data has numbers that are not finite")
+        bounded(a, "path data")
         i += n
         rel = cmd.islower()
         base = cur if rel else np.zeros(2)
@@ -163,9 +189,12 @@ def parse_path(d: str, steps: int = 24) -> list[tuple[np.ndarray, bool]]:
             pts.extend(_arc(cur, a[0], a[1], a[2], a[3] != 0, a[4] != 0, p, steps))
             cur, last_ctrl = p, None
         last_cmd = up
-        if sum(len(x) for x, _ in out) + len(pts) > MAX_POINTS:
-            raise SvgImportError(f"the drawing has more than {MAX_POINTS} points")
+        if flushed + len(pts) > MAX_ELEMENT_POINTS:
+            raise SvgImportError(
+                f"path data makes more than {MAX_ELEMENT_POINTS} points; the limit is "
+                f"{MAX_ELEMENT_POINTS} points per element", limit=MAX_ELEMENT_POINTS)
     flush(False)
+    budget.spend_points(flushed)
     return out
 
 
@@ -175,17 +204,30 @@ _TRANSFORM = re.compile(r"(matrix|translate|scale|rotate|skewX|skewY)\s*\(([^)]*
 
 
 def parse_transform(text: str | None) -> np.ndarray:
+    """The 3 × 3 matrix of a ``transform`` attribute (identity when there is none).
+
+    Raises:
+        SvgImportError: malformed, more than ``MAX_TRANSFORMS`` operations, a number
+            beyond ``MAX_COORDINATE``, or an operation that flattens the plane
+            (determinant 0: every point after it would fall on a line or a point).
+    """
     m = np.eye(3)
     if not text:
         return m
     rest = _TRANSFORM.sub("", text)
     if rest.strip(" ,\t\n"):
-        raise SvgImportError(f"transform {text!r} is not understood")
-    for name, args in _TRANSFORM.findall(text):
+        raise SvgImportError(f"transform {text[:80]!r} is not understood")
+    ops = _TRANSFORM.findall(text)
+    if len(ops) > MAX_TRANSFORMS:
+        raise SvgImportError(
+            f"a transform has {len(ops)} operations; the limit is {MAX_TRANSFORMS}",
+            limit=MAX_TRANSFORMS)
+    for name, args in ops:
         try:
             v = [float(x) for x in re.split(r"[\s,]+", args.strip()) if x]
         except ValueError:
-            raise SvgImportError(f"transform {text!r} has a bad number") from None
+            raise SvgImportError(f"transform {name}({args[:80]}) has a bad number") from None
+        bounded(v, f"transform {name}(…)")
         t = np.eye(3)
         if name == "matrix" and len(v) == 6:
             t[0], t[1] = [v[0], v[2], v[4]], [v[1], v[3], v[5]]
@@ -206,6 +248,8 @@ def parse_transform(text: str | None) -> np.ndarray:
             t[0 if name == "skewX" else 1, 1 if name == "skewX" else 0] = math.tan(
                 math.radians(v[0]))
         else:
-            raise SvgImportError(f"transform {name}({args}) has the wrong number of values")
+            raise SvgImportError(f"transform {name}({args[:80]}) has the wrong number of values")
+        if t[0, 0] * t[1, 1] - t[0, 1] * t[1, 0] == 0:
+            raise SvgImportError(f"transform {name}({args[:80]}) is singular (determinant 0)")
         m = m @ t
     return m

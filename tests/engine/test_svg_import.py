@@ -1,12 +1,18 @@
 """Design elements from a designer's SVG: round trips, projection onto a skeleton,
-path data, and hostile documents refused without touching the network."""
+path data, hostile documents refused without touching the network, and every limit
+that bounds the work a document can ask for."""
 
 from __future__ import annotations
 
+import json
+import pickle
+import re
 import socket
+import tracemalloc
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, event, given, settings
 
 from engine.elements import (
     SvgImportError,
@@ -14,9 +20,14 @@ from engine.elements import (
     form_from_dict,
     form_from_svg,
     form_to_svg,
+    svg_limits,
 )
+from engine.elements.lines import ElementError
 from engine.elements.svg_path import parse_path
 from engine.errors import CelticError
+from schemas.form import MAX_FORM_LENGTH, FormGenotype
+from schemas.sleeve import MAX_LINES
+from tests.strategies import svg_documents, svg_path_data
 
 
 def compare_forms(a, b, tol):
@@ -196,3 +207,190 @@ def test_inkscape_style_metadata_is_accepted(no_network):
     assert doc["symmetry"]["length"] == pytest.approx(20.0)
     ext = [ln for ln in doc["lines"] if ln["exterior"]]
     assert np.allclose(ext[0]["d"], 1.0)  # SVG y −1 (after scale) is left of the skeleton
+
+
+# --- limits: every way a document could make the importer work without bound ----------
+
+def _nested(levels: int, inner: str = SKELETON, tail: str = "") -> str:
+    """``levels`` levels of elements: the root <svg>, then groups, then ``inner``."""
+    groups = levels - 2  # the root is level 1, ``inner`` the last level
+    return ('<svg xmlns="http://www.w3.org/2000/svg">' + "<g>" * groups + inner
+            + "</g>" * groups + tail + "</svg>")
+
+
+LINE = '<path class="exterior" d="M1 1 L9 1"/>'
+SVG = '<svg xmlns="http://www.w3.org/2000/svg">'
+
+
+def _closed_zigzags(paths: int, curves: int) -> str:
+    """Closed lines of ``curves`` cubic curves each (24 points a curve), on the skeleton."""
+    d = "M1 1" + " C2 2 3 2 4 1 C5 0 6 0 2 1" * (curves // 2) + " z"
+    return SVG + SKELETON + f'<path class="interior" d="{d}"/>' * paths + "</svg>"
+
+
+LIMITS = {
+    # case: (document, what the message names, the ``limit`` it carries)
+    "4000 nested groups": (_nested(4001), "more than 64 levels deep", svg_limits.MAX_DEPTH),
+    "65 levels": (_nested(svg_limits.MAX_DEPTH + 1), "levels deep", svg_limits.MAX_DEPTH),
+    "elements": (SVG + SKELETON + "<desc/>" * svg_limits.MAX_ELEMENTS + "</svg>",
+                 "more than 5000 elements", svg_limits.MAX_ELEMENTS),
+    "attribute length": (SVG + SKELETON + f'<g class="{"x" * 10_001}"/></svg>',
+                         "attribute class is 10001 characters", svg_limits.MAX_ATTRIBUTE_CHARS),
+    "path data length": (SVG + SKELETON + f'<path d="M0 0{" 1 0" * 100_001}"/></svg>',
+                         "attribute d is 400008 characters", svg_limits.MAX_PATH_DATA_CHARS),
+    # "z" makes no point: only the command budget stops a page of them
+    "commands in all": (SVG + SKELETON + f'<path class="interior" d="M1 1{" z" * 60_000}"/>' * 2
+                        + "</svg>", "more than 100000 path commands",
+                        svg_limits.MAX_PATH_COMMANDS),
+    "points of a path": (SVG + SKELETON + f'<path class="interior" d="M1 1{" L2 1" * 20_000}"/>'
+                         "</svg>", "more than 20000 points", svg_limits.MAX_ELEMENT_POINTS),
+    "points of a polyline": (SVG + SKELETON + '<polyline class="interior" points="'
+                             + " 1,1" * 20_001 + '"/></svg>', "20001 points",
+                             svg_limits.MAX_ELEMENT_POINTS),
+    "points in all": (_closed_zigzags(11, 790), "more than 200000 points", svg_limits.MAX_POINTS),
+    "1e308 in path data": (SVG + SKELETON + '<path class="interior" d="M1 1 L1e308 1"/></svg>',
+                           "beyond ±1e+09", svg_limits.MAX_COORDINATE),
+    "1e400 in path data": (SVG + SKELETON + '<path class="interior" d="M1 1 L1e400 1"/></svg>',
+                           "the number inf", svg_limits.MAX_COORDINATE),
+    "huge arc radii": (SVG + SKELETON + '<path class="interior" d="M1 1 A1e300 1e300 0 0 1 '
+                       '9 1"/></svg>', "beyond", svg_limits.MAX_COORDINATE),
+    "huge circle": (SVG + SKELETON + '<circle class="interior" r="1e308"/></svg>', "beyond",
+                    svg_limits.MAX_COORDINATE),
+    "nan in a transform": (SVG + '<g transform="translate(nan 0)">' + SKELETON + "</g></svg>",
+                           "the number nan", svg_limits.MAX_COORDINATE),
+    "inf in a transform": (SVG + '<g transform="scale(inf)">' + SKELETON + "</g></svg>",
+                           "the number inf", svg_limits.MAX_COORDINATE),
+    "hundreds of transforms": (SVG + f'<g transform="{"translate(1) " * 500}">' + SKELETON
+                               + "</g></svg>", "500 operations; the limit is 32",
+                                svg_limits.MAX_TRANSFORMS),
+    "scale(0)": (SVG + '<g transform="scale(0)">' + SKELETON + "</g></svg>",
+                 "singular", None),
+    "zero determinant": (SVG + '<g transform="matrix(1 2 2 4 0 0)">' + SKELETON + "</g></svg>",
+                         "singular", None),
+    "nested transforms overflow": (
+        SVG + '<g transform="scale(1e9)">' * 40 + SKELETON + "</g>" * 40 + "</svg>",
+        "overflow", None),
+    "nested transforms underflow": (
+        SVG + '<g transform="scale(1e-9)">' * 40 + SKELETON + "</g>" * 40 + "</svg>",
+        "determinant 0", None),
+    "projection pairs": (
+        SVG + '<polyline id="symmetry" points="'
+        + " ".join(f"{i * 1e-3:.3f},0" for i in range(20_000)) + '"/>'
+        + '<polyline class="interior" points="'
+        + " ".join(f"{i * 4e-3:.3f},1" for i in range(2_501)) + '"/></svg>',
+        "more than 50000000 (point, skeleton segment) pairs", svg_limits.MAX_PROJECTION_PAIRS),
+    "lines": (SVG + SKELETON + LINE * 257 + "</svg>", "more than 256 lines", MAX_LINES),
+    "symmetry length": (SVG + '<path id="symmetry" d="M0 0 L2000 0"/>' + LINE + "</svg>",
+                        "the symmetry is 2000 long; the limit is 1000", MAX_FORM_LENGTH),
+}
+
+
+@pytest.mark.parametrize("case", sorted(LIMITS))
+def test_a_document_beyond_a_limit_is_refused_naming_it(case, no_network):
+    text, needle, limit = LIMITS[case]
+    with pytest.raises(SvgImportError, match=re.escape(needle)) as refused:
+        form_from_svg(text)
+    assert refused.value.limit == limit
+    if limit is not None:
+        assert f"the limit is {limit:g}" in str(refused.value) or str(limit) in str(refused.value)
+
+
+def test_each_limit_is_checked_while_parsing_before_the_rest_is_read(no_network):
+    # Well-formedness is only known at the end: refusing for the limit, not for the
+    # broken tail, shows the limit stopped parsing first.
+    broken = "<unclosed"
+    deep = _nested(svg_limits.MAX_DEPTH + 1, tail=broken)
+    with pytest.raises(SvgImportError, match="levels deep"):
+        form_from_svg(deep)
+    many = SVG + "<desc/>" * (svg_limits.MAX_ELEMENTS + 1) + broken
+    with pytest.raises(SvgImportError, match="elements"):
+        form_from_svg(many)
+
+
+def test_100000_levels_never_build_a_deep_tree(no_network):
+    # 700 KB of nested groups: the whole tree takes ~28 MB of Python objects (and
+    # recursion once walked). Refused at level 65, the import stays within the few
+    # MB of the document itself and the one 16 KiB chunk parsed.
+    text = _nested(100_000).encode()
+    tracemalloc.start()
+    try:
+        with pytest.raises(SvgImportError, match="levels deep") as refused:
+            form_from_svg(text)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert refused.value.limit == svg_limits.MAX_DEPTH
+    assert peak < 8 * 2**20, f"{peak / 2**20:.1f} MB"
+
+
+def test_the_limits_themselves_are_accepted(no_network):
+    at_depth = form_from_svg(_nested(svg_limits.MAX_DEPTH, SKELETON + LINE))
+    assert at_depth["symmetry"]["length"] == pytest.approx(10.0)
+    at_count = form_from_svg(SVG + SKELETON + LINE + "<desc/>" * (svg_limits.MAX_ELEMENTS - 3)
+                             + "</svg>")
+    assert len(at_count["lines"]) == 1
+    polyline = " ".join(f"{1 + i * 8 / 19_999:.5f},1" for i in range(svg_limits.MAX_ELEMENT_POINTS))
+    doc = form_from_svg(SVG + SKELETON + f'<polyline class="interior" points="{polyline}"/></svg>')
+    assert np.allclose(doc["lines"][0]["d"], -1.0)
+    ops = " ".join(["translate(0.5)", "translate(-0.5)"] * (svg_limits.MAX_TRANSFORMS // 2))
+    doc = form_from_svg(SVG + f'<g transform="{ops}">' + SKELETON + LINE + "</g></svg>")
+    assert doc["symmetry"]["length"] == pytest.approx(10.0)
+
+
+@pytest.mark.parametrize("arc", ["A1e-200 1 0 0 1 9 1", "A1e-300 1e-300 0 0 1 9 1",
+                                 "A1e9 1e9 0 0 1 9 1", "A1 1e-12 30 1 0 9 1"])
+def test_degenerate_arcs_are_straight_lines(arc, no_network):
+    # Radii whose squares underflow to 0 made nan points; SVG draws an arc with a zero
+    # radius as a straight line, and so does the importer below 1e-9.
+    doc = form_from_svg(SVG + SKELETON + f'<path class="interior" d="M1 1 {arc}"/></svg>')
+    (line,) = doc["lines"]
+    assert line["s"][0] == pytest.approx(1.0) and line["s"][-1] == pytest.approx(9.0)
+    assert np.all(np.isfinite(line["d"]))
+
+
+def test_a_number_after_closepath_is_refused_not_looped_on():
+    # Numbers after "z" were read by a command of no arguments that never advanced:
+    # an endless loop on "M0 0 L1 0 z 5".
+    with pytest.raises(SvgImportError, match="after a closepath"):
+        parse_path("M0 0 L1 0 z 5")
+
+
+def test_the_limit_travels_with_the_error():
+    assert CelticError("plain").limit is None
+    refused = SvgImportError("the SVG nests elements too deep", limit=64)
+    assert refused.limit == 64 and refused.args == ("the SVG nests elements too deep",)
+    again = pickle.loads(pickle.dumps(refused))  # as from a worker process
+    assert (type(again), again.limit, str(again)) == (SvgImportError, 64, str(refused))
+
+
+@settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(svg_documents())
+def test_any_document_is_a_form_or_an_import_error(text):
+    try:
+        doc = form_from_svg(text)
+    except (SvgImportError, ElementError) as exc:
+        assert str(exc)
+        if exc.limit is not None:
+            assert f"{exc.limit:g}" in str(exc) or str(exc.limit) in str(exc), str(exc)
+        event("refused (a limit)" if exc.limit is not None else "refused")
+        return
+    event("imported")  # --hypothesis-show-statistics: how often each outcome is reached
+    form = FormGenotype.model_validate(doc)
+    assert form.lines and form.symmetry.length > 0
+    form_from_dict(doc)
+    json.dumps(doc, allow_nan=False)  # storable: no inf or nan slipped through
+
+
+@settings(deadline=None)
+@given(svg_path_data())
+def test_any_path_data_is_finite_polylines_or_an_import_error(d):
+    # Before the bounds, "M0 0 Q1e308 1e308 1 1" gave inf and nan points and
+    # "M0 0 z 5" never returned.
+    try:
+        subpaths = parse_path(d)
+    except SvgImportError as exc:
+        assert str(exc)
+        return
+    for pts, closed in subpaths:
+        assert pts.ndim == 2 and pts.shape[1] == 2 and pts.shape[0] >= (3 if closed else 2)
+        assert np.isfinite(pts).all()

@@ -1,10 +1,14 @@
-"""Sleeves and forms over real HTTP: built-ins, read-only, copies, renders, SVG import."""
+"""Sleeves and forms over real HTTP: built-ins, read-only, copies, renders, SVG import
+and its limits."""
 
 from __future__ import annotations
+
+import re
 
 import httpx
 import pytest
 
+from engine.elements import svg_limits
 from engine.elements.builtins import builtin_form
 from engine.elements.render import form_to_svg
 
@@ -96,3 +100,48 @@ def test_import_wants_svg_and_a_bounded_body(client: httpx.Client) -> None:
     big = client.post("/v1/forms/import-svg", content=b"<svg>" + b" " * (2 << 20) + b"</svg>",
                       headers={"content-type": "image/svg+xml"})
     assert big.status_code == 413
+
+
+def _nested(levels: int) -> bytes:
+    groups = levels - 2  # the root <svg> is level 1, the skeleton the last
+    return ('<svg xmlns="http://www.w3.org/2000/svg">' + "<g>" * groups
+            + '<path id="symmetry" d="M0 0 L10 0"/>' + "</g>" * groups + "</svg>").encode()
+
+
+@pytest.mark.parametrize(
+    ("body", "expected"),
+    [
+        # 28 KB: was a 500 (RecursionError walking the tree)
+        (_nested(4001), "more than 64 levels deep; the limit is 64"),
+        # 700 KB: was a closed connection with no answer
+        (_nested(100_000), "more than 64 levels deep; the limit is 64"),
+        (b'<svg xmlns="http://www.w3.org/2000/svg"><path id="symmetry" d="M0 0 L10 0"/>'
+         b'<path class="interior" d="M1 1 Q1e308 1e308 9 1"/></svg>', "beyond ±1e+09"),
+        (b'<svg xmlns="http://www.w3.org/2000/svg"><g transform="scale(0)">'
+         b'<path id="symmetry" d="M0 0 L10 0"/></g></svg>', "singular"),
+        (b'<svg xmlns="http://www.w3.org/2000/svg"><path id="symmetry" d="M0 0 L10 0"/>'
+         b'<path class="interior" d="M1 1 L9 1 z 5"/></svg>', "after a closepath"),
+    ],
+    ids=["4000 levels", "100000 levels", "1e308", "scale(0)", "z 5"],
+)
+def test_svg_beyond_the_importer_limits_is_a_422(client: httpx.Client, body: bytes,
+                                                 expected: str) -> None:
+    answer = client.post("/v1/forms/import-svg", content=body,
+                         headers={"content-type": "image/svg+xml"})
+    assert answer.status_code == 422, answer.text
+    assert answer.headers["content-type"] == "application/problem+json"
+    assert expected in answer.json()["detail"]
+    assert client.get("/healthz").status_code == 200  # and the server is still there
+
+
+def test_the_import_description_states_every_limit(client: httpx.Client) -> None:
+    # The endpoint's description writes the limits out for API readers: each must name
+    # a constant of engine.elements.svg_limits with the value it has now.
+    spec = client.get("/openapi.json").json()
+    text = spec["paths"]["/v1/forms/import-svg"]["post"]["description"]
+    names = [n for n in svg_limits.__all__ if n.startswith("MAX_")]
+    assert len(names) >= 10
+    for name in names:
+        stated = re.search(rf"`{name}` \(([0-9.e+]+)", text)
+        assert stated, f"{name} is not in the description"
+        assert float(stated.group(1)) == getattr(svg_limits, name), name
