@@ -96,15 +96,16 @@ def test_pen_length_is_our_geometry(drawn) -> None:
     name, doc, _, read = drawn
     comp = build_composition(doc)
     st = comp.genotype.style
-    strokes = plotter_strokes(comp, pieces_of(comp, outline_width=st.outline_width,
-                                               gap=st.gap))
+    pieces = pieces_of(comp, outline_width=st.outline_width, gap=st.gap)
+    strokes = plotter_strokes(comp, pieces)
     ours = sum(float(np.hypot(*np.diff(arr, axis=0).T).sum()) for _, _, arr in strokes)
     cut = sum(geom.length for strand in cut_lines(
-        comp, pieces_of(comp, outline_width=st.outline_width, gap=st.gap),
-        outline_width=st.outline_width, gap=st.gap) for _, _, geom in strand)
+        comp, pieces, outline_width=st.outline_width, gap=st.gap) for _, _, geom in strand)
     # Dropping pen-down dots (in 03: eleven, each under 0.025 cells) removes only a
-    # hair of the visible lines.
-    assert 0.0 <= cut - ours < 2e-3 * cut
+    # hair of the visible lines. Where nothing is dropped (pointed-4x4) the two are the
+    # same segments summed in another order (shapely's lengths, numpy's hypot), equal
+    # only to the last bits: 52.57622822542312 vs ...313 on some installs.
+    assert -1e-9 * cut <= cut - ours < 2e-3 * cut
     theirs = sum(lc.length() for lc in read.layers.values()) / PX_PER_CELL
     # What we write is simplified to 2.5e-4 cells and rounded to 1e-4: it may only
     # shorten a curve by a hair.
@@ -146,5 +147,8 @@ def test_no_pen_down_dots() -> None:
                                          quantization=0.01, crop=False)
         shortest.append(min(np.abs(np.diff(ln)).sum() for lc in read.layers.values()
                             for ln in lc) / PX_PER_CELL)
-    # Shorter than a stroke is wide, a line is a dot.
-    assert min(shortest) >= 0.025
+    # Shorter than a stroke is wide, a line is a dot. The engine keeps strokes of at
+    # least 0.025 cells measured on its own geometry; what vpype reads back was
+    # simplified (2.5e-4) and rounded (1e-4) on the way, so the shortest kept stroke
+    # (0.02502 here) may read a few 1e-4 shorter: that much, and no more, is allowed.
+    assert min(shortest) >= 0.025 - 5e-4
