@@ -1,6 +1,22 @@
-"""Shared pytest options."""
+"""Shared pytest options and the hypothesis profiles.
+
+Profiles (``HYPOTHESIS_PROFILE``): ``default`` — what every run uses unless told
+otherwise; ``thorough`` — ten times the examples, for a search before a release or
+after touching the tracer, solver or importer. Neither has a deadline: the suite runs
+in parallel (pytest-xdist) on machines that are busy with other work, where a
+200 ms deadline fails a correct example because the machine was slow. Tests that set
+their own ``max_examples`` (expensive examples) keep it in every profile.
+"""
 
 from __future__ import annotations
+
+import os
+
+from hypothesis import settings
+
+settings.register_profile("default", deadline=None)
+settings.register_profile("thorough", deadline=None, max_examples=1000)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
 
 def pytest_addoption(parser):
@@ -15,4 +31,6 @@ def pytest_addoption(parser):
 def pytest_configure(config):
     from tests.golden import compare
 
+    # Runs in every xdist worker too (each gets the command line's options), so
+    # --store-golden records from whichever worker draws a picture.
     compare.set_store(config.getoption("--store-golden"))

@@ -1,10 +1,20 @@
-"""Hypothesis strategies shared by the test suite: grids and break layouts."""
+"""Hypothesis strategies shared by the test suite: grids and break layouts, SVG
+documents for the importer; and :func:`examples`, the example count of a test whose
+examples are expensive."""
 
 from __future__ import annotations
 
+from hypothesis import settings
 from hypothesis import strategies as st
 
 from engine.grid import Grid
+
+
+def examples(share: float) -> int:
+    """``max_examples`` for a test whose examples are expensive: ``share`` of the loaded
+    profile's count (tests/conftest.py: 100 by default, 1000 when thorough), at least 5,
+    so ``HYPOTHESIS_PROFILE=thorough`` searches these tests ten times as long too."""
+    return max(5, round(settings.default.max_examples * share))
 
 
 def internal_sites(p: int, q: int) -> list[tuple[int, int]]:

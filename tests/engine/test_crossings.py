@@ -12,7 +12,7 @@ from engine.errors import CrossingConflict
 from engine.grid import Grid
 from engine.grid_crossings import checkerboard_above, solve_grid
 from engine.tracer import trace
-from tests.strategies import grids
+from tests.strategies import examples, grids
 
 
 def _assert_alternating(solution, closed_counts) -> None:
@@ -24,7 +24,6 @@ def _assert_alternating(solution, closed_counts) -> None:
             assert states[0] != states[-1]  # closed: wraps around too
 
 
-@settings(max_examples=150, deadline=None)
 @given(grids(max_size=10))
 def test_states_alternate_and_agree_with_the_checkerboard(grid: Grid) -> None:
     t = trace(grid)
@@ -37,7 +36,7 @@ def test_states_alternate_and_agree_with_the_checkerboard(grid: Grid) -> None:
     assert np.array_equal(solution.above, board[t.pass_crossing, t.pass_strand])
 
 
-@settings(max_examples=50, deadline=None)
+@settings(max_examples=examples(0.5))
 @given(grids(max_size=8))
 def test_flip_is_the_mirror_image(grid: Grid) -> None:
     t = trace(grid)

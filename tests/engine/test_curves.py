@@ -27,7 +27,7 @@ from engine.curves.segments import anchor_pose
 from engine.errors import GeometryError
 from engine.grid import Grid
 from engine.tracer import trace
-from tests.strategies import grids
+from tests.strategies import examples, grids
 
 W, OW, GAP = 0.36, 0.04, 0.08
 H = (W + OW + GAP) / 2
@@ -245,7 +245,7 @@ def test_known_grids(p: int, q: int, breaks: list, corner: str) -> None:
     check_cord_curves(Grid.with_breaks(p, q, breaks), corner)
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(0.6), suppress_health_check=[HealthCheck.too_slow])
 @given(grid=grids(max_size=4), corner=st.sampled_from(["rounded", "pointed"]))
 def test_random_break_layouts(grid: Grid, corner: str) -> None:
     check_cord_curves(grid, corner)

@@ -20,6 +20,7 @@ from schemas.evolution import Init, Operators
 from schemas.form import FormGenotype
 from schemas.guide import GuideCurveGenotype
 from schemas.sleeve import SleeveGenotype
+from tests.strategies import examples
 
 DATA = Path(__file__).parents[2] / "engine" / "elements" / "data"
 GALLERY = Path(__file__).parents[2] / "docs" / "gallery"
@@ -55,7 +56,7 @@ def _layout(kind: str, index: int | None):
 
 
 @pytest.mark.parametrize("kind,index", CASES)
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=examples(0.15))
 @given(seed=st.integers(0, 2**32 - 1), indpb=st.floats(0.05, 1.0), eta=st.floats(0.5, 100))
 def test_random_crossed_and_mutated_genomes_decode_to_valid_genotypes(kind, index, seed,
                                                                         indpb, eta):
@@ -73,7 +74,7 @@ def test_random_crossed_and_mutated_genomes_decode_to_valid_genotypes(kind, inde
             SCHEMA[kind].model_validate(layout.decode(g))
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(0.3))
 @given(seed=st.integers(0, 2**32 - 1))
 def test_design_genomes_round_trip(seed):
     layout = _layout("designs", None)

@@ -25,6 +25,7 @@ from engine.guides import (
 from engine.knotwork import build
 from schemas.design import DesignGenotype
 from schemas.guide import GuideCurveGenotype
+from tests.strategies import examples
 
 
 def guide(doc: dict):
@@ -47,7 +48,7 @@ def check_sampled(c, spacing=0.02):
 # -- curvature ---------------------------------------------------------------------
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=examples(0.25))
 @given(k=st.floats(0.2, 5.0), heading=st.floats(-180, 180), sign=st.sampled_from([-1, 1]))
 def test_constant_curvature_is_a_circle(k, heading, sign):
     kk = sign * k
@@ -170,7 +171,6 @@ def test_polyline_smoothing_interpolates_at_zero_and_smooths_noise():
 # -- lattice walks -----------------------------------------------------------------
 
 
-@settings(max_examples=200, deadline=None)
 @given(seed=st.integers(0, 2**32), w=st.integers(2, 12), h=st.integers(2, 12),
        moves=st.floats(0, 1), closed=st.booleans())
 def test_lattice_walks_are_seeded_legal_and_inside(seed, w, h, moves, closed):

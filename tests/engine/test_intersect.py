@@ -14,6 +14,7 @@ from engine.guides import plane_from_curvature, resample_points
 from engine.intersect import find_intersections, solver_input
 from engine.knotwork import build
 from schemas.design import DesignGenotype
+from tests.strategies import examples
 
 
 def circle(cx: float, cy: float, r: float):
@@ -49,7 +50,7 @@ def test_figure_eight_crosses_itself_once():
     assert sol.curve_states(0).tolist() in ([True, False], [False, True])
 
 
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=examples(0.2))
 @given(n=st.integers(1, 12), amp=st.floats(0.3, 2.0), off=st.floats(-0.2, 0.2))
 def test_line_crosses_sine_n_times(n, amp, off):
     x = np.linspace(0, n * math.pi, 200 * n + 1)

@@ -11,7 +11,7 @@ from engine.grid import Grid
 from engine.grid_crossings import solve_grid
 from engine.pd import pd_code
 from engine.tracer import trace
-from tests.strategies import grids
+from tests.strategies import examples, grids
 
 spherogram = pytest.importorskip("spherogram")
 
@@ -82,7 +82,7 @@ def _geometric_writhe(grid: Grid) -> int:
     return int(np.sign(o[:, 0] * u[:, 1] - o[:, 1] * u[:, 0]).sum())
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(0.4), suppress_health_check=[HealthCheck.too_slow])
 @given(grids(max_size=6, min_size=2))
 def test_random_layouts_match_spherogram(grid: Grid) -> None:
     t = trace(grid)

@@ -12,11 +12,12 @@ from engine.render import inflate
 from engine.render.tips import sharpen_tips
 from tests.engine.render_support import pointed_design_cords, segments_intersect
 from tests.golden.scenes import circle, polyline_curve
+from tests.strategies import examples
 
 # --- inflation -----------------------------------------------------------------------------
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(0.6))
 @given(
     width=st.floats(0.02, 1.0),
     extra=st.floats(0.0, 4.0),

@@ -363,7 +363,7 @@ def test_the_limit_travels_with_the_error():
     assert (type(again), again.limit, str(again)) == (SvgImportError, 64, str(refused))
 
 
-@settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(suppress_health_check=[HealthCheck.too_slow])
 @given(svg_documents())
 def test_any_document_is_a_form_or_an_import_error(text):
     try:
@@ -381,7 +381,6 @@ def test_any_document_is_a_form_or_an_import_error(text):
     json.dumps(doc, allow_nan=False)  # storable: no inf or nan slipped through
 
 
-@settings(deadline=None)
 @given(svg_path_data())
 def test_any_path_data_is_finite_polylines_or_an_import_error(d):
     # Before the bounds, "M0 0 Q1e308 1e308 1 1" gave inf and nan points and

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 
 from engine.chain import CHAIN_VECTORS
 from engine.grid import Grid
@@ -38,7 +38,6 @@ def test_one_by_one_grid_is_a_single_free_loop() -> None:
     assert t.cords[0].turns.tolist() == [2, 2, 2, 2]  # four left turns: a loop
 
 
-@settings(max_examples=150, deadline=None)
 @given(grids())
 def test_agrees_exactly_with_the_literal_particle_walk(grid: Grid) -> None:
     fast = trace(grid)
@@ -49,7 +48,6 @@ def test_agrees_exactly_with_the_literal_particle_walk(grid: Grid) -> None:
         assert cord.chain.tolist() == codes
 
 
-@settings(max_examples=150, deadline=None)
 @given(grids())
 def test_each_break_removes_one_crossing_and_lengths_sum_to_4pq(grid: Grid) -> None:
     t = trace(grid)
@@ -58,7 +56,6 @@ def test_each_break_removes_one_crossing_and_lengths_sum_to_4pq(grid: Grid) -> N
     assert sum(c.length for c in t.cords) == 4 * p * q
 
 
-@settings(max_examples=100, deadline=None)
 @given(grids())
 def test_cords_are_consistent_walks(grid: Grid) -> None:
     t = trace(grid)
