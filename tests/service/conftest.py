@@ -25,20 +25,43 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+#: The render time limit of test servers. The service's 10 s is a production guard; on a
+#: busy machine running the suite in parallel, a gallery picture at 720 px can take
+#: longer, and a test of the picture is not a test of the limit. Tests of the limit
+#: set their own (test_fuzz: 1 s).
+TEST_RENDER_TIMEOUT_S = "120"
+#: How long a test client waits for an answer: beyond the render limit above, so a slow
+#: render is the server's 504 (or its picture), never the client giving up first.
+CLIENT_TIMEOUT_S = 150.0
+
+
 class Server:
     """``python -m service.cli serve`` on a free port, its output kept in a log file."""
 
     def __init__(self, workdir: Path, db: Path | str, env: dict[str, str] | None = None) -> None:
         self.workdir = workdir
         self.db = db
-        self.env = {**os.environ, "CELTIC_DATA_DIR": str(workdir / "data"), **(env or {})}
+        self.env = {"CELTIC_RENDER_TIMEOUT_S": TEST_RENDER_TIMEOUT_S, **os.environ,
+                    "CELTIC_DATA_DIR": str(workdir / "data"), **(env or {})}
         self.log = workdir / "server.log"
         self.proc: subprocess.Popen[bytes] | None = None
         self.url = ""
 
-    def start(self, timeout: float = 60.0) -> Server:
+    def start(self, timeout: float = 180.0) -> Server:
+        """Start and wait for ``/healthz``: a generous deadline, since a start on a loaded
+        machine (imports, migrations, render workers) takes many times a quiet one's
+        few seconds, and the wait ends as soon as the server answers."""
+        for _ in range(3):
+            if self._start(timeout):
+                return self
+        raise RuntimeError(f"celtic serve found no free port:\n{self.output()}")
+
+    def _start(self, timeout: float) -> bool:
+        """One attempt; False when the port was taken between free_port() and the bind
+        (another xdist worker's server got it first)."""
         port = free_port()
         self.url = f"http://127.0.0.1:{port}"
+        logged = self.log.stat().st_size if self.log.exists() else 0
         with self.log.open("ab") as log:
             self.proc = subprocess.Popen(
                 [sys.executable, "-m", "service.cli", "serve", "--port", str(port),
@@ -48,10 +71,12 @@ class Server:
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
+                if "address already in use" in self.output()[logged:].lower():
+                    return False
                 raise RuntimeError(f"celtic serve exited {self.proc.returncode}:\n{self.output()}")
             try:
-                if httpx.get(f"{self.url}/healthz", timeout=1).status_code == 200:
-                    return self
+                if httpx.get(f"{self.url}/healthz", timeout=5).status_code == 200:
+                    return True
             except httpx.TransportError:
                 pass
             time.sleep(0.1)
@@ -92,7 +117,7 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
 
 @pytest.fixture
 def client(server: Server) -> Iterator[httpx.Client]:
-    with httpx.Client(base_url=server.url, timeout=30) as c:
+    with httpx.Client(base_url=server.url, timeout=CLIENT_TIMEOUT_S) as c:
         yield c
 
 

@@ -11,7 +11,7 @@ from typing import Any
 
 import httpx
 
-from tests.service.conftest import Server
+from tests.service.conftest import CLIENT_TIMEOUT_S, Server
 
 #: The spec of the issue, exactly as written there.
 ISSUE_SPEC: dict[str, Any] = {
@@ -41,7 +41,7 @@ def serving(workdir: Path, **env: str) -> Iterator[Server]:
 
 @contextmanager
 def client_of(srv: Server) -> Iterator[httpx.Client]:
-    with httpx.Client(base_url=srv.url, timeout=30) as client:
+    with httpx.Client(base_url=srv.url, timeout=CLIENT_TIMEOUT_S) as client:
         yield client
 
 
@@ -52,9 +52,13 @@ def post_job(c: httpx.Client, spec: dict[str, Any], **headers: str) -> dict[str,
     return r.json()
 
 
-def wait_for(c: httpx.Client, job_id: str, until: Any, timeout: float = 120.0
+def wait_for(c: httpx.Client, job_id: str, until: Any, timeout: float = 300.0
              ) -> dict[str, Any]:
-    """Poll the job until ``until(job)`` holds; fail on a failed job."""
+    """Poll the job until ``until(job)`` holds; fail on a failed job.
+
+    The deadline only bounds a hang: it is far beyond a job's time on a quiet machine
+    (seconds) because the suite runs in parallel beside other work, and the poll
+    returns as soon as the job gets there."""
     deadline = time.monotonic() + timeout
     while True:
         job = c.get(f"/v1/jobs/{job_id}").json()

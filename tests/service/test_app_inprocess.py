@@ -75,7 +75,9 @@ async def _call(settings: Settings, method: str, url: str, **kw) -> httpx.Respon
 
 def test_a_render_past_its_time_limit_is_a_504_problem(tmp_path: Path) -> None:
     settings = Settings(data_dir=tmp_path, render_timeout_s=0.05)
-    body = {"kind": "designs", "genotype": {"grid": {"width": 12, "height": 12}}}
+    # 60 × 60 takes seconds on any machine (12 × 12, ~0.2 s here, was within 4× of the
+    # limit): the render must outlast the limit however fast the machine.
+    body = {"kind": "designs", "genotype": {"grid": {"width": 60, "height": 60}}}
     r = anyio.run(lambda: _call(settings, "POST", "/v1/render", json=body))
     assert r.status_code == 504 and r.headers["content-type"] == "application/problem+json"
     assert r.json()["type"] == "/problems/render-timeout"

@@ -41,14 +41,17 @@ def test_image_command_serves_and_passes_its_healthcheck(tmp_path: Path) -> None
     probe = [a.replace("127.0.0.1:8000", f"127.0.0.1:{port}") for a in probe]
     probe[0] = sys.executable
     try:
-        for _ in range(120):
+        # Until the healthcheck passes, within a deadline generous for a loaded machine
+        # (the server starts in seconds on a quiet one).
+        deadline = time.monotonic() + 180
+        while True:
             if proc.poll() is not None:
                 raise AssertionError(f"the image command exited:\n{proc.stdout.read()}")
             if subprocess.run(probe, capture_output=True).returncode == 0:
                 break
+            if time.monotonic() > deadline:
+                raise AssertionError("the healthcheck never passed")
             time.sleep(0.5)
-        else:
-            raise AssertionError("the healthcheck never passed")
         assert (tmp_path / "data" / "celtic.db").exists()  # CELTIC_DATA_DIR is honoured
     finally:
         os.killpg(proc.pid, signal.SIGTERM)

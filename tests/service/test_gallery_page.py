@@ -181,12 +181,14 @@ class Tab:
         self.errors: list[str] = []
         page.on("console", lambda m: self.errors.append(m.text) if m.type == "error" else None)
         page.on("pageerror", lambda e: self.errors.append(f"uncaught: {e}"))
-        page.set_default_timeout(30_000)
+        # Generous: thumbnails are rendered on demand by a server that shares a busy
+        # machine with the rest of the suite; each wait ends as soon as the page is ready.
+        page.set_default_timeout(120_000)
 
     def thumbnails(self) -> list[int]:
         """The naturalWidth of every thumbnail, once they have all loaded (or failed)."""
         self.page.wait_for_function(
-            "() => [...document.images].every(i => i.complete)", timeout=30_000)
+            "() => [...document.images].every(i => i.complete)", timeout=120_000)
         return self.page.eval_on_selector_all(".card img", "els => els.map(i => i.naturalWidth)")
 
 
@@ -262,7 +264,7 @@ def test_breeding_from_two_picks_opens_the_next_generation(
     boxes.nth(1).check()
     assert "2 parents picked" in page.locator("#picked").inner_text()
     page.click("#breed")
-    page.wait_for_url(re.compile(r"generation=1"), timeout=90_000)
+    page.wait_for_url(re.compile(r"generation=1"), timeout=180_000)
     after = http.get(f"/v1/jobs/{job['id']}").json()
     assert after["progress"]["generation"] == 1
     cards = page.eval_on_selector_all(".card", "els => els.map(e => e.dataset.id)")

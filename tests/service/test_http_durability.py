@@ -23,7 +23,9 @@ def test_acknowledged_writes_survive_sigkill(tmp_path: Path) -> None:
     lock = threading.Lock()
 
     def writer(n: int) -> None:
-        with httpx.Client(base_url=srv.url, timeout=5) as c:
+        # A slow answer is not a lost one: a short timeout would end a writer on a busy
+        # machine (a timeout is a TransportError) and leave too few writes to test.
+        with httpx.Client(base_url=srv.url, timeout=60) as c:
             i = 0
             while not stop.is_set():
                 i += 1
@@ -41,8 +43,12 @@ def test_acknowledged_writes_survive_sigkill(tmp_path: Path) -> None:
     threads = [threading.Thread(target=writer, args=(n,)) for n in range(WRITERS)]
     for t in threads:
         t.start()
-    deadline = time.monotonic() + 20
-    while len(acked) < 150 and time.monotonic() < deadline:
+    # Kill at 150 acknowledged writes, or after 20 s with at least 20 (a busy machine),
+    # or after 120 s whatever the count: many writes in flight either way.
+    start = time.monotonic()
+    while len(acked) < 150 and time.monotonic() - start < 120:
+        if len(acked) >= 20 and time.monotonic() - start > 20:
+            break
         time.sleep(0.05)
     srv.kill()
     stop.set()

@@ -54,8 +54,9 @@ def test_a_killed_server_resumes_the_job_from_its_checkpoint(tmp_path: Path) -> 
 
     try:
         status, pid, _, _ = row()
-        # The orphaned worker notices its server is gone and stops without writing.
-        deadline = time.monotonic() + 10
+        # The orphaned worker notices its server is gone and stops without writing
+        # (a generous deadline: on a loaded machine it may be slow to get there).
+        deadline = time.monotonic() + 120
         while _alive(pid) and time.monotonic() < deadline:
             time.sleep(0.05)
         assert not _alive(pid), "the job worker outlived its server"

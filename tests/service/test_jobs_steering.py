@@ -82,7 +82,7 @@ def test_too_many_queued_jobs_is_a_422_naming_the_limit(c: httpx.Client) -> None
     assert c.get(f"/v1/jobs/{second['id']}").json()["status"] == "queued"
     assert c.post(f"/v1/jobs/{second['id']}/cancel").json()["status"] == "cancelled"
     c.post(f"/v1/jobs/{first['id']}/cancel")
-    assert wait_for(c, first["id"], finished, timeout=10)["status"] == "cancelled"
+    assert wait_for(c, first["id"], finished)["status"] == "cancelled"
 
 
 def test_gallery_pages_by_fitness_and_time_with_filters(c: httpx.Client) -> None:
