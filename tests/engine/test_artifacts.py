@@ -328,7 +328,14 @@ def _rings(poly) -> list[np.ndarray]:
     return [np.vstack([r, r[:1]]) for r in rings]
 
 
-def _densify(ring: np.ndarray, step: float = 0.002) -> np.ndarray:
+# Distances below are to the nearest *sample* of a line, which overestimates the distance
+# to the line itself by at most δ²/(8d) for samples δ apart at distance d: for the
+# outline (δ = 0.005, d ≥ gap ≈ 0.05) under 7e-5, for the strand (δ = 0.001 along it,
+# d ≈ h ≈ 0.2) under 1e-6, both far inside the tolerances (1e-3, 2e-3). Denser samples
+# (0.002 and 2.5e-4) moved no asserted figure by more than 2e-6 and took 4× as long.
+
+
+def _densify(ring: np.ndarray, step: float = 0.005) -> np.ndarray:
     """Points at most ``step`` apart along the polyline ``ring`` (its vertices included)."""
     seg = np.diff(ring, axis=0)
     n = np.maximum(1, np.ceil(np.linalg.norm(seg, axis=1) / step).astype(int))
@@ -339,7 +346,7 @@ def _densify(ring: np.ndarray, step: float = 0.002) -> np.ndarray:
 
 def _strand(curve, s_o: float, reach: float) -> tuple[np.ndarray, cKDTree]:
     """The over-line within ``reach`` of ``s_o``, densely sampled, and its k-d tree."""
-    line = curve.point_at(np.linspace(s_o - reach, s_o + reach, int(reach * 8000) + 1))
+    line = curve.point_at(np.linspace(s_o - reach, s_o + reach, int(reach * 2000) + 1))
     return line, cKDTree(line)
 
 

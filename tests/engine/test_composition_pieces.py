@@ -3,6 +3,7 @@ no seams where two pieces of one strand abut."""
 
 from __future__ import annotations
 
+import functools
 import itertools
 
 import numpy as np
@@ -38,11 +39,14 @@ DOCS = {
 }
 
 
-def _pieces(doc: dict, overlap: float = PIECE_OVERLAP):
-    comp = build_composition(doc)
+@functools.cache
+def _pieces(name: str):
+    """The composition ``DOCS[name]`` and its strands' pieces, built once per name: three
+    tests read the same five (about a second each), none changes them."""
+    comp = build_composition(DOCS[name])
     st = comp.genotype.style
     return comp, strand_pieces(comp, outline_width=st.outline_width, gap=st.gap,
-                               overlap=overlap)
+                               overlap=PIECE_OVERLAP)
 
 
 def _full_outline(strand, step: float = 0.3) -> Polygon:
@@ -64,7 +68,7 @@ def _forms(comp):
 
 @pytest.mark.parametrize("name", sorted(DOCS))
 def test_a_forms_pieces_cover_its_whole_outline(name):
-    comp, pieces = _pieces(DOCS[name])
+    comp, pieces = _pieces(name)
     for si in _forms(comp):
         full = _full_outline(comp.strands[si])
         drawn = shapely.union_all([p.fill for p in pieces[si]])
@@ -97,7 +101,7 @@ def _painted(comp, pieces, si: int):
 @pytest.mark.parametrize("name", ["closed-whole", "closed-part", "open-lattice"])
 def test_a_form_is_hidden_only_where_a_piece_lies_over_it(name):
     """The painted form is its whole outline less the halos of pieces ordered over it."""
-    comp, pieces = _pieces(DOCS[name])
+    comp, pieces = _pieces(name)
     for si in _forms(comp):
         full = _full_outline(comp.strands[si])
         painted, order = _painted(comp, pieces, si)
@@ -110,7 +114,7 @@ def test_a_form_is_hidden_only_where_a_piece_lies_over_it(name):
 
 def test_the_serpents_head_in_gallery_03_is_hidden_by_its_own_body():
     """The straight edge across the snout is the halo of the body the head passes under."""
-    comp, pieces = _pieces(DOCS["closed-whole"])
+    comp, pieces = _pieces("closed-whole")
     length = comp.strands[0].curve.length
     cs, states = comp.crossing_s(0), comp.states(0)
     assert length - cs[-1] < 0.2 and not states[-1]  # the last crossing: in the head, under
@@ -152,7 +156,7 @@ def test_no_seams_where_two_pieces_of_a_strand_abut(name):
     """Whatever a piece's halo (or a band piece's ink rim) paints over its neighbour's
     fill, its own fill covers with room to spare, so no anti-aliased edge of a halo or
     rim lies inside the strand's fill."""
-    comp, pieces = _pieces(DOCS[name])
+    comp, pieces = _pieces(name)
     delta = 2e-3  # about a pixel at 500 px per cell
     checked = 0
     for si, row in enumerate(pieces):

@@ -52,6 +52,11 @@ def test_first_command_installs_and_serves(tmp_path: Path) -> None:
     port = free_port()
     command = re.sub(r"celtic serve$", f"celtic serve --port {port}", quick_start_lines()[0])
     env = {k: v for k, v in os.environ.items() if not k.startswith(("VIRTUAL_ENV", "CELTIC_"))}
+    # The same command, minus pip's byte-compiling of every module it installs (numpy,
+    # scipy, dask, …: compileall takes ~25 CPU s over the test venv's site-packages)
+    # and its version check: the modules the server imports compile as it imports
+    # them, and nothing else is run.
+    env |= {"PIP_NO_COMPILE": "1", "PIP_DISABLE_PIP_VERSION_CHECK": "1"}
     proc = subprocess.Popen(
         ["bash", "-c", command], cwd=copy, env=env, start_new_session=True,
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
