@@ -30,6 +30,11 @@ def free_port() -> int:
 #: longer, and a test of the picture is not a test of the limit. Tests of the limit
 #: set their own (test_fuzz: 1 s).
 TEST_RENDER_TIMEOUT_S = "120"
+#: Render processes of a test server (the service's default is one per core). Tests that
+#: need more set their own (test_gallery_page: 2); with xdist running a server per
+#: worker beside the tests, one per core each would only start processes (~1.5 CPU s
+#: each) that wait.
+TEST_RENDER_WORKERS = "1"
 #: How long a test client waits for an answer: beyond the render limit above, so a slow
 #: render is the server's 504 (or its picture), never the client giving up first.
 CLIENT_TIMEOUT_S = 150.0
@@ -41,7 +46,8 @@ class Server:
     def __init__(self, workdir: Path, db: Path | str, env: dict[str, str] | None = None) -> None:
         self.workdir = workdir
         self.db = db
-        self.env = {"CELTIC_RENDER_TIMEOUT_S": TEST_RENDER_TIMEOUT_S, **os.environ,
+        self.env = {"CELTIC_RENDER_TIMEOUT_S": TEST_RENDER_TIMEOUT_S,
+                    "CELTIC_RENDER_WORKERS": TEST_RENDER_WORKERS, **os.environ,
                     "CELTIC_DATA_DIR": str(workdir / "data"), **(env or {})}
         self.log = workdir / "server.log"
         self.proc: subprocess.Popen[bytes] | None = None

@@ -1,4 +1,7 @@
-"""The celtic command line, run as a real subprocess."""
+"""The celtic command line, run as a real subprocess — and, where a table of cases
+only varies the arguments, as ``service.cli.main(argv)`` in the test's own process:
+the same code (the console script is ``raise SystemExit(main())``) without an
+interpreter start and the engine's imports for each case (~1.5 CPU s apiece)."""
 
 from __future__ import annotations
 
@@ -7,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from service.cli import main
 from tests.service.conftest import celtic
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -62,13 +66,27 @@ def test_flip_changes_the_pd_code_not_the_counts() -> None:
         (["frobnicate"], "invalid choice"),
     ],
 )
-def test_bad_input_is_one_line_and_status_2(args: list[str], expected: str, tmp_path: Path) -> None:
-    run = celtic(*args, cwd=tmp_path)
-    assert run.returncode == 2
-    lines = run.stderr.strip().splitlines()
-    assert len(lines) == 1, run.stderr
-    assert expected in lines[0]
-    assert "Traceback" not in run.stderr
+def test_bad_input_is_one_line_and_status_2(args: list[str], expected: str, tmp_path: Path,
+                                            monkeypatch: pytest.MonkeyPatch,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(args) == 2  # an exception instead (a traceback) fails the test
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert expected in lines[0] and not out
+
+
+def test_bad_input_from_the_real_command_is_one_line_and_status_2(tmp_path: Path) -> None:
+    # The table above, through the console script's process for two of its cases.
+    for args, expected in ((["info", "--grid", "0x3"], "grid.width"),
+                           (["frobnicate"], "invalid choice")):
+        run = celtic(*args, cwd=tmp_path)
+        assert run.returncode == 2
+        lines = run.stderr.strip().splitlines()
+        assert len(lines) == 1, run.stderr
+        assert expected in lines[0]
+        assert "Traceback" not in run.stderr
 
 
 def test_bad_json_file_is_one_line(tmp_path: Path) -> None:
@@ -93,5 +111,6 @@ def test_render_svg_and_png(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("name", sorted(p.name for p in EXAMPLES.glob("*.json")))
 def test_examples_render(name: str, tmp_path: Path) -> None:
-    run = celtic("render", str(EXAMPLES / name), "-o", str(tmp_path / "x.png"), "--size", "200")
-    assert run.returncode == 0, run.stderr
+    # In process (test_render_svg_and_png runs the real command): every example renders.
+    assert main(["render", str(EXAMPLES / name), "-o", str(tmp_path / "x.png"),
+                 "--size", "200"]) == 0

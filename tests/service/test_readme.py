@@ -55,8 +55,9 @@ def test_first_command_installs_and_serves(tmp_path: Path) -> None:
     # The same command, minus pip's byte-compiling of every module it installs (numpy,
     # scipy, dask, …: compileall takes ~25 CPU s over the test venv's site-packages)
     # and its version check: the modules the server imports compile as it imports
-    # them, and nothing else is run.
-    env |= {"PIP_NO_COMPILE": "1", "PIP_DISABLE_PIP_VERSION_CHECK": "1"}
+    # them, and nothing else is run. (PIP_COMPILE=0, not PIP_NO_COMPILE=1: pip reads
+    # the latter as "compile", pip 23.2 checked.)
+    env |= {"PIP_COMPILE": "0", "PIP_DISABLE_PIP_VERSION_CHECK": "1"}
     proc = subprocess.Popen(
         ["bash", "-c", command], cwd=copy, env=env, start_new_session=True,
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
