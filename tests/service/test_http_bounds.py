@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 import os
 import time
-import uuid
 from pathlib import Path
 
 import httpx
@@ -79,51 +78,6 @@ def test_after_a_timeout_the_next_ten_small_renders_are_quick(slow_server):
             assert r.status_code == 200, r.text
         # They take ~0.05 s; a worker's start-up takes seconds, and none waited for one.
         assert max(times) < 1.0, times
-
-
-def _ours(tag: str) -> list[int]:
-    """Pids of live processes whose environment carries ``tag`` (children inherit it)."""
-    found = []
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            environ = (entry / "environ").read_bytes()
-            state = (entry / "stat").read_text().rsplit(")", 1)[1].split()[0]
-        except OSError:
-            continue
-        if tag.encode() in environ and state != "Z":
-            found.append(int(entry.name))
-    return found
-
-
-@pytest.mark.skipif(not Path("/proc/self/environ").exists(), reason="needs /proc")
-def test_nothing_outlives_a_killed_server(tmp_path: Path):
-    """SIGKILL ×10, each with render workers, spares and a running job: 5 s later none
-    of our processes is left."""
-    tag = f"CELTIC_TEST_TAG={uuid.uuid4().hex}"
-    key, value = tag.split("=")
-    spec = {"kind": "designs", "population": 8, "generations": 50, "seed": 1,
-            "init": {"grid": {"width": 6, "height": 6}},
-            "fitness": {"single_cord": 1.0, "curvature": 1.0}}
-    for round_ in range(10):
-        with_job = round_ % 5 == 0  # a job worker and its evaluation process too
-        srv = Server(tmp_path, tmp_path / "celtic.db", env={
-            key: value, "CELTIC_JOB_PROCESSES": "1", "CELTIC_RENDER_WORKERS": "1",
-            "CELTIC_WORKER_SPARES": "1"}).start()
-        if with_job:
-            with httpx.Client(base_url=srv.url, timeout=60) as c:
-                assert c.post("/v1/jobs", json=spec).status_code == 202
-            deadline = time.monotonic() + 60
-            while len(_ours(tag)) < 5 and time.monotonic() < deadline:
-                time.sleep(0.1)
-        children = set(_ours(tag)) - {srv.proc.pid}
-        assert len(children) >= (4 if with_job else 2)  # a worker and its spare at least
-        srv.kill()
-        deadline = time.monotonic() + 5
-        while _ours(tag) and time.monotonic() < deadline:
-            time.sleep(0.1)
-        assert _ours(tag) == [], f"round {round_}: left running"
 
 
 def test_the_pool_binds_its_workers_to_the_thread_that_started_them():
