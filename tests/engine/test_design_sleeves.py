@@ -28,11 +28,17 @@ def _design(name: str, **style) -> DesignGenotype:
 
 
 def _distance(pts: np.ndarray, line: np.ndarray) -> np.ndarray:
+    """Distance of each point to the polyline ``line``, exactly (every segment): x and y
+    apart and squared, so no (points, segments, 2) arrays (a third of the time)."""
     a, d = line[:-1], np.diff(line, axis=0)
-    dd = np.einsum("ij,ij->i", d, d)
-    rel = pts[:, None, :] - a[None]
-    f = np.clip(np.einsum("kij,ij->ki", rel, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
-    return np.linalg.norm(rel - f[..., None] * d[None], axis=-1).min(axis=1)
+    dx, dy = d[:, 0], d[:, 1]
+    dd = dx * dx + dy * dy
+    rx = pts[:, 0, None] - a[None, :, 0]
+    ry = pts[:, 1, None] - a[None, :, 1]
+    f = np.clip((rx * dx + ry * dy) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    rx -= f * dx
+    ry -= f * dy
+    return np.sqrt((rx * rx + ry * ry).min(axis=1))
 
 
 def _strokes(design: DesignGenotype):

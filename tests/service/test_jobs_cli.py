@@ -5,6 +5,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
+
+from service.cli import main
 from tests.service.conftest import celtic
 from tests.service.jobs_support import canonical, engine_result
 
@@ -28,7 +31,8 @@ def test_evolve_writes_the_result_and_the_hall_of_fame(tmp_path: Path) -> None:
         assert (tmp_path / "out" / f"hof-{i:02d}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_bad_specs_end_with_one_line_and_exit_2(tmp_path: Path) -> None:
+def test_bad_specs_end_with_one_line_and_exit_2(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
     cases = {
         "small.json": ({**SPEC, "population": 1}, "population"),
         "terms.json": ({**SPEC, "fitness": {"beauty": 1}}, "fitness"),
@@ -36,11 +40,18 @@ def test_bad_specs_end_with_one_line_and_exit_2(tmp_path: Path) -> None:
                       "init": {"grid": {"width": 20, "height": 20}}}, "population"),
         "ids.json": ({**SPEC, "initial": ["00000000-0000-4000-8000-000000000009"]}, "initial"),
     }
-    for name, (spec, field) in cases.items():
+    for name, (spec, _) in cases.items():
         (tmp_path / name).write_text(json.dumps(spec))
-        run = celtic("evolve", name, "--map", "serial", cwd=tmp_path)
-        assert run.returncode == 2, (name, run.stderr)
-        assert run.stderr.count("\n") == 1 and field in run.stderr, run.stderr
     (tmp_path / "nojson.json").write_text("{")
-    assert celtic("evolve", "nojson.json", cwd=tmp_path).returncode == 2
-    assert celtic("evolve", "missing.json", cwd=tmp_path).returncode == 2
+    # The real command for one case; the others through the same main() in process
+    # (each process would spend ~3 CPU s importing the evolution engine to refuse).
+    run = celtic("evolve", "small.json", "--map", "serial", cwd=tmp_path)
+    assert run.returncode == 2, run.stderr
+    assert run.stderr.count("\n") == 1 and "population" in run.stderr, run.stderr
+    monkeypatch.chdir(tmp_path)
+    for name, (_, field) in cases.items():
+        assert main(["evolve", name, "--map", "serial"]) == 2, name
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and field in err, err
+    assert main(["evolve", "nojson.json"]) == 2
+    assert main(["evolve", "missing.json"]) == 2
