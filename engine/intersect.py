@@ -174,7 +174,8 @@ def find_intersections(curves: Sequence[SampledCurve], *, tol: float = 1e-7,
         ca, cb, sa, sb, ta, tb, pt = (x[new] for x in (ca, cb, sa, sb, ta, tb, pt))
     if ca.size > max_crossings:
         raise GeometryError(f"the curves cross {ca.size} times: at most {max_crossings} "
-                            "crossings are solved (shorten or spread the curves)")
+                            "crossings are solved (shorten or spread the curves)",
+                            limit=max_crossings)
     cr = _cross(ta, tb)
     dot = np.abs(np.sum(ta * tb, axis=1))
     angle = np.arctan2(np.abs(cr), dot)

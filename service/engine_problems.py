@@ -41,26 +41,27 @@ def _conflict_problems(exc: CompositionConflict) -> list[dict[str, Any]]:
     return out
 
 
-def _engine_errors(exc: CelticError) -> list[dict[str, Any]] | None:
+def _engine_errors(exc: CelticError, field: str) -> list[dict[str, Any]] | None:
     if isinstance(exc, CompositionConflict):
         return _conflict_problems(exc)
     if isinstance(exc, CrossingConflict):
-        return [field_problem("/genotype", f"intersections {list(exc.intersections)} "
+        return [field_problem(field, f"intersections {list(exc.intersections)} "
                               f"on curves {list(exc.curves)}")]
-    limit = getattr(exc, "limit", None)
-    if limit is not None:
-        return [field_problem("/genotype", str(exc), limit=limit)]
+    if exc.limit is not None:
+        return [field_problem(field, str(exc), limit=exc.limit)]
     return None
 
 
-def problem_for(exc: Exception, prefix: tuple[Any, ...] = (),
-                document: Any = None) -> Problem | None:
+def problem_for(exc: Exception, prefix: tuple[Any, ...] = (), document: Any = None,
+                field: str = "/genotype") -> Problem | None:
     """The problem a validation or engine error stands for; None for any other error.
 
     ``prefix`` is where the validated document sat in the request (a worker
     validates the bare genotype, which the request carried under ``genotype``),
     and ``document`` that request document, so the pointers leave out the tags
-    of tagged unions (:func:`service.problems.validation_problems`).
+    of tagged unions (:func:`service.problems.validation_problems`). An engine
+    error is located at ``field``: the genotype, or ``""`` (the whole body) for
+    an SVG import.
     """
     if isinstance(exc, ValidationError):
         errors = validation_problems(exc.errors(include_input=False), prefix, document)
@@ -68,5 +69,5 @@ def problem_for(exc: Exception, prefix: tuple[Any, ...] = (),
                 "errors": errors}
     if isinstance(exc, CelticError):
         return {"status": 422, "detail": str(exc), "slug": type(exc).__name__.lower(),
-                "errors": _engine_errors(exc)}
+                "errors": _engine_errors(exc, field)}
     return None

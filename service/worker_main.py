@@ -60,7 +60,9 @@ def _error(exc: Exception, memory_mb: int | None, args: dict[str, Any]) -> dict[
         return {"kind": "problem", "problem": {
             "status": 422, "detail": problem_detail(errors), "slug": "validation",
             "errors": errors}}
-    problem = problem_for(exc, ("genotype",), _request_document(args))
+    # A task without a genotype (an SVG import) was refused for its whole body.
+    field = "/genotype" if "genotype" in args else ""
+    problem = problem_for(exc, ("genotype",), _request_document(args), field)
     if problem is not None:
         return {"kind": "problem", "problem": problem}
     traceback.print_exception(exc, file=sys.stderr)

@@ -187,7 +187,9 @@ class WorkerPool:
         self._closed = False
         self._idle = asyncio.Queue()
         self._slots = asyncio.Semaphore(self.workers)
-        await asyncio.gather(*(self._spawn() for _ in range(self.workers + self.spares)))
+        count = self.workers + self.spares
+        self._starting += count
+        await asyncio.gather(*(self._spawn() for _ in range(count)))
 
     async def close(self) -> None:
         """Stop every worker (running tasks end with WorkerLost)."""
@@ -213,9 +215,10 @@ class WorkerPool:
     def stats(self) -> dict[str, int]:
         """Counters: ``tasks`` done, ``timeouts``, ``lost`` workers, ``memory`` refusals,
         ``problems`` (bad input), ``busy`` refusals, workers ``started``; and the
-        processes ``alive`` and ``idle`` now."""
+        processes ``alive``, ``idle`` and ``starting`` now."""
         idle = self._idle.qsize() if self._idle is not None else 0
-        return {**self._counts, "alive": sum(w.alive for w in self._all), "idle": idle}
+        return {**self._counts, "alive": sum(w.alive for w in self._all), "idle": idle,
+                "starting": self._starting}
 
     def pids(self) -> list[int]:
         """The pids of the live workers."""
@@ -332,20 +335,27 @@ class WorkerPool:
             return
         alive = sum(w.alive for w in self._all)
         for _ in range(self.workers + self.spares - alive - self._starting):
+            # Counted now, not when the task first runs: a second call before then (the
+            # watcher and the task's end both replace a lost worker) must not double it.
+            self._starting += 1
             task = asyncio.create_task(self._spawn())
             self._tasks.add(task)
             task.add_done_callback(self._tasks.discard)
 
     async def _spawn(self) -> None:
-        self._starting += 1
+        """Start one worker (already counted in ``_starting``) and make it idle once warm."""
         try:
             if self._failed_starts:  # a worker that cannot start: do not spin on it
                 await asyncio.sleep(min(30.0, 0.5 * 2 ** min(self._failed_starts, 6)))
-            process = await asyncio.create_subprocess_exec(
-                sys.executable, "-m", "service.worker_main",
-                stdin=asyncio.subprocess.PIPE, stdout=asyncio.subprocess.PIPE,
-                env=self._env, limit=2**16,
-            )
+            try:
+                process = await asyncio.create_subprocess_exec(
+                    sys.executable, "-m", "service.worker_main",
+                    stdin=asyncio.subprocess.PIPE, stdout=asyncio.subprocess.PIPE,
+                    env=self._env, limit=2**16,
+                )
+            except OSError as exc:  # out of processes or descriptors: try again later
+                self._start_failed(exc)
+                return
             worker = _Worker(process)
             self._all.add(worker)
             try:
@@ -354,13 +364,10 @@ class WorkerPool:
                                                   self.startup_timeout_s)
                 if not ready.get("ready"):
                     raise ProtocolError(f"unexpected first message {ready!r}")
-            except (TimeoutError, ProtocolError) as exc:
+            except (TimeoutError, ProtocolError, OSError) as exc:
                 worker.kill()
                 self._all.discard(worker)
-                if not self._closed:  # (closing kills starting workers: no news)
-                    self._failed_starts += 1
-                    log.error("a worker did not start (%s); trying again", exc)
-                    self._replenish_later()
+                self._start_failed(exc)
                 return
             self._failed_starts = 0
             self._counts["started"] += 1
@@ -374,7 +381,11 @@ class WorkerPool:
         finally:
             self._starting -= 1
 
-    def _replenish_later(self) -> None:
+    def _start_failed(self, exc: BaseException) -> None:
+        if self._closed:  # closing kills starting workers: no news
+            return
+        self._failed_starts += 1
+        log.error("a worker did not start (%s); trying again", exc)
         # Called from inside _spawn, whose own count must drop first.
         asyncio.get_running_loop().call_soon(self._replenish)
 

@@ -79,7 +79,7 @@ def test_bad_input_is_one_line_and_status_2(args: list[str], expected: str, tmp_
 
 def test_bad_input_from_the_real_command_is_one_line_and_status_2(tmp_path: Path) -> None:
     # The table above, through the console script's process for two of its cases.
-    for args, expected in ((["info", "--grid", "0x3"], "grid.width"),
+    for args, expected in ((["info", "--grid", "0x3"], "/grid/width"),
                            (["frobnicate"], "invalid choice")):
         run = celtic(*args, cwd=tmp_path)
         assert run.returncode == 2

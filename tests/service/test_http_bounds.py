@@ -52,6 +52,7 @@ def test_curves_that_cross_too_often_are_refused_with_the_limit(client):
     body = problem(client.post("/v1/render", json={"kind": "guide-curves", "genotype": star}),
                    422)
     assert f"at most {MAX_CROSSINGS} crossings" in body["detail"]
+    assert body["errors"][0]["limit"] == MAX_CROSSINGS
 
 
 @pytest.fixture

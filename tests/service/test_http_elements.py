@@ -134,6 +134,13 @@ def test_svg_beyond_the_importer_limits_is_a_422(client: httpx.Client, body: byt
     assert client.get("/healthz").status_code == 200  # and the server is still there
 
 
+def test_an_svg_refused_for_a_limit_names_it_in_its_errors(client: httpx.Client) -> None:
+    answer = client.post("/v1/forms/import-svg", content=_nested(100),
+                         headers={"content-type": "image/svg+xml"})
+    (error,) = answer.json()["errors"]
+    assert error["field"] == "" and error["limit"] == svg_limits.MAX_DEPTH  # the whole body
+
+
 def test_the_import_description_states_every_limit(client: httpx.Client) -> None:
     # The endpoint's description writes the limits out for API readers: each must name
     # a constant of engine.elements.svg_limits with the value it has now.

@@ -212,7 +212,11 @@ def test_a_worker_killed_from_outside_is_replaced():
             os.kill(pid, 9)  # as the kernel's OOM killer would
             with pytest.raises(WorkerLost):
                 await running
-            await until(lambda: len(pool.pids()) == 1 and pool.pids() != [pid])
+            await until(lambda: pool.stats()["starting"] == 0 and pool.stats()["idle"] == 1)
+            # Replaced once: both the process's watcher and the task's end see it go, and
+            # (a race once lost under load) must not start two.
+            assert len(pool.pids()) == 1 and pool.pids() != [pid]
+            assert pool.stats()["started"] == 2
             _, svg = await pool.run("render", render_args(DESIGN))
             assert svg.startswith(b"<?xml")
 
