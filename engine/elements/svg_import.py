@@ -58,36 +58,14 @@ from schemas.sleeve import MAX_LINES
 
 from .form import form_from_dict
 from .svg_limits import (
-    MAX_ATTRIBUTE_CHARS,
-    MAX_COORDINATE,
-    MAX_DEPTH,
     MAX_ELEMENT_POINTS,
-    MAX_ELEMENTS,
-    MAX_PATH_COMMANDS,
-    MAX_PATH_DATA_CHARS,
-    MAX_POINTS,
-    MAX_PROJECTION_PAIRS,
-    MAX_TRANSFORMS,
     Budget,
     SvgImportError,
 )
 from .svg_parse import geometry_elements
 from .svg_path import bounded, parse_path
 
-__all__ = [
-    "MAX_ATTRIBUTE_CHARS",
-    "MAX_COORDINATE",
-    "MAX_DEPTH",
-    "MAX_ELEMENTS",
-    "MAX_ELEMENT_POINTS",
-    "MAX_PATH_COMMANDS",
-    "MAX_PATH_DATA_CHARS",
-    "MAX_POINTS",
-    "MAX_PROJECTION_PAIRS",
-    "MAX_TRANSFORMS",
-    "SvgImportError",
-    "form_from_svg",
-]
+__all__ = ["SvgImportError", "form_from_svg"]
 
 #: Samples kept per imported line.
 LINE_SAMPLES = 96

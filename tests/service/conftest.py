@@ -35,6 +35,9 @@ TEST_RENDER_TIMEOUT_S = "120"
 #: worker beside the tests, one per core each would only start processes (~1.5 CPU s
 #: each) that wait.
 TEST_RENDER_WORKERS = "1"
+#: Warm spares of a test server: none (the service's default is one). The tests of
+#: isolation after a timeout set their own.
+TEST_WORKER_SPARES = "0"
 #: How long a test client waits for an answer: beyond the render limit above, so a slow
 #: render is the server's 504 (or its picture), never the client giving up first.
 CLIENT_TIMEOUT_S = 150.0
@@ -47,7 +50,8 @@ class Server:
         self.workdir = workdir
         self.db = db
         self.env = {"CELTIC_RENDER_TIMEOUT_S": TEST_RENDER_TIMEOUT_S,
-                    "CELTIC_RENDER_WORKERS": TEST_RENDER_WORKERS, **os.environ,
+                    "CELTIC_RENDER_WORKERS": TEST_RENDER_WORKERS,
+                    "CELTIC_WORKER_SPARES": TEST_WORKER_SPARES, **os.environ,
                     "CELTIC_DATA_DIR": str(workdir / "data"), **(env or {})}
         self.log = workdir / "server.log"
         self.proc: subprocess.Popen[bytes] | None = None

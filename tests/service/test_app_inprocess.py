@@ -62,7 +62,8 @@ def test_cursor_round_trip_and_refusal() -> None:
 
 
 async def _call(settings: Settings, method: str, url: str, **kw) -> httpx.Response:
-    app = create_app(settings)
+    # One worker, no spare: the pool's own tests cover more (tests/service/test_worker_pool.py).
+    app = create_app(settings.model_copy(update={"render_workers": 1, "worker_spares": 0}))
 
     async def boom() -> None:
         raise RuntimeError("a genuine bug")

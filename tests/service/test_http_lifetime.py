@@ -44,7 +44,7 @@ def test_nothing_outlives_a_killed_server(tmp_path: Path):
         with_job = round_ % 5 == 0  # a job worker and its evaluation process too
         srv = Server(tmp_path, tmp_path / "celtic.db", env={
             key: value, "CELTIC_JOB_PROCESSES": "1", "CELTIC_RENDER_WORKERS": "1",
-            "CELTIC_WORKER_SPARES": "1"}).start()
+            "CELTIC_WORKER_SPARES": "1" if with_job else "0"}).start()
         if with_job:
             with httpx.Client(base_url=srv.url, timeout=60) as c:
                 assert c.post("/v1/jobs", json=spec).status_code == 202
@@ -52,7 +52,9 @@ def test_nothing_outlives_a_killed_server(tmp_path: Path):
             while len(_ours(tag)) < 5 and time.monotonic() < deadline:
                 time.sleep(0.1)
         children = set(_ours(tag)) - {srv.proc.pid}
-        assert len(children) >= (4 if with_job else 2)  # a worker and its spare at least
+        # A render worker at least; with a job, its spare, the job worker and its
+        # evaluation process too.
+        assert len(children) >= (4 if with_job else 1)
         srv.kill()
         deadline = time.monotonic() + 5
         while _ours(tag) and time.monotonic() < deadline:
