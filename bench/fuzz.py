@@ -397,11 +397,20 @@ def seed_data(url: str) -> None:
     gallery operations reach more than their 404s: schemathesis takes the ids it
     sees in answers (``GET /v1/jobs``, ``GET /v1/gallery``) into later requests."""
     with httpx.Client(base_url=url, timeout=60) as http:
-        r = http.post("/v1/designs", json={"name": "seed", "tags": ["fuzz"],
-                                           "genotype": {"grid": {"width": 3, "height": 2}}})
-        r.raise_for_status()
-        r = http.post("/v1/jobs", json=JOB)
-        r.raise_for_status()
+        def post(path: str, body: dict[str, Any]) -> httpx.Response:
+            # The fuzz server's one-second limit is for huge inputs; on a machine busy
+            # enough to overrun it with a small one, the documented answer is to retry.
+            for _ in range(10):
+                r = http.post(path, json=body)
+                if r.status_code not in (503, 504):
+                    break
+                time.sleep(1)
+            r.raise_for_status()
+            return r
+
+        post("/v1/designs", {"name": "seed", "tags": ["fuzz"],
+                             "genotype": {"grid": {"width": 3, "height": 2}}})
+        r = post("/v1/jobs", JOB)
         job = r.headers["location"]
         deadline = time.monotonic() + 120
         while http.get(job).json()["status"] not in ("succeeded", "failed", "cancelled"):

@@ -131,6 +131,13 @@ def operations() -> dict[str, Operation]:
 
 
 def warm_up() -> None:
-    """Import the engine and render once, so the first real task finds caches hot."""
+    """Import what every operation needs and render once, so that a task's time limit
+    measures its work — not the imports of the first task of its kind — and the first
+    render finds the standard segments fitted."""
+    import importlib
+
+    for module in ("engine.bands", "engine.composition", "engine.elements.svg_import",
+                   "engine.guides", "service.job_admission"):
+        importlib.import_module(module)
     render({"kind": "designs", "genotype": '{"grid": {"width": 2, "height": 2}}',
             "format": "png", "size": 16}, b"")
