@@ -150,12 +150,15 @@ class JobStore:
                     spec_hash=digest, awaiting_choice=False, choice=None,
                     cancel_requested=False, error=None, attempts=0, created_at=at,
                     updated_at=at, timings={}))
+                # Read in the same transaction: the answer is the job as accepted
+                # (queued), not whatever the runner made of it a moment later.
+                created = _as_dict(s.get(JobRow, id_))
         except IntegrityError:  # a concurrent retry with the same key won the race
             earlier = self._by_key(idempotency_key or "", digest)
             if earlier is None:
                 raise
             return earlier, False
-        return self.get(id_), True
+        return created, True
 
     def _by_key(self, key: str, digest: str) -> dict[str, Any] | None:
         with self.db.read() as s:

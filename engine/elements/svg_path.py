@@ -119,8 +119,10 @@ def parse_path(d: str, steps: int = 24, budget: Budget | None = None
 
     def flush(closed: bool) -> None:
         nonlocal pts, flushed
-        if len(pts) >= 2 or (closed and len(pts) >= 3):
-            out.append((np.array(pts), closed))
+        # A closed subpath needs three points to enclose anything; "M0 0 L1 1 Z" draws
+        # one segment there and back, which is the open line it looks like.
+        if len(pts) >= 2:
+            out.append((np.array(pts), closed and len(pts) >= 3))
             flushed += len(pts)
         pts = []
 

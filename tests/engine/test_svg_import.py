@@ -12,7 +12,7 @@ import tracemalloc
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import HealthCheck, event, example, given, settings
 
 from engine.elements import (
     SvgImportError,
@@ -381,6 +381,7 @@ def test_any_document_is_a_form_or_an_import_error(text):
     json.dumps(doc, allow_nan=False)  # storable: no inf or nan slipped through
 
 
+@example("M 0 0 H 0 Z")  # once a "closed" subpath of two points
 @given(svg_path_data())
 def test_any_path_data_is_finite_polylines_or_an_import_error(d):
     # Before the bounds, "M0 0 Q1e308 1e308 1 1" gave inf and nan points and
