@@ -25,8 +25,9 @@ from engine.render import (
     DepthStyle,
     RenderStyle,
     SleeveStyle,
-    render_png,
-    render_svg,
+    design_scene,
+    scene_png,
+    scene_svg,
 )
 from engine.tracer import Trace, trace
 from schemas.design import DesignGenotype
@@ -152,11 +153,16 @@ def _render_style(design: DesignGenotype) -> RenderStyle:
 
 def render_design_svg(design: DesignGenotype, knot: Knotwork | None = None) -> str:
     """The canonical phenotype: an SVG document in cell units."""
-    knot = knot or build(design)
-    bounds = (0.0, 0.0, float(design.grid.width), float(design.grid.height))
-    return render_svg(knot.render_inputs(), _render_style(design), bounds)
+    return scene_svg(_scene(design, knot))
 
 
 def render_design_png(design: DesignGenotype, size: int, knot: Knotwork | None = None) -> bytes:
-    """The phenotype as a PNG ``size`` pixels wide."""
-    return render_png(render_design_svg(design, knot), size)
+    """The phenotype as a PNG ``size`` pixels on its longer side, painted from the
+    same scene as the SVG (no SVG text is written or parsed)."""
+    return scene_png(_scene(design, knot), size)
+
+
+def _scene(design: DesignGenotype, knot: Knotwork | None):
+    knot = knot or build(design)
+    bounds = (0.0, 0.0, float(design.grid.width), float(design.grid.height))
+    return design_scene(knot.render_inputs(), _render_style(design), bounds)

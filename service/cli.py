@@ -22,10 +22,10 @@ from engine.errors import CelticError
 from schemas.design import DesignGenotype
 from schemas.errors import error_line
 from service.evolve_cli import add_evolve_parser, evolve
+from service.worker_tasks import MAX_PNG_SIZE
 
 __all__ = ["main"]
 
-MAX_PNG_SIZE = 4096
 
 
 class UsageError(Exception):
@@ -72,7 +72,8 @@ def _parser() -> argparse.ArgumentParser:
     render = sub.add_parser("render", help="render a design to SVG or PNG")
     _add_design_options(render)
     render.add_argument("-o", "--output", help="OUT.svg or OUT.png (default: SVG on stdout)")
-    render.add_argument("--size", type=int, default=1024, help="PNG width in pixels (≤ 4096)")
+    render.add_argument("--size", type=int, default=1024,
+                        help=f"pixels of the PNG's longer side (≤ {MAX_PNG_SIZE})")
     info = sub.add_parser("info", help="describe a design's knot: cords, crossings, PD code")
     _add_design_options(info)
     info.add_argument("--json", action="store_true", help="one JSON object on stdout")

@@ -74,7 +74,7 @@ class Kind:
             validates but cannot be built; run before a document is stored.
         info: the JSON summary served at ``…/{id}/info``.
         render_svg: the phenotype as an SVG document.
-        render_png: the phenotype as a PNG ``size`` pixels wide.
+        render_png: the phenotype as a PNG ``size`` pixels on its longer side.
         builtins: the documents shipped with the service (read-only, listed on a
             fresh database), or None.
         prepare: resolves references to other stored documents before the engine

@@ -376,7 +376,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
 
     @router.get(
         "/{id}/render.png", response_class=Response, summary=f"Render a {title} as PNG",
-        description=f"`size` is the width in pixels, {MIN_RENDER_PX}–{max_px}.",
+        description=f"`size` is the longer side in pixels, {MIN_RENDER_PX}–{max_px}.",
         responses={**_image("the PNG image", "image/png"), **render_errors},
     )
     async def render_png(
@@ -387,7 +387,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
 
     @router.get(
         "/{id}/thumbnail.png", response_class=Response, summary=f"A {title}'s thumbnail",
-        description=f"A PNG {settings.thumbnail_px} pixels wide, for galleries.",
+        description=f"A PNG {settings.thumbnail_px} pixels on its longer side, for galleries.",
         responses={**_image("the thumbnail", "image/png"), **render_errors},
     )
     async def thumbnail(request: Request, id: UUID, store: StoreDep) -> Response:
@@ -410,7 +410,7 @@ def render_router(kinds: list[Kind], settings: Settings) -> APIRouter:
     @router.post(
         "/render", response_class=Response, dependencies=[Depends(require_json)],
         summary="Render a genotype that is not stored",
-        description=f"`format` svg or png; `size` the PNG width, {MIN_RENDER_PX}–{max_px}. "
+        description=f"`format` svg or png; `size` the PNG's longer side, {MIN_RENDER_PX}–{max_px}. "
         "The ETag is the content hash and the answer is cacheable forever. "
         f"Body at most {settings.max_body_bytes} bytes.",
         responses={

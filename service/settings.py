@@ -64,7 +64,7 @@ class Settings(BaseSettings):
     )
     max_body_bytes: int = Field(2**20, ge=1, description="largest request body")
     max_render_px: int = Field(
-        4096, ge=MIN_RENDER_PX, le=MAX_PNG_SIZE, description="largest PNG width"
+        4096, ge=MIN_RENDER_PX, le=MAX_PNG_SIZE, description="largest PNG side"
     )
     thumbnail_px: int = Field(256, ge=MIN_RENDER_PX, description="width of thumbnail.png")
     max_jobs: int = Field(2, ge=1, le=64, description="evolution jobs running at once")

@@ -23,7 +23,8 @@ from typing import Any
 
 __all__ = ["FORMATS", "MAX_PNG_SIZE", "OPERATIONS", "TaskRefused", "operations"]
 
-#: Largest PNG side a worker renders.
+#: Largest PNG side a worker renders: the engine's ``MAX_PNG_SIDE``, restated so that
+#: the server checks sizes without importing the renderer (a test holds them equal).
 MAX_PNG_SIZE = 4096
 FORMATS = ("svg", "png")
 
@@ -61,8 +62,8 @@ def render(args: dict[str, Any], payload: bytes) -> tuple[None, bytes]:
                           where="query")
     if fmt == "png" and (not isinstance(size, int) or isinstance(size, bool)
                          or not 1 <= size <= MAX_PNG_SIZE):
-        raise TaskRefused("size", f"must be an integer from 1 to {MAX_PNG_SIZE}, "
-                          f"got {size!r}", MAX_PNG_SIZE, where="query")
+        raise TaskRefused("size", f"the longer side in pixels: an integer from 1 to "
+                          f"{MAX_PNG_SIZE}, got {size!r}", MAX_PNG_SIZE, where="query")
     kind, genotype = _genotype(args)
     if fmt == "svg":
         return None, kind.render_svg(genotype).encode("utf-8")

@@ -14,6 +14,7 @@ their own ``max_examples`` (expensive examples) keep it in every profile.
 from __future__ import annotations
 
 import os
+from collections import Counter
 
 from hypothesis import settings
 
@@ -48,9 +49,16 @@ def pytest_configure(config):
 def pytest_collection_modifyitems(config, items):
     # `long` is not `slow`: slow tests (seconds) run in the normal suite; long ones
     # (minutes) only when asked for, so that the suite stays within CI's time.
-    if config.getoption("--run-long"):
-        return
-    long = [item for item in items if item.get_closest_marker("long")]
-    if long:
-        config.hook.pytest_deselected(items=long)
-        items[:] = [item for item in items if not item.get_closest_marker("long")]
+    if not config.getoption("--run-long"):
+        long = [item for item in items if item.get_closest_marker("long")]
+        if long:
+            config.hook.pytest_deselected(items=long)
+            items[:] = [item for item in items if not item.get_closest_marker("long")]
+    # Files with a slow test first, then files with more tests before files with fewer:
+    # xdist hands out whole files in this order (--dist loadfile with
+    # --no-loadscope-reorder), and a long file handed out last keeps one core busy
+    # while the other waits at the end ("longest first" scheduling). A stable sort:
+    # every worker collects the same order, as xdist requires.
+    slow_files = {item.path for item in items if item.get_closest_marker("slow")}
+    per_file = Counter(item.path for item in items)
+    items.sort(key=lambda item: (item.path not in slow_files, -per_file[item.path]))

@@ -391,7 +391,8 @@ def render_composition_svg(genotype: Mapping[str, Any] | CompositionGenotype | C
 def render_composition_png(genotype: Mapping[str, Any] | CompositionGenotype | Composition,
                            size: int, *, artifacts: ArtifactStyle | None = None,
                            depth: DepthStyle | None = None) -> bytes:
-    """The composition as a PNG ``size`` pixels wide (line art on its background colour)."""
+    """The composition as a PNG ``size`` pixels on its longer side (line art on its
+    background colour)."""
     comp = genotype if isinstance(genotype, Composition) else build_composition(genotype)
     svg = render_composition_svg(comp, artifacts=artifacts, depth=depth)
     st = comp.genotype.style

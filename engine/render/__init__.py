@@ -1,4 +1,4 @@
-"""Render: cords → bands → runs → SVG (canonical) → PNG (DESIGN.md §3 step 5)."""
+"""Render: cords → bands → runs → scene → SVG (canonical) and PNG (DESIGN.md §3 step 5)."""
 
 from .cut_ends import cut_boundary
 from .depth import crossing_bumps, depth_cue, line_weight, smootherstep
@@ -13,7 +13,8 @@ from .pieces import (
     split_pieces,
     symmetric_cuts,
 )
-from .png import MAX_PNG_WIDTH, render_png
+from .png import MAX_PNG_SIDE, MAX_PNG_WIDTH, pixel_size, render_png
+from .raster import scene_png
 from .runs import (
     Profile,
     Run,
@@ -23,6 +24,7 @@ from .runs import (
     run_polygons,
     visible_runs,
 )
+from .scene import Scene, design_scene
 from .sleeves import place_lines, sleeve_strokes
 from .style import (
     INSULAR_PALETTE,
@@ -32,10 +34,11 @@ from .style import (
     RenderStyle,
     SleeveStyle,
 )
-from .svg import render_svg
+from .svg import render_svg, scene_svg
 
 __all__ = [
     "INSULAR_PALETTE",
+    "MAX_PNG_SIDE",
     "MAX_PNG_WIDTH",
     "PIECE_OVERLAP",
     "SLEEVE_TURNS",
@@ -50,6 +53,7 @@ __all__ = [
     "RenderStyle",
     "Run",
     "RunPolygon",
+    "Scene",
     "SleeveStyle",
     "Span",
     "arrivals",
@@ -58,17 +62,21 @@ __all__ = [
     "crossing_bumps",
     "cut_boundary",
     "depth_cue",
+    "design_scene",
     "inflate",
     "line_weight",
     "local_clearances",
     "noise_function",
     "occlusion_cuts",
     "over_strands",
+    "pixel_size",
     "place_lines",
     "profiles",
     "render_png",
     "render_svg",
     "run_polygons",
+    "scene_png",
+    "scene_svg",
     "sleeve_strokes",
     "smootherstep",
     "split_pieces",

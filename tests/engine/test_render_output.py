@@ -221,7 +221,8 @@ def test_written_polylines_stay_within_tolerance_of_the_band():
 
 @pytest.mark.parametrize("scene", sorted(CROSSING_SCENES))
 def test_batch_thinning_keeps_the_vertices_of_thinning_each_part(scene):
-    from engine.render.svg import _simplify, _simplify_many
+    from engine.render.thin import simplify as _simplify
+    from engine.render.thin import simplify_many as _simplify_many
 
     cords, _ = CROSSING_SCENES[scene]()
     parts = [part for polys in run_polygons(cords, STYLE) for p in polys for part in p.parts]

@@ -16,6 +16,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from tests.service.conftest import free_port
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -29,6 +31,7 @@ def _json_instruction(name: str) -> list[str]:
     return json.loads(lines[-1][lines[-1].index("CMD [") + 4 :])
 
 
+@pytest.mark.slow
 def test_image_command_serves_and_passes_its_healthcheck(tmp_path: Path) -> None:
     port = str(free_port())
     cmd = [port if arg == "8000" else arg for arg in _json_instruction("CMD")]

@@ -17,8 +17,8 @@ from tests.golden.compare import FAILURES, assert_png_matches
 
 GALLERY = Path(__file__).resolve().parents[2] / "docs" / "gallery"
 DOCUMENTS = sorted(GALLERY.glob("*.json"))
-#: The width the committed pictures are drawn at.
-WIDTH = 720
+#: The longer side of the committed pictures, in pixels.
+SIZE = 720
 
 
 def test_the_gallery_has_the_reproductions_the_issue_asks_for() -> None:
@@ -31,6 +31,6 @@ def test_the_gallery_has_the_reproductions_the_issue_asks_for() -> None:
 @pytest.mark.parametrize("path", DOCUMENTS, ids=[p.stem for p in DOCUMENTS])
 def test_gallery_document_renders_as_committed(client: httpx.Client, path: Path) -> None:
     doc = json.loads(path.read_text())
-    answer = client.post("/v1/render", params={"format": "png", "size": WIDTH}, json=doc)
+    answer = client.post("/v1/render", params={"format": "png", "size": SIZE}, json=doc)
     assert answer.status_code == 200, answer.text
     assert_png_matches(path.stem, answer.content, references=GALLERY, failures=FAILURES)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import pytest
 from sqlalchemy import text
 
 from service.db import Database
@@ -33,6 +34,7 @@ def _alive(pid: int) -> bool:
     return "\nState:\tZ" not in status
 
 
+@pytest.mark.slow
 def test_a_killed_server_resumes_the_job_from_its_checkpoint(tmp_path: Path) -> None:
     db = tmp_path / "celtic.db"
     srv = job_server(tmp_path, db)

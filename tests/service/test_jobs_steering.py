@@ -185,4 +185,5 @@ def test_hand_made_genotypes_are_in_the_gallery_after_evolved_ones(c: httpx.Clie
     assert hand in {i["id"] for i in seen}
     big = c.get(newest["thumbnail_2x_url"])
     assert big.status_code == 200 and big.headers["content-type"] == "image/png"
-    assert int.from_bytes(big.content[16:20], "big") == 512  # the PNG's IHDR width
+    ihdr = big.content[16:24]  # the PNG's IHDR: width, height
+    assert max(int.from_bytes(ihdr[:4], "big"), int.from_bytes(ihdr[4:], "big")) == 512

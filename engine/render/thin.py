@@ -1,0 +1,97 @@
+"""Thinning polylines for output: drop vertices while staying within a tolerance.
+
+The sampled curves carry far more vertices than a picture needs; both writers
+(:mod:`engine.render.svg` and :mod:`engine.render.raster`) draw the thinned
+polylines of :mod:`engine.render.scene`, so the SVG and the PNG show the same
+polygons.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .lookup import ranges
+
+__all__ = ["SIMPLIFY_TOLERANCE", "simplify", "simplify_many"]
+
+#: Largest departure (cell units) of a written polyline from the sampled one:
+#: 0.05 px at 200 px per cell.
+SIMPLIFY_TOLERANCE = 2.5e-4
+_SHARP = 0.3  # radians: a vertex turning more than this is a corner, always kept
+
+
+def simplify(xy: np.ndarray, tol: float = SIMPLIFY_TOLERANCE) -> np.ndarray:
+    """Drop vertices while keeping the polyline within about ``tol`` of the original.
+
+    An arc of length L and curvature κ departs from its chord by κL²/8, so
+    vertices are kept every sqrt(8·tol) of ∫ sqrt(|κ|) ds (exact for circles,
+    close for slowly varying curvature), plus every sharp vertex (a kink's
+    corner). Straight runs collapse to their end points.
+    """
+    if len(xy) <= 2:
+        return xy
+    xy = xy[np.concatenate([[True], np.any(xy[1:] != xy[:-1], axis=1)])]  # no zero-length segments
+    seg = np.diff(xy, axis=0)
+    length = np.linalg.norm(seg, axis=1)
+    if len(xy) <= 2:
+        return xy
+    heading = np.arctan2(seg[:, 1], seg[:, 0])
+    turn = np.abs(np.angle(np.exp(1j * np.diff(heading))))  # at vertices 1..n-2
+    measure = np.cumsum(np.sqrt(turn * (length[:-1] + length[1:]) / 2))
+    bucket = np.floor(measure / np.sqrt(8 * tol))
+    keep = np.ones(len(xy), dtype=bool)
+    keep[1:-1] = (np.diff(np.concatenate([[0.0], bucket])) > 0) | (turn > _SHARP)
+    return xy[keep]
+
+
+def simplify_many(
+    parts: Sequence[np.ndarray], tol: float = SIMPLIFY_TOLERANCE
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`simplify` of every polyline in ``parts``, computed on all at once.
+
+    Elementwise the same arithmetic; each polyline's running measure is summed
+    on its own, in order (rows of equal length accumulated together), so the
+    kept vertices are those :func:`simplify` keeps.
+
+    Returns:
+        ``(xy, offsets)``: the thinned polylines concatenated and their (n + 1,) offsets.
+    """
+    lengths = np.array([len(p) for p in parts], dtype=np.int64)
+    xy = np.concatenate(parts, axis=0) if len(parts) else np.zeros((0, 2))
+    owner = np.repeat(np.arange(lengths.size), lengths)
+    starts = np.cumsum(lengths) - lengths
+    first = np.zeros(len(xy), dtype=bool)
+    first[starts[lengths > 0]] = True
+    # Zero-length segments dropped (in polylines of more than two points).
+    same = np.zeros(len(xy), dtype=bool)
+    same[1:] = ~np.any(xy[1:] != xy[:-1], axis=1)
+    kept = ~(same & ~first & (lengths > 2)[owner])
+    xy, owner = xy[kept], owner[kept]
+    lengths = np.bincount(owner, minlength=lengths.size)
+    starts = np.cumsum(lengths) - lengths
+    keep = np.ones(len(xy), dtype=bool)
+    thin = np.flatnonzero(lengths > 2)
+    if thin.size:
+        sel = ranges(starts[thin], lengths[thin])
+        sub = xy[sel]
+        seg = np.diff(sub, axis=0)  # segments across polylines are never used
+        length = np.linalg.norm(seg, axis=1)
+        heading = np.arctan2(seg[:, 1], seg[:, 0])
+        turn = np.abs(np.angle(np.exp(1j * np.diff(heading))))  # turn[g - 1]: at vertex g
+        inc = np.sqrt(turn * (length[:-1] + length[1:]) / 2)
+        step = np.sqrt(8 * tol)
+        sub_starts = np.cumsum(lengths[thin]) - lengths[thin]
+        interior = lengths[thin] - 2
+        vertex_keep = np.ones(len(sub), dtype=bool)
+        for m in np.unique(interior).tolist():
+            rows = sub_starts[interior == m]
+            at = rows[:, None] + np.arange(1, m + 1)[None, :]  # interior vertices g
+            measure = np.cumsum(inc[at - 1], axis=1)
+            bucket = np.floor(measure / step)
+            grows = np.diff(np.concatenate([np.zeros((len(rows), 1)), bucket], axis=1), axis=1) > 0
+            vertex_keep[at] = grows | (turn[at - 1] > _SHARP)
+        keep[sel] = vertex_keep
+    offsets = np.concatenate([[0], np.cumsum(np.bincount(owner[keep], minlength=lengths.size))])
+    return xy[keep], offsets
