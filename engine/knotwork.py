@@ -9,29 +9,23 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 from types import SimpleNamespace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from engine.crossings import CrossingSolution
-from engine.curves import CordCurve, cord_curves
-from engine.elements.sleeve import sleeve_lines
 from engine.grid import Grid
 from engine.grid_crossings import solve_grid
-from engine.pd import pd_code
-from engine.render import (
-    ArtifactStyle,
-    CordInput,
-    DepthStyle,
-    RenderStyle,
-    SleeveStyle,
-    design_scene,
-    scene_png,
-    scene_svg,
-)
+from engine.pd import pd_array
 from engine.tracer import Trace, trace
 from schemas.design import DesignGenotype
 from schemas.grid import GridGenotype
+
+# The smooth curves (scipy.optimize) and the renderer (cairo) are imported where they
+# are used: `celtic info` traces and solves, and starts in a fraction of the time.
+if TYPE_CHECKING:
+    from engine.curves import CordCurve
+    from engine.render import CordInput, RenderStyle, Scene
 
 __all__ = ["Knotwork", "build", "grid_from_genotype", "render_design_png", "render_design_svg"]
 
@@ -52,6 +46,8 @@ class Knotwork:
     @cached_property
     def curves(self) -> list[CordCurve]:
         """The smooth guide curve of every cord."""
+        from engine.curves import cord_curves
+
         st = self.design.style
         return cord_curves(
             self.trace,
@@ -63,6 +59,9 @@ class Knotwork:
 
     def render_inputs(self) -> list[CordInput]:
         """Per cord: its curve, the arc lengths of its crossings and their states."""
+        from engine.elements.sleeve import sleeve_lines
+        from engine.render import CordInput
+
         st = self.design.style
         sleeves = _render_style(self.design).sleeves
         out = []
@@ -84,7 +83,8 @@ class Knotwork:
         return out
 
     def info(self, *, with_pd: bool = True) -> dict[str, Any]:
-        """The summary printed by ``celtic info --json`` and served by the API."""
+        """The summary printed by ``celtic info --json`` and served by the API; ``pd``
+        is an (n, 4) array (see :func:`engine.pd.pd_array`)."""
         cords = self.trace.cords
         return {
             "width": self.trace.grid.width,
@@ -96,7 +96,9 @@ class Knotwork:
             "free_loops": len(self.trace.free_loops),
             "lengths": [c.length for c in cords],
             "flip": self.design.flip,
-            "pd": [list(x) for x in pd_code(self.trace, self.solution)] if with_pd else [],
+            # (n, 4) int32: a 1000 × 1000 grid has 2 million crossings, so the code
+            # stays an array to the point of serialisation (orjson writes it as is).
+            "pd": pd_array(self.trace, self.solution) if with_pd else np.zeros((0, 4), np.int32),
         }
 
 
@@ -133,6 +135,8 @@ def build(design: DesignGenotype) -> Knotwork:
 
 
 def _render_style(design: DesignGenotype) -> RenderStyle:
+    from engine.render import ArtifactStyle, DepthStyle, RenderStyle, SleeveStyle
+
     st = design.style
     art, depth, sleeves = st.artifacts, st.depth, st.sleeves
     return RenderStyle(
@@ -153,16 +157,22 @@ def _render_style(design: DesignGenotype) -> RenderStyle:
 
 def render_design_svg(design: DesignGenotype, knot: Knotwork | None = None) -> str:
     """The canonical phenotype: an SVG document in cell units."""
+    from engine.render import scene_svg
+
     return scene_svg(_scene(design, knot))
 
 
 def render_design_png(design: DesignGenotype, size: int, knot: Knotwork | None = None) -> bytes:
     """The phenotype as a PNG ``size`` pixels on its longer side, painted from the
     same scene as the SVG (no SVG text is written or parsed)."""
+    from engine.render import scene_png
+
     return scene_png(_scene(design, knot), size)
 
 
-def _scene(design: DesignGenotype, knot: Knotwork | None):
+def _scene(design: DesignGenotype, knot: Knotwork | None) -> Scene:
+    from engine.render import design_scene
+
     knot = knot or build(design)
     bounds = (0.0, 0.0, float(design.grid.width), float(design.grid.height))
     return design_scene(knot.render_inputs(), _render_style(design), bounds)

@@ -16,8 +16,10 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 
 __all__ = ["MAX_GRID_SIZE", "Break", "GridGenotype"]
 
-#: Largest width or height a stored or rendered design may have.
-MAX_GRID_SIZE = 200
+#: Largest width or height of a grid: the engine's own limit, which the command line
+#: accepts (a 2000 × 2000 grid traces in seconds). The service keeps a smaller one of
+#: its own, ``CELTIC_MAX_GRID_SIZE`` (service/grid_limit.py).
+MAX_GRID_SIZE = 2000
 
 Coordinate = Annotated[int, Field(ge=0, le=2 * MAX_GRID_SIZE)]
 

@@ -43,6 +43,8 @@ __all__ = [
 
 #: Most samples or points in one list.
 MAX_SAMPLES = 4096
+#: Largest width or height of a lattice walk's grid.
+MAX_LATTICE_SIZE = 200
 #: A lattice walk's steps per cell of its grid, on average.
 MAX_LATTICE_VISITS = 16
 #: Largest |coordinate|, cell units.
@@ -136,7 +138,7 @@ class MirrorGuide(_Guide):
     type: Literal["mirror"]
     design: DesignGenotype | None = None
     design_id: UUID | None = None
-    cord: int = Field(default=0, ge=0, le=4 * MAX_GRID_SIZE * MAX_GRID_SIZE)
+    cord: int = Field(default=0, ge=0, le=4 * MAX_GRID_SIZE**2)
 
     @model_validator(mode="after")
     def _exactly_one_source(self) -> MirrorGuide:
@@ -153,8 +155,8 @@ class LatticeGuide(_Guide):
     """
 
     type: Literal["lattice"]
-    width: int = Field(ge=2, le=MAX_GRID_SIZE, description="columns of cells")  # type: ignore[assignment]
-    height: int = Field(ge=2, le=MAX_GRID_SIZE, description="rows of cells")
+    width: int = Field(ge=2, le=MAX_LATTICE_SIZE, description="columns of cells")  # type: ignore[assignment]
+    height: int = Field(ge=2, le=MAX_LATTICE_SIZE, description="rows of cells")
     steps: int = Field(
         ge=1, le=MAX_SAMPLES,
         description=f"at most {MAX_LATTICE_VISITS} × width × height: the walk's self-crossings "

@@ -16,7 +16,6 @@ import anyio.to_thread
 from fastapi import FastAPI
 
 from schemas.api import MAX_NAME_LENGTH, MAX_TAG_LENGTH, MAX_TAGS, Health
-from schemas.grid import MAX_GRID_SIZE
 from service import migrations
 from service.db import Database
 from service.docs_pages import serve_docs_offline
@@ -92,7 +91,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         version="0.1.0",
         description=DESCRIPTION.format(
             body=settings.max_body_bytes, name=MAX_NAME_LENGTH, tags=MAX_TAGS,
-            tag=MAX_TAG_LENGTH, grid=MAX_GRID_SIZE, min_px=MIN_RENDER_PX,
+            tag=MAX_TAG_LENGTH, grid=settings.max_grid_size, min_px=MIN_RENDER_PX,
             max_px=settings.max_render_px,
             timeout=settings.render_timeout_s, memory=settings.worker_memory_mb or "unbounded",
             wait=settings.render_queue_wait_s, queue=settings.render_queue,

@@ -120,6 +120,14 @@ def _load_design(args: argparse.Namespace) -> DesignGenotype:
     return DesignGenotype.model_validate(doc)
 
 
+def _json(value: Any) -> bytes:
+    # orjson writes numpy arrays as JSON itself: the PD code of a 1000 × 1000 grid
+    # (2 million rows) in a fraction of a second, where lists and json.dumps took 3 s.
+    import orjson
+
+    return orjson.dumps(value, option=orjson.OPT_SERIALIZE_NUMPY)
+
+
 def _one_line(exc: ValidationError) -> str:
     more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
     return error_line(exc.errors(include_input=False)[0], "design") + more
@@ -151,13 +159,14 @@ def _run(args: argparse.Namespace) -> None:
     if args.command == "info":
         info = knot.info(with_pd=not args.no_pd)
         if args.json:
-            print(json.dumps(info))
+            sys.stdout.flush()
+            sys.stdout.buffer.write(_json(info) + b"\n")
         else:
             for key in ("width", "height", "breaks", "cords", "open", "crossings", "free_loops"):
                 print(f"{key}: {info[key]}")
             print(f"lengths: {' '.join(map(str, info['lengths']))}")
             if not args.no_pd:
-                print(f"pd: {json.dumps(info['pd'])}")
+                print(f"pd: {_json(info['pd']).decode()}")
         return
     out = args.output
     if out and out.lower().endswith(".png"):

@@ -113,7 +113,8 @@ def _design_check(design: DesignGenotype) -> None:
 def _design_info(design: DesignGenotype) -> dict[str, Any]:
     from engine.knotwork import build
 
-    return build(design).info(with_pd=True)
+    info = build(design).info(with_pd=True)
+    return {**info, "pd": info["pd"].tolist()}  # JSON; the service's grid limit keeps it small
 
 
 def _design_svg(design: DesignGenotype) -> str:

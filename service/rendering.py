@@ -21,6 +21,7 @@ from typing import Any, Literal
 import anyio.to_thread
 from pydantic import BaseModel
 
+from service.grid_limit import ENV as GRID_LIMIT_ENV
 from service.render_cache import RenderCache
 from service.settings import Settings
 from service.worker_pool import WorkerPool
@@ -44,6 +45,7 @@ def make_pool(settings: Settings) -> WorkerPool:
         max_waiting=settings.render_queue,
         queue_wait_s=settings.render_queue_wait_s,
         memory_mb=settings.worker_memory_mb or None,
+        env={GRID_LIMIT_ENV: str(settings.max_grid_size)},
     )
 
 

@@ -22,7 +22,6 @@ from fastapi.responses import JSONResponse
 from pydantic import BaseModel, Field, ValidationError
 
 from schemas.api import MAX_NAME_LENGTH, MAX_PAGE_SIZE, MAX_TAG_LENGTH, MAX_TAGS, Problem, Tag
-from schemas.grid import MAX_GRID_SIZE
 from service.kinds import Kind
 from service.problems import ProblemException, field_problem, invalid, validation_problems
 from service.rendering import Format, canonical_json, render_bytes
@@ -244,7 +243,8 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         summary=f"Store a {title}",
         description=f"Store a new {title}. Body at most {settings.max_body_bytes} bytes; "
         f"name 1–{MAX_NAME_LENGTH} characters, at most {MAX_TAGS} tags of 1–{MAX_TAG_LENGTH} "
-        f"characters, grid at most {MAX_GRID_SIZE} × {MAX_GRID_SIZE}, unknown fields refused. "
+        f"characters, grid at most {settings.max_grid_size} × {settings.max_grid_size} "
+        "(CELTIC_MAX_GRID_SIZE), unknown fields refused. "
         "Answers 201 with Location and ETag.",
         responses=problems(400, 413, 415, 422, 503, 504),
     )

@@ -13,6 +13,8 @@ from typing import Literal
 from pydantic import Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
+from schemas.grid import MAX_GRID_SIZE
+from service.grid_limit import DEFAULT_MAX_GRID_SIZE
 from service.worker_tasks import MAX_PNG_SIZE
 
 __all__ = ["MIN_RENDER_PX", "Settings", "get_settings", "sqlite_url"]
@@ -63,6 +65,10 @@ class Settings(BaseSettings):
         "before a 503 with Retry-After",
     )
     max_body_bytes: int = Field(2**20, ge=1, description="largest request body")
+    max_grid_size: int = Field(
+        DEFAULT_MAX_GRID_SIZE, ge=1, le=MAX_GRID_SIZE,
+        description="largest grid width or height the service accepts (the engine's: "
+                    f"{MAX_GRID_SIZE})")
     max_render_px: int = Field(
         4096, ge=MIN_RENDER_PX, le=MAX_PNG_SIZE, description="largest PNG side"
     )

@@ -51,7 +51,19 @@ def _kind(args: dict[str, Any]) -> Any:
 
 def _genotype(args: dict[str, Any]) -> tuple[Any, Any]:
     kind = _kind(args)
-    return kind, kind.schema.model_validate_json(args["genotype"])
+    genotype = kind.schema.model_validate_json(args["genotype"])
+    _within_grid_limit(genotype, "/genotype")
+    return kind, genotype
+
+
+def _within_grid_limit(document: Any, at: str) -> None:
+    """Refuse a document with a grid beyond the service's limit, before any work."""
+    from service.grid_limit import ENV, max_grid_size, oversized_grids
+
+    limit = max_grid_size()
+    for pointer, value in oversized_grids(document, limit, at):
+        raise TaskRefused(pointer, f"a grid of the service is at most {limit} cells on a "
+                          f"side ({ENV}), got {value}", limit)
 
 
 def render(args: dict[str, Any], payload: bytes) -> tuple[None, bytes]:
@@ -97,7 +109,9 @@ def job_layout(args: dict[str, Any], payload: bytes) -> tuple[dict[str, int], by
     from schemas.evolution import JobSpec
     from service.job_admission import fit_layout
 
-    layout = fit_layout(JobSpec.model_validate(args["spec"]), args["docs"])
+    spec = JobSpec.model_validate(args["spec"])
+    _within_grid_limit(spec, "")  # the spec is the request's body
+    layout = fit_layout(spec, args["docs"])
     return {"genes": len(layout)}, b""
 
 

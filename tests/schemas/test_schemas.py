@@ -33,7 +33,7 @@ def test_default_mirror_lies_along_the_edge() -> None:
     ("grid", "expected"),
     [
         ({"width": 0, "height": 3}, "grid.width"),
-        ({"width": 3, "height": 201}, "less than or equal to 200"),
+        ({"width": 3, "height": 2001}, "less than or equal to 2000"),  # the engine's limit
         ({"width": 3, "height": 3, "breaks": [{"at": [2, 2]}]}, "not a site"),
         ({"width": 3, "height": 3, "breaks": [{"at": [9, 2]}]}, "outside the 3 × 3 grid"),
         ({"width": 3, "height": 3, "breaks": [{"at": [0, 3]}]}, "on the border"),

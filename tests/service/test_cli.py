@@ -26,6 +26,18 @@ def test_info_json_reports_the_knot() -> None:
     assert len(info["pd"]) == 7 and all(len(x) == 4 for x in info["pd"])
 
 
+def test_the_command_line_takes_grids_past_the_services_limit() -> None:
+    # The engine's limit (2000), not the service's (200): a p × q plain grid has
+    # 2pq − p − q crossings and gcd(p, q) cords.
+    run = celtic("info", "--grid", "400x300", "--json")
+    assert run.returncode == 0, run.stderr
+    info = json.loads(run.stdout)
+    assert info["crossings"] == 2 * 400 * 300 - 400 - 300 == len(info["pd"])
+    assert info["cords"] == 100
+    too_big = celtic("info", "--grid", "2001x2", "--json")
+    assert too_big.returncode == 2 and "2000" in too_big.stderr
+
+
 def test_info_with_breaks_and_no_pd() -> None:
     run = celtic("info", "--grid", "2x1", "--break", "2,1", "--json", "--no-pd")
     info = json.loads(run.stdout)

@@ -116,3 +116,23 @@ def test_a_crowd_of_slow_renders_is_answered_within_the_bounds(tmp_path: Path):
     # Waiting ≤ 2 s, running ≤ 1 s (+ the kill): nothing near the old 80 s.
     assert max(a[2] for a in answers) < 30, answers
     assert statuses.count(504) >= 2  # the workers did take work
+
+
+@pytest.mark.parametrize(("path", "body", "pointer"), [
+    ("/v1/render", {"kind": "designs", "genotype": {"grid": {"width": 3, "height": 201}}},
+     "/genotype/grid/height"),
+    # a grid inside another document: a mirror guide's inline design
+    ("/v1/guide-curves", {"name": "m", "genotype": {
+        "type": "mirror", "design": {"grid": {"width": 250, "height": 2}}}},
+     "/genotype/design/grid/width"),
+    ("/v1/jobs", {"kind": "designs", "population": 4, "generations": 1, "seed": 1,
+                  "init": {"grid": {"width": 300, "height": 3}}, "fitness": {"curvature": 1.0}},
+     "/init/grid/width"),
+])
+def test_grids_past_the_services_limit_are_refused_wherever_they_sit(client, path, body,
+                                                                     pointer):
+    # The engine's own limit is 2000 (the command line accepts such grids); the
+    # service's, CELTIC_MAX_GRID_SIZE, is 200 by default.
+    (error,) = problem(client.post(path, json=body), 422)["errors"]
+    assert error["field"] == pointer and error["limit"] == 200
+    assert "CELTIC_MAX_GRID_SIZE" in error["message"]
