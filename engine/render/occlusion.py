@@ -20,7 +20,7 @@ from .lookup import CurveIndex, index_curves, ranges
 from .pieces import EDGE_SIDES, CordInput, symmetric_cuts
 from .tips import TIP_REACH
 
-__all__ = ["occlusion_cuts", "over_strands"]
+__all__ = ["occlusion_cuts", "over_strands", "refined_cuts"]
 
 
 def over_strands(
@@ -359,3 +359,88 @@ def _first_clear_many(
     f = (c[r] - dd[q - 1]) / (dd[q] - dd[q - 1])
     out[r] = np.abs(uu[q - 1] + f * (uu[q] - uu[q - 1]) - s_c[r])
     return out
+
+
+#: Samples per side of a refined cut's bracket (see :func:`refined_cuts`).
+_REFINE_SAMPLES = 33
+
+
+def refined_cuts(
+    predicted: list[np.ndarray],
+    cords: Sequence[CordInput],
+    bands: Sequence[Band],
+    index: Sequence[CurveIndex],
+    overs: list[list[tuple[int, float] | None]],
+    clearance: float | Sequence[np.ndarray],
+    width: float,
+    bracket: float,
+) -> list[np.ndarray]:
+    """Cuts found near ``predicted`` ones: per edge and direction, where the edge's
+    distance to the over-cord crosses ``clearance`` closest to the prediction, within
+    ``bracket`` of it along the edge; the prediction stays where it does not cross.
+
+    Used for a fill inside an outline band: predicted from the outline's cuts by the
+    closed form of straight strands, then put on the fill's own gap boundary, so bends
+    leave a rim of even width across the end — and where two cords run nearly parallel
+    (beside a break) the distance crosses far away and the prediction keeps the fill's
+    end beside the outline's, not a cell off.
+
+    ``clearance``: one value, or per cord (m,) one per crossing.
+    """
+    out = [p.copy() for p in predicted]
+    rows = [(i, k) for i, cord in enumerate(cords) for k, o in enumerate(overs[i])
+            if o is not None and not cord.above[k]]
+    if not rows:
+        return out
+    ii = np.array([r[0] for r in rows])
+    kk = np.array([r[1] for r in rows])
+    js = np.array([overs[i][k][0] for i, k in rows])  # type: ignore[index]
+    s_o = np.array([overs[i][k][1] for i, k in rows])  # type: ignore[index]
+    s_c = np.array([cords[i].crossing_s[k] for i, k in rows])
+    if isinstance(clearance, int | float):
+        c = np.full(ii.size, float(clearance))
+    else:
+        c = np.array([clearance[i][k] for i, k in rows], dtype=np.float64)  # type: ignore[index]
+    pred = np.stack([predicted[i][k] for i, k in rows])  # (n, side, direction)
+    # The over-cord densely around each crossing (as the search samples it), each
+    # crossing lifted to its own height in one k-d tree.
+    span = float(pred.max()) + bracket + float(c.max()) + width
+    spacing = width / 64
+    n_line = int(np.ceil(2 * span / spacing)) + 1
+    t = np.linspace(s_o - span, s_o + span, n_line, axis=1)
+    line = _by_cord(js, lambda j, tt: index[j].point_at(tt), t)
+    lift = 16.0 * (2 * span + float(c.max()) + 1.0)
+    height = lift * np.arange(ii.size, dtype=np.float64)
+    tree = cKDTree(np.concatenate([line.reshape(-1, 2), np.repeat(height, n_line)[:, None]], 1),
+                   balanced_tree=False, compact_nodes=False)
+    f = np.linspace(-1.0, 1.0, 2 * _REFINE_SAMPLES + 1)
+    for side, name in enumerate(EDGE_SIDES):
+        for direction, sign in ((0, -1.0), (1, 1.0)):
+            offset = pred[:, side, direction][:, None] + bracket * f[None, :]  # (n, S)
+            offset = np.maximum(offset, 0.0)
+            u = s_c[:, None] + sign * offset
+            xy = _by_cord(ii, lambda i, uu, name=name: _edge_points(bands[i], name, uu), u)
+            d, _ = tree.query(np.concatenate(
+                [xy.reshape(-1, 2), np.repeat(height, f.size)[:, None]], axis=1))
+            g = d.reshape(ii.size, f.size) - c[:, None]
+            change = np.signbit(g[:, :-1]) != np.signbit(g[:, 1:])
+            # The crossing nearest the prediction (the middle of the bracket).
+            mid = _REFINE_SAMPLES - 0.5
+            rank = np.where(change, np.abs(np.arange(f.size - 1) - mid), np.inf)
+            best = np.argmin(rank, axis=1)
+            found = np.isfinite(rank[np.arange(ii.size), best])
+            r = np.flatnonzero(found)
+            b = best[r]
+            g0, g1 = g[r, b], g[r, b + 1]
+            frac = g0 / (g0 - g1)
+            value = offset[r, b] + frac * (offset[r, b + 1] - offset[r, b])
+            for n, v in zip(r.tolist(), value.tolist(), strict=True):
+                out[ii[n]][kk[n], side, direction] = v
+    return out
+
+
+def _edge_points(band: Band, side: str, u: np.ndarray) -> np.ndarray:
+    """Points of an edge at arc lengths ``u`` of any shape, wrapped on a closed band."""
+    flat = u.ravel()
+    flat = np.mod(flat, band.length) if band.closed else np.clip(flat, 0.0, band.length)
+    return band.points_at(side, flat).reshape(*u.shape, 2)

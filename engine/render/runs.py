@@ -41,7 +41,7 @@ from .depth import depth_factors, smootherstep
 from .inflate import Band, Edge, inflate
 from .lookup import index_curves
 from .noise import CLIP, cord_noise, jitter_curve
-from .occlusion import occlusion_cuts, over_strands
+from .occlusion import occlusion_cuts, over_strands, refined_cuts
 from .pieces import CordInput, Span
 from .style import RenderStyle
 from .tips import sharpen_tips
@@ -50,6 +50,7 @@ __all__ = [
     "Profile",
     "Run",
     "RunPolygon",
+    "fill_inset",
     "local_clearances",
     "profiles",
     "run_polygons",
@@ -320,7 +321,22 @@ def run_polygons(cords: Sequence[CordInput], style: RenderStyle) -> list[list[Ru
             per_cord.append([_dense(b) for b in sharp] if len(cord.tips) else sharp)
         local = local_clearances(prof, overs, style)
     bands = [[pc[n] for pc in per_cord] for n in range(len(layers))]
-    cuts = [occlusion_cuts(cords, b, clearance, w, overs, index, local) for b in bands]
+    # Closed outlines: the fill is cut one outline width farther from the over-cord
+    # than the outline band, so the outline runs across every cut end as well as
+    # along both sides. (Both used to end on the same gap boundary; where that
+    # boundary runs along a band's side — a shallow or bending crossing — the fill
+    # met the gap there and the side lost its outline.)
+    inset = [fill_inset(style, prof) if name == "band" else 0.0 for name, _ in layers]
+    cuts = [occlusion_cuts(cords, bands[0], clearance + inset[0], w, overs, index, local)]
+    for n, extra in enumerate(inset[1:], start=1):
+        # The fill's cuts start from the outline band's, not from a search of their
+        # own: near a break two cords run close and nearly parallel, where a search at
+        # the larger clearance found a cut a whole cell away from the outline's.
+        predicted = _inset_cuts(cuts[0], cords, overs, index, extra)
+        cuts.append(refined_cuts(
+            predicted, cords, bands[n], index, overs,
+            clearance + extra if local is None else [c + extra for c in local], w,
+            bracket=2 * extra))
     # Every cord's runs and every layer's edges first, then all cut ends at once.
     pending = []
     for i, cord in enumerate(cords):
@@ -337,10 +353,13 @@ def run_polygons(cords: Sequence[CordInput], style: RenderStyle) -> list[list[Ru
             )
     ends = np.concatenate([e.ends for _, e in pending]) if pending else np.zeros((0, 2, 2))
     over_of = [o for _, e in pending for o in e.overs]
+    extra_of = {name: extra for (name, _), extra in zip(layers, inset, strict=True)}
     if local is None:
-        end_clearance: float | np.ndarray = clearance
+        end_clearance = np.array([clearance + extra_of[e.layer] for _, e in pending
+                                  for _ in range(len(e.ends))], dtype=np.float64)
     else:
-        end_clearance = np.array([c for _, e in pending for c in e.clearances], dtype=np.float64)
+        end_clearance = np.array([c + extra_of[e.layer] for _, e in pending
+                                  for c in e.clearances], dtype=np.float64)
     traced = trace_ends(ends, over_of, index, end_clearance)
     at = 0
     per_cord_layers: list[list[list[RunPolygon]]] = [[] for _ in cords]
@@ -351,6 +370,67 @@ def run_polygons(cords: Sequence[CordInput], style: RenderStyle) -> list[list[Ru
         [p for polys in zip(*per_layer, strict=True) for p in polys]
         for per_layer in per_cord_layers
     ]
+
+
+#: Largest inset of a fill's cut beyond the outline's, in outline widths (a crossing
+#: at 28° needs 4; shallower ones are not drawn by a grid).
+_MAX_INSET = 4.0
+
+
+def _inset_cuts(
+    outer: list[np.ndarray],
+    cords: Sequence[CordInput],
+    overs: list[list[tuple[int, float] | None]],
+    index: Sequence,
+    extra: float,
+) -> list[np.ndarray]:
+    """The cuts of an inner layer whose edges lie ``extra`` inside the outer layer's
+    and which ends ``extra`` farther from the over-cord.
+
+    Between straight strands crossing at θ (sin θ = T_o × T_u) the outer layer's edge
+    at offset e is cut at (c ± e·cos θ)/|sin θ| before and after the crossing; the
+    inner one, at offset e − extra and clearance c + extra, ``extra·(1 ∓ cos θ)/|sin θ|``
+    farther: ``extra`` at right angles, more on the acute side. Each cut keeps the
+    outer layer's curvature corrections, so the two ends stay ``extra`` apart.
+    Crossings with no over-strand (symmetric cuts) are lengthened by ``extra``.
+    """
+    out = []
+    h = 1e-3
+    for i, cord in enumerate(cords):
+        delta = np.full(outer[i].shape, float(extra))
+        rows = [k for k, o in enumerate(overs[i]) if o is not None and not cord.above[k]]
+        if rows:
+            s_u = cord.crossing_s[rows]
+            t_u = index[i].point_at(s_u + h) - index[i].point_at(s_u - h)
+            t_o = np.empty_like(t_u)
+            for n, k in enumerate(rows):
+                j, s_o = overs[i][k]  # type: ignore[misc]
+                t_o[n] = (index[j].point_at(np.array([s_o + h])) -
+                          index[j].point_at(np.array([s_o - h])))[0]
+            t_u /= np.linalg.norm(t_u, axis=1, keepdims=True)
+            t_o /= np.linalg.norm(t_o, axis=1, keepdims=True)
+            sin = t_o[:, 0] * t_u[:, 1] - t_o[:, 1] * t_u[:, 0]
+            cos = np.sum(t_o * t_u, axis=1)
+            sign = np.where(sin < 0, -1.0, 1.0)
+            size = np.maximum(np.abs(sin), 1e-6)
+            less = np.minimum(extra * (1 - sign * cos) / size, _MAX_INSET * extra)
+            more = np.minimum(extra * (1 + sign * cos) / size, _MAX_INSET * extra)
+            # [side (left, right), direction (before, after)]
+            delta[rows] = np.stack([np.stack([less, more], 1), np.stack([more, less], 1)], 1)
+        out.append(outer[i] + delta)
+    return out
+
+
+def fill_inset(style: RenderStyle, prof: Sequence[Profile] | None = None) -> float:
+    """How much farther from the over-cord the fill is cut than the outline band: the
+    outline's width (its widest, with a depth line weight), so the rim left across a
+    cut end is at least as wide as the rim along the sides. ``prof``: the cords'
+    :func:`profiles` when the style is hand-drawn."""
+    if style.outline_width <= 0 or style.cord_width <= style.outline_width:
+        return 0.0
+    if prof is None:
+        return style.outline_width
+    return max((float(p.outline.max()) for p in prof), default=style.outline_width)
 
 
 @dataclass(eq=False)

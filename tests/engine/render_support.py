@@ -102,6 +102,8 @@ class CutEnd(NamedTuple):
     end: np.ndarray
     #: The polygon's two edges, each reversed if need be to start at this end.
     edges: tuple[np.ndarray, np.ndarray]
+    #: ``"outline"`` or ``"band"`` (the fill).
+    layer: str = "outline"
 
 
 def cut_ends(per_cord: Iterable[Iterable]) -> Iterator[CutEnd]:
@@ -111,5 +113,5 @@ def cut_ends(per_cord: Iterable[Iterable]) -> Iterator[CutEnd]:
             if poly.state == "loop":
                 continue
             left, stop, right, start = poly.parts
-            yield CutEnd(i, poly.over[0], stop, (left[::-1], right))
-            yield CutEnd(i, poly.over[1], start, (right[::-1], left))
+            yield CutEnd(i, poly.over[0], stop, (left[::-1], right), poly.layer)
+            yield CutEnd(i, poly.over[1], start, (right[::-1], left), poly.layer)

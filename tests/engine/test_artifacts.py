@@ -32,6 +32,7 @@ from engine.render import (
     smootherstep,
 )
 from engine.render.noise import BEND, CLIP, loop_period
+from engine.render.runs import fill_inset
 from schemas.design import DesignGenotype
 from schemas.style import Style
 from tests.engine.render_support import cut_ends, pixels, tail
@@ -388,8 +389,13 @@ def test_no_polygon_point_enters_the_gap(scene, style):
         d, inside = _beside(tree, n, near)
         assert d[inside].min() >= h - 1e-3
         d_end, inside_end = _beside(tree, n, cut.end)
-        assert d_end[inside_end].min() >= h - 1e-3
-        assert abs(np.median(d_end[inside_end]) - h) < 1e-3
+        if cut.layer == "outline":
+            assert d_end[inside_end].min() >= h - 1e-3
+            assert abs(np.median(d_end[inside_end]) - h) < 1e-3
+        else:  # about one (widest) outline width beyond the outline: a closed end
+            ow = fill_inset(rs, prof)
+            assert d_end[inside_end].min() >= h + ow / 2
+            assert np.median(d_end[inside_end]) <= h + ow + 0.02
         # Clear of the over-cord's outline beside the gap by at least the gap.
         ring = outline[j]
         ring = ring[np.linalg.norm(ring - moved[j].curve.point_at(s_o), axis=1) < 2 * reach]

@@ -19,6 +19,7 @@ from engine.render import (
     run_polygons,
     split_pieces,
 )
+from engine.render.runs import fill_inset
 from tests.engine.render_support import (
     CROSSING_SCENES,
     NONE,
@@ -83,14 +84,19 @@ def test_gap_is_absent_inside_and_present_outside_the_cut():
         ):
             for y in (2.0, 2.1, 1.9):
                 assert np.abs(at(2 + side * (x - 2), y) - bg).max() <= 2
-        assert np.abs(at(2 + side * (h + 0.01), 2.0) - under).max() <= 2  # just outside: cord
+        # Just outside the cut: the under-cord's outline, closing its end; one outline
+        # width farther, its fill.
+        outline = np.array([int(STYLE.outline[k:k + 2], 16) for k in (1, 3, 5)])
+        assert np.abs(at(2 + side * (h + 0.01), 2.0) - outline).max() <= 2
+        assert np.abs(at(2 + side * (h + STYLE.outline_width + 0.01), 2.0) - under).max() <= 2
     for y in (1.5, 1.9, 2.0, 2.1, 2.5):  # the above cord is continuous
         assert np.abs(at(2.0, y) - over).max() <= 2
 
 
 @pytest.mark.parametrize("scene", sorted(CROSSING_SCENES))
 def test_band_ends_lie_on_the_gap_boundary(scene):
-    """Both nested polygons end on the parallel of the over-cord at cut_half_length."""
+    """The outline band ends on the parallel of the over-cord at cut_half_length, the
+    fill one outline width farther (a closed outline across the end)."""
     cords, _ = CROSSING_SCENES[scene]()
     h = STYLE.cut_half_length
     ends = 0
@@ -101,7 +107,15 @@ def test_band_ends_lie_on_the_gap_boundary(scene):
         if cut.over is None:
             continue
         d = line_distance(over_line(cords, *cut.over), cut.end)
-        np.testing.assert_allclose(d, h, atol=1e-3)
+        if cut.layer == "outline":
+            np.testing.assert_allclose(d, h, atol=1e-3)
+        else:
+            # One outline width farther out (engine.render.occlusion.refined_cuts);
+            # where a bracket finds no crossing, the straight-strand prediction, which
+            # still leaves at least half the rim across the end.
+            ow = fill_inset(STYLE)
+            assert d.min() >= h + ow / 2 and d.max() <= h + ow + 0.02, (d.min(), d.max())
+            assert abs(np.median(d) - (h + ow)) < 1e-3
         ends += 1
     below = sum(int(np.sum(~c.above)) for c in cords)
     assert ends == 2 * 2 * below  # two ends per cut, for the outline and the fill
@@ -126,8 +140,9 @@ def test_no_polygon_point_enters_the_gap(scene):
 
 
 @pytest.mark.parametrize("scene", ["straight", "two-circles"])
-def test_gap_pixels_are_background_and_cut_ends_have_no_line(scene):
-    """In the gap: vellum only (no outline pixel); just past the cut: the cord's fill."""
+def test_gap_pixels_are_background_and_cut_ends_are_closed(scene):
+    """In the gap: vellum only; just past the cut: the cord's outline across its end;
+    one outline width farther: the cord's fill."""
     cords, bounds = CROSSING_SCENES[scene]()
     x0, _, x1, y1 = bounds
     m, px = STYLE.margin, 240  # pixels per cell
@@ -136,6 +151,7 @@ def test_gap_pixels_are_background_and_cut_ends_have_no_line(scene):
     xy = np.stack([x0 - m + (cols + 0.5) / px, y1 + m - (rows + 0.5) / px], -1).reshape(-1, 2)
     colours = image.reshape(-1, 3)
     bg = np.array([0xF4, 0xEC, 0xD8])
+    outline = np.array([int(STYLE.outline[k:k + 2], 16) for k in (1, 3, 5)])
     w, ow, h, one = STYLE.cord_width, STYLE.outline_width, STYLE.cut_half_length, 1.5 / px
     overs = over_strands(cords, w)
     checked = 0
@@ -153,9 +169,16 @@ def test_gap_pixels_are_background_and_cut_ends_have_no_line(scene):
             gap = (d_over > (w + ow) / 2 + one) & (d_over < h - one)
             assert gap.sum() > 100
             assert np.abs(col[gap] - bg).max() <= 2
-            beyond = (d_over > h + one) & (d_over < h + 4 * one) & (d_under < (w - ow) / 2 - one)
+            inside = d_under < (w - ow) / 2 - 4 * one  # off the corners of the end
+            # (The fill's end lies between h + ow/2 and h + ow + 0.02 on bends: see
+            # test_band_ends_lie_on_the_gap_boundary.)
+            rim = (d_over > h + one) & (d_over < h + ow / 2 - one) & inside
+            assert rim.sum() > 20
+            assert np.abs(col[rim] - outline).max() <= 2  # a line across the cut end
+            far = h + ow + 0.02
+            beyond = (d_over > far + one) & (d_over < far + 4 * one) & inside
             assert beyond.sum() > 20
-            assert np.abs(col[beyond] - fill).max() <= 2  # no line across the cut end
+            assert np.abs(col[beyond] - fill).max() <= 2
             checked += 1
     assert checked
 
