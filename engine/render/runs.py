@@ -333,10 +333,15 @@ def run_polygons(cords: Sequence[CordInput], style: RenderStyle) -> list[list[Ru
         # own: near a break two cords run close and nearly parallel, where a search at
         # the larger clearance found a cut a whole cell away from the outline's.
         predicted = _inset_cuts(cuts[0], cords, overs, index, extra)
-        cuts.append(refined_cuts(
+        refined = refined_cuts(
             predicted, cords, bands[n], index, overs,
             clearance + extra if local is None else [c + extra for c in local], w,
-            bracket=2 * extra))
+            bracket=2 * extra)
+        # Never less than half the predicted inset beyond the outline's cut: the fill's
+        # end stays inside the outline's (beside a pointed tip the distance to the
+        # over-cord is not monotonic, and a crossing nearer the outline's cut exists).
+        cuts.append([np.maximum(r, o + 0.5 * (p - o))
+                     for r, o, p in zip(refined, cuts[0], predicted, strict=True)])
     # Every cord's runs and every layer's edges first, then all cut ends at once.
     pending = []
     for i, cord in enumerate(cords):

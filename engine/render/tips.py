@@ -4,11 +4,12 @@ The centre line of a pointed-style cord stays G2 (its tip apexes are rounded,
 only further from the mirror); the point is a property of the band's outline.
 Near each tip the outer edge of the outline band is replaced by the two lines
 from the tip point tangent to that edge — the edge's convex hull with the
-point — so the outer line comes to a point while the inner line stays round.
-Every inner band (the fill) is sharpened between the *same* arc lengths, its
-point where the outline's two sides meet once moved inwards by the difference
-of the half-widths: the outline rim keeps its width along both sides of the
-point.
+point — so the outer line comes to a point. Every other edge is sharpened
+between the *same* arc lengths, along the same two lines moved inwards (Bain's
+construction): the fill's outer edge by the difference of the half-widths, so
+the outline rim keeps its width along both sides of the point; each band's
+inner edge by that plus the band's own width, so the band keeps its width into
+the point and its inner line comes to a point as well.
 """
 
 from __future__ import annotations
@@ -54,12 +55,23 @@ def sharpen_tips(
             continue
         p1 = _point_at(widest, u1, curve.length, curve.closed)
         p2 = _point_at(widest, u2, curve.length, curve.closed)
+        other = "right" if side == "left" else "left"
         out[0][side] = _replace(widest, s_tip, u1, u2, point, curve.length, curve.closed)
-        for layer, width in zip(out[1:], widths[1:], strict=True):
-            apex = _inset_point(point, p1, p2, normal, (widths[0] - width) / 2)
-            if apex is not None:
-                edge = layer[side]
-                layer[side] = _replace(edge, s_tip, u1, u2, apex, curve.length, curve.closed)
+        for n, (layer, width) in enumerate(zip(out, widths, strict=True)):
+            # Bain's construction: both sides of every band follow the outline's two
+            # tangent lines, the side facing the mirror moved in by the difference of
+            # the half-widths, the other side by that plus the band's own width — so
+            # each band keeps its width into the point and its inner line comes to a
+            # point too (the inner line used to stay round: flat, and the band ~30 %
+            # wider there).
+            for edge_side, inset in ((side, (widths[0] - width) / 2),
+                                     (other, (widths[0] + width) / 2)):
+                if n == 0 and edge_side == side:
+                    continue  # the outline's own tangents, replaced above
+                apex = _inset_point(point, p1, p2, normal, inset)
+                if apex is not None:
+                    layer[edge_side] = _replace(layer[edge_side], s_tip, u1, u2, apex,
+                                                curve.length, curve.closed)
     return [
         Band(o["left"], o["right"], b.closed, b.length) for o, b in zip(out, bands, strict=True)
     ]

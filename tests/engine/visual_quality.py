@@ -14,9 +14,9 @@ polygon drawn on it):
 * ``valid``: neither polygon crosses itself;
 * ``sliver``: no polygon thinner than ``SLIVER_SHARE`` of its layer's width (a
   polygon's mean thickness is 2·area / perimeter);
-* ``width``: along the middle of every run the fill's two sides are the style's
-  fill width apart, within ``WIDTH_TOLERANCE`` (plain styles; hand-drawn ones
-  vary the width on purpose);
+* ``width``: the fill's two sides are the style's fill width apart, within
+  ``WIDTH_TOLERANCE``, along the whole run and round pointed corners (plain styles;
+  hand-drawn ones vary the width on purpose);
 * ``gap``: outlines of different runs keep at least the style's gap between them
   (less ``GAP_TOLERANCE``), except where the runs join at a crossing's over-strand.
 """
@@ -28,6 +28,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from engine.knotwork import _render_style, _scene, build
+from engine.render import run_polygons
 from schemas.design import DesignGenotype
 
 #: Share of the outline width the rim keeps everywhere.
@@ -36,6 +37,10 @@ RIM_SHARE = 0.5
 SLIVER_SHARE = 0.25
 #: Relative tolerance of the fill width along a plain run.
 WIDTH_TOLERANCE = 0.12
+#: Largest area (cell units²) a polygon may fold over itself: about a square pixel
+#: at 1024 px for a 12-cell picture; a fold of a few samples where a cut end meets
+#: an edge is invisible, one that turns a band inside out is not.
+FOLD_AREA = 2e-4
 #: Absolute tolerance of the gap (cell units).
 GAP_TOLERANCE = 0.01
 
@@ -43,7 +48,8 @@ GAP_TOLERANCE = 0.01
 def picture_defects(design: DesignGenotype) -> list[str]:
     """The defects the eye sees in the design's picture."""
     style = _render_style(design)
-    scene = _scene(design, build(design))
+    knot = build(design)
+    scene = _scene(design, knot)
     ow, w, gap = style.outline_width, style.cord_width, style.gap
     defects: list[str] = []
     outlines: list[tuple[str, Polygon]] = []
@@ -58,7 +64,9 @@ def picture_defects(design: DesignGenotype) -> list[str]:
             inner = _polygon(scene, f)
             for name, poly, layer_width in (("outline", outer, w + ow), ("fill", inner, w - ow)):
                 if not poly.is_valid:
-                    defects.append(f"valid: {where} {name} crosses itself")
+                    fold = _fold_area(poly)
+                    if fold > FOLD_AREA:
+                        defects.append(f"valid: {where} {name} folds over {fold:.5f}")
                     poly = poly.buffer(0)
                 thickness = 2 * poly.area / max(poly.length, 1e-12)
                 # A run at least as long as it is wide is thicker than a quarter width.
@@ -73,13 +81,64 @@ def picture_defects(design: DesignGenotype) -> list[str]:
                 if rim < RIM_SHARE * ow:
                     defects.append(f"rim: {where} keeps only {rim:.4f} of outline "
                                    f"(width {ow})")
-            if style.artifacts is None and style.depth is None and w > ow:
-                width = _mid_width(scene, f)
-                if width is not None and abs(width - (w - ow)) > WIDTH_TOLERANCE * (w - ow):
-                    defects.append(f"width: {where} fill is {width:.4f} wide, not {w - ow:.4f}")
             outlines.append((where, outer_v))
     defects += _gap_defects(outlines, gap)
+    if style.artifacts is None and style.depth is None and w > ow:
+        defects += _width_defects(run_polygons(knot.render_inputs(), style), w - ow)
     return defects
+
+
+def _width_defects(per_cord, width: float) -> list[str]:
+    """Fills whose two sides are not ``width`` apart: from each side's points (away
+    from the cut ends) to the facing stretch of the other side (within 0.3 of
+    the run, so a side seen across a tight loop's hole does not count), the nearest
+    distance. A constant-width band gives ``width`` from both sides; round a pointed
+    corner only the outer point is farther (from the inner corner), so the side with
+    the smaller largest distance is held to the width, and both sides' smallest
+    distances too (no pinch)."""
+    defects = []
+    for i, polygons in enumerate(per_cord):
+        fills = [p for p in polygons if p.layer == "band" and p.state != "loop"]
+        for n, poly in enumerate(fills):
+            left, right = poly.parts[0], poly.parts[2][::-1]  # both from start to stop
+            d_lr = _facing_distances(left, right, width)
+            d_rl = _facing_distances(right, left, width)
+            if d_lr.size == 0 or d_rl.size == 0:
+                continue
+            widest = min(d_lr.max(), d_rl.max())
+            narrowest = min(d_lr.min(), d_rl.min())
+            if widest > (1 + WIDTH_TOLERANCE) * width or narrowest < (1 - WIDTH_TOLERANCE) * width:
+                defects.append(f"width: cord-{i} run {n} fill is {narrowest:.4f}–{widest:.4f} "
+                               f"wide, not {width:.4f}")
+    return defects
+
+
+def _facing_distances(side: np.ndarray, other: np.ndarray, margin: float) -> np.ndarray:
+    """Distance from each point of ``side`` (away from its ends) to the stretch of
+    ``other`` at about the same share of the run's length."""
+    if len(side) < 2 or len(other) < 2:
+        return np.zeros(0)
+    t_side = _share(side)
+    t_other = _share(other)
+    along = t_side * _length(side)
+    keep = (along > margin) & (along < _length(side) - margin)
+    out = []
+    for p, t in zip(side[keep], t_side[keep], strict=True):
+        window = np.flatnonzero(np.abs(t_other - t) <= 0.3)
+        if window.size < 2:
+            continue
+        lo, hi = window[0], window[-1] + 1
+        out.append(shapely.distance(shapely.LineString(other[lo:hi]), shapely.Point(p)))
+    return np.array(out)
+
+
+def _share(edge: np.ndarray) -> np.ndarray:
+    along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(edge, axis=0), axis=1))])
+    return along / max(along[-1], 1e-12)
+
+
+def _length(edge: np.ndarray) -> float:
+    return float(np.sum(np.linalg.norm(np.diff(edge, axis=0), axis=1)))
 
 
 def _polygon(scene, item) -> Polygon:
@@ -89,6 +148,14 @@ def _polygon(scene, item) -> Polygon:
     # An annulus: the larger ring is the shell.
     rings.sort(key=lambda r: -abs(Polygon(r).area))
     return Polygon(rings[0], rings[1:])
+
+
+def _fold_area(poly: Polygon) -> float:
+    """Area of the pieces of a self-crossing polygon besides its largest: what the
+    fold adds or takes away from the shape a painter fills."""
+    parts = shapely.get_parts(shapely.make_valid(poly))
+    areas = sorted((p.area for p in parts if p.geom_type == "Polygon"), reverse=True)
+    return float(sum(areas[1:]))
 
 
 def _min_rim(scene, fill, outer: Polygon) -> float:
@@ -110,17 +177,6 @@ def _densified(ring: np.ndarray, step: float) -> np.ndarray:
     parts = [closed[i] + np.linspace(0, 1, n[i], endpoint=False)[:, None] * seg[i]
              for i in range(len(seg))]
     return np.concatenate(parts)
-
-
-def _mid_width(scene, fill) -> float | None:
-    """The fill's width at the middle of its run: the distance between the sides at the
-    point of the fill's boundary farthest from both ends (its widest inscribed circle's
-    diameter, measured with shapely's maximum inscribed circle)."""
-    poly = Polygon(scene.ring(fill.first_ring)).buffer(0)
-    if poly.is_empty or poly.area < 1e-6:
-        return None
-    circle = shapely.maximum_inscribed_circle(poly, tolerance=1e-4)
-    return 2 * float(circle.length)  # the line from centre to boundary: the radius
 
 
 def _gap_defects(outlines: list[tuple[str, Polygon]], gap: float) -> list[str]:

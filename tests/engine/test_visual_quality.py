@@ -1,0 +1,95 @@
+"""The automatic eye (tests/engine/visual_quality.py) on the reported defects and on
+random layouts: each picture is enclosed by its outlines, keeps its rim, width and
+gaps, and neither folds nor leaves slivers."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from schemas.design import DesignGenotype
+from tests.engine.visual_quality import picture_defects
+from tests.strategies import examples, internal_sites
+
+DEFECTS = Path(__file__).resolve().parents[1] / "defects"
+
+
+def _defect(name: str) -> DesignGenotype:
+    doc = json.loads((DEFECTS / f"{name}.json").read_text())
+    return DesignGenotype.model_validate(doc.get("genotype", doc))
+
+
+@pytest.mark.parametrize("name", [
+    # Depth cues: outlines missing along one side of many pieces, notches, wedges.
+    "08-depth-6x6",
+    # Pointed returns ~30 % wider than the band, their inner line flat.
+    "03-pointed-4x4",
+    "04-pointed-8x6",
+])
+def test_reported_defects_are_gone(name: str) -> None:
+    assert picture_defects(_defect(name)) == []
+
+
+def test_depth_cues_close_every_outline_but_beside_tight_breaks() -> None:
+    # 15-depth-default-rounded-4x6: the outlines are closed everywhere (they were open
+    # along one side of most pieces) except at the four cuts where the cord, widened by
+    # the depth cue, passes within its clearance of its neighbour round a break corner.
+    defects = picture_defects(_defect("15-depth-default-rounded-4x6"))
+    assert len(defects) <= 8 and all(d.startswith(("rim", "enclosed")) for d in defects)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 10 item 1: cords along a wall of breaks "
+                   "still snake (curve sweetening not built yet)")
+def test_a_cord_along_a_wall_keeps_its_width() -> None:
+    # The cord passing a row of breaks pinches to half its width between them.
+    design = DesignGenotype.model_validate(
+        {"grid": {"width": 5, "height": 2, "breaks": [{"at": [3, 2]}, {"at": [1, 2]}]}})
+    assert picture_defects(design) == []
+
+
+@pytest.mark.xfail(strict=True, reason="issue 10: a pointed tip bouncing beside a break "
+                   "overlaps the neighbouring cord (0.045 cell² before Bain's construction, "
+                   "0.011 after)")
+def test_pointed_tips_beside_a_break_keep_the_gap() -> None:
+    design = DesignGenotype.model_validate({
+        "grid": {"width": 2, "height": 3, "breaks": [{"at": [2, 3]}]},
+        "style": {"outline_width": 0.02, "corner": "pointed"}})
+    assert [d for d in picture_defects(design) if d.startswith("gap")] == []
+
+
+@st.composite
+def plain_designs(draw) -> DesignGenotype:
+    """Random grids with a few breaks, away from walls of consecutive breaks (item 1,
+    not yet fixed), in plain styles across the schema's widths."""
+    p, q = draw(st.integers(2, 5)), draw(st.integers(2, 5))
+    sites = internal_sites(p, q)
+    chosen = draw(st.lists(st.sampled_from(sites), unique=True, max_size=max(1, len(sites) // 4)))
+    # No two breaks one cell apart on one mirror line (a wall).
+    chosen = [s for s in chosen if not any(
+        (s[0] == t[0] and abs(s[1] - t[1]) == 2) or (s[1] == t[1] and abs(s[0] - t[0]) == 2)
+        for t in chosen if t != s)]
+    style = {
+        # Pointed tips facing a break can still overlap their neighbour: see
+        # test_pointed_tips_beside_a_break_keep_the_gap.
+        "corner": "rounded",
+        "cord_width": draw(st.sampled_from([0.24, 0.3, 0.36])),
+        "outline_width": draw(st.sampled_from([0.0, 0.02, 0.04, 0.06])),
+        "gap": draw(st.sampled_from([0.04, 0.08])),
+    }
+    return DesignGenotype.model_validate(
+        {"grid": {"width": p, "height": q, "breaks": [{"at": list(s)} for s in chosen]},
+         "style": style})
+
+
+@settings(max_examples=examples(0.3), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(plain_designs())
+def test_random_plain_layouts_look_right(design: DesignGenotype) -> None:
+    # Every check but the width, which still flags the tight loop beside a single
+    # break (the band measured across its turn reads up to 40 % wider): see issue 10.
+    defects = [d for d in picture_defects(design) if not d.startswith("width")]
+    assert defects == [], design.model_dump(mode="json", exclude_defaults=True)
