@@ -6,7 +6,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-__all__ = ["Artifacts", "Colour", "Depth", "SleeveName", "Sleeves", "Style"]
+__all__ = ["GAP_WEIGHT", "MAX_CORNER_SUM", "MAX_PASSING_SUM", "STYLE_RULES", "Artifacts",
+           "Colour", "Depth", "SleeveName", "Sleeves", "Style"]
 
 #: A colour as ``#rrggbb``; nothing else reaches the SVG.
 Colour = Annotated[str, Field(pattern=r"^#[0-9a-fA-F]{6}$", examples=["#2f6f4f"])]
@@ -66,6 +67,29 @@ class Sleeves(BaseModel):
                                   description="stroke width of the interior lines, cells")
 
 
+#: 2·cord_width + outline_width + gap at most this: a cord turning round a grid corner
+#: keeps (w + outline + gap)/2 from both mirror lines; its radius there, 1/2 minus
+#: that, must stay at least w/2 or the inner edge folds (so 2w + outline + gap ≤ 1,
+#: with a little room for the easing into the corner).
+MAX_CORNER_SUM = 0.92
+#: cord_width + outline_width + GAP_WEIGHT·gap at most MAX_PASSING_SUM: cords that
+#: bend past each other beside a break (an S-bend) keep the gap between their
+#: outlines. Measured, not derived: tests/engine/visual_quality.py on random layouts
+#: finds overlapping outlines just past this line (w 0.42 with gap 0.04, w 0.40 with
+#: 0.06, w 0.38 with 0.08, all with outline 0.04) and none within it
+#: (tests/engine/test_style_rules.py keeps the measurement).
+GAP_WEIGHT = 1.1
+MAX_PASSING_SUM = 0.5
+
+#: The cross-field rules, as the JSON schema publishes them (``x-constraints``).
+STYLE_RULES = [
+    {"rule": f"2*cord_width + outline_width + gap <= {MAX_CORNER_SUM}",
+     "why": "a cord turning round a grid corner keeps its inner edge from folding"},
+    {"rule": f"cord_width + outline_width + {GAP_WEIGHT}*gap <= {MAX_PASSING_SUM}",
+     "why": "cords bending past each other beside a break keep the gap between them"},
+]
+
+
 class Style(BaseModel):
     """Drawing parameters, in cell units unless stated.
 
@@ -75,7 +99,8 @@ class Style(BaseModel):
     side. Corners at mirrors are ``rounded`` or ``pointed`` (Bain's sharp tips).
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True,
+                              json_schema_extra={"x-constraints": STYLE_RULES})
 
     cord_width: float = Field(default=0.36, ge=0.05, le=0.45)
     outline_width: float = Field(default=0.04, ge=0.0, le=0.1)
@@ -93,16 +118,22 @@ class Style(BaseModel):
     )
 
     @model_validator(mode="after")
-    def _corners_fit_in_a_cell(self) -> Style:
-        # A cord turning round a grid corner keeps (w + outline + gap) / 2 from both
-        # mirror lines; its radius there, 1/2 minus that, must stay at least w/2 or the
-        # inner edge folds. So 2w + outline + gap ≤ 1 (with a little room for the
-        # easing into the corner).
-        total = 2 * self.cord_width + self.outline_width + self.gap
-        if total > 0.92:
+    def _bands_fit_the_grid(self) -> Style:
+        # Both rules are published in the JSON schema (x-constraints below) so that
+        # clients can check a style before sending it.
+        corner = 2 * self.cord_width + self.outline_width + self.gap
+        if corner > MAX_CORNER_SUM + 1e-9:
             raise ValueError(
                 f"cord_width {self.cord_width}, outline_width {self.outline_width} and gap "
                 f"{self.gap} are too wide for the cells: 2·cord_width + outline_width + gap "
-                f"= {total:.3f} must be at most 0.92"
+                f"= {corner:.3f} must be at most {MAX_CORNER_SUM}"
+            )
+        passing = self.cord_width + self.outline_width + GAP_WEIGHT * self.gap
+        if passing > MAX_PASSING_SUM + 1e-9:
+            raise ValueError(
+                f"cord_width {self.cord_width}, outline_width {self.outline_width} and gap "
+                f"{self.gap} leave no gap between cords passing beside a break: "
+                f"cord_width + outline_width + {GAP_WEIGHT}·gap = {passing:.3f} must be at "
+                f"most {MAX_PASSING_SUM}"
             )
         return self

@@ -42,8 +42,23 @@ def problem_openapi(app: FastAPI) -> dict[str, Any]:
     components = schema.get("components", {}).get("schemas", {})
     for unused in ("HTTPValidationError", "ValidationError"):
         components.pop(unused, None)
+    settings = getattr(app.state, "settings", None)
+    _service_grid_limit(components, None if settings is None else settings.max_grid_size)
     app.openapi_schema = schema
     return schema
+
+
+def _service_grid_limit(components: dict[str, Any], limit: int | None) -> None:
+    """Publish the service's own grid limit (``CELTIC_MAX_GRID_SIZE``), not the schemas'
+    engine limit, as the grid's maximum width and height: what a client may send."""
+    grid = components.get("GridGenotype", {}).get("properties", {})
+    if limit is None:
+        return
+    for name in ("width", "height"):
+        if name in grid:
+            grid[name]["maximum"] = limit
+            grid[name]["description"] = (f"{grid[name].get('description', '')}; at most "
+                                         f"{limit} here (CELTIC_MAX_GRID_SIZE)").lstrip("; ")
 
 
 def _problems_as_problems(responses: dict[str, Any]) -> None:

@@ -27,7 +27,7 @@ from schemas.evolution import Init
 from schemas.form import FormGenotype
 from schemas.guide import MAX_CURVATURE, MAX_GUIDE_LENGTH, GuideCurveGenotype
 from schemas.sleeve import SleeveGenotype
-from schemas.style import Style
+from schemas.style import GAP_WEIGHT, MAX_CORNER_SUM, MAX_PASSING_SUM, Style
 
 from .genome import Gene, GenomeError, Layout, Path, get_path
 
@@ -50,12 +50,15 @@ def normalizer(kind: str):
 #: Style genes a designs job evolves unless ``init.style`` fixes them: (low, high, step).
 #: The steps keep the number of distinct styles small, so the standard segments fitted
 #: for one style (cached) serve many individuals; 0.02 cells is below what the eye
-#: tells apart at thumbnail size. Cords stop at 0.38: wider ones, though the style
-#: allows them, crowd a crossing that sits next to a tight loop until its gap closes
-#: into a black sliver (seen at 0.42, gap 0.04).
+#: tells apart at thumbnail size. Cords stop at 0.38, and the repair keeps every style
+#: within the schema's two rules (schemas.style).
 STYLE_RANGES = {"cord_width": (0.2, 0.38, 0.02), "gap": (0.04, 0.14, 0.02)}
-#: Largest 2·w + outline + gap (the style's "corners fit in a cell").
-CELL_BUDGET = 0.92
+
+
+def _style_fits(w: float, o: float, g: float) -> bool:
+    """Whether a style's widths satisfy :class:`schemas.style.Style`'s two rules."""
+    return (2 * w + o + g <= MAX_CORNER_SUM + 1e-9
+            and w + o + GAP_WEIGHT * g <= MAX_PASSING_SUM + 1e-9)
 
 
 def internal_sites(width: int, height: int) -> list[tuple[int, int]]:
@@ -137,10 +140,10 @@ def design_layout(init: Init, template: dict[str, Any] | None = None) -> Layout:
         o_ = st.get("outline_width", defaults.outline_width)
         g_ = st.get("gap", defaults.gap)
         # Narrow the gap, then the cord, a step at a time (repaired styles stay on the
-        # grid of steps) until the corners fit.
+        # grid of steps) until the style's rules hold (schemas.style).
         for name in ("gap", "cord_width"):
             lo, _hi, step = STYLE_RANGES[name]
-            while name not in fixed and 2 * w_ + o_ + g_ > CELL_BUDGET + 1e-9:
+            while name not in fixed and not _style_fits(w_, o_, g_):
                 value = g_ if name == "gap" else w_
                 if value - step < lo - 1e-9:
                     break

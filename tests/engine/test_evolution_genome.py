@@ -20,6 +20,7 @@ from schemas.evolution import Init, Operators
 from schemas.form import FormGenotype
 from schemas.guide import GuideCurveGenotype
 from schemas.sleeve import SleeveGenotype
+from schemas.style import Style
 from tests.strategies import examples
 
 DATA = Path(__file__).parents[2] / "engine" / "elements" / "data"
@@ -95,7 +96,7 @@ def test_design_layout_has_a_gene_per_internal_site_and_style_genes():
     assert doc["style"]["cord_width"] == 0.3 and doc["style"]["corner"] == "pointed"
 
 
-def test_repair_keeps_the_corners_in_a_cell():
+def test_repair_keeps_the_style_within_its_rules():
     layout = _layout("designs", None)
     g = layout.encode(layout.template)
     names = [gene.path for gene in layout.genes]
@@ -103,6 +104,7 @@ def test_repair_keeps_the_corners_in_a_cell():
     g[names.index(("style", "gap"))] = 0.14
     st_ = layout.decode(g)["style"]
     assert 2 * st_["cord_width"] + st_["outline_width"] + st_["gap"] <= 0.92 + 1e-9
+    Style.model_validate(st_)  # both of the schema's rules (corners, cords beside breaks)
 
 
 def test_documents_of_another_shape_are_refused():

@@ -8,10 +8,11 @@ import json
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from schemas.design import DesignGenotype
+from schemas.style import GAP_WEIGHT, MAX_PASSING_SUM
 from tests.engine.visual_quality import picture_defects
 from tests.strategies import examples, internal_sites
 
@@ -34,12 +35,16 @@ def test_reported_defects_are_gone(name: str) -> None:
     assert picture_defects(_defect(name)) == []
 
 
-def test_depth_cues_close_every_outline_but_beside_tight_breaks() -> None:
-    # 15-depth-default-rounded-4x6: the outlines are closed everywhere (they were open
-    # along one side of most pieces) except at the four cuts where the cord, widened by
-    # the depth cue, passes within its clearance of its neighbour round a break corner.
-    defects = picture_defects(_defect("15-depth-default-rounded-4x6"))
-    assert len(defects) <= 8 and all(d.startswith(("rim", "enclosed")) for d in defects)
+def test_the_depth_defect_is_refused_and_closed_within_the_rules() -> None:
+    # 15-depth-default-rounded-4x6: outlines were open along one side of most pieces.
+    # Its style (cord 0.38, gap 0.1) is past the schema's rule for cords passing beside
+    # a break — where the eye still saw four cuts touch their neighbour — and is now
+    # refused, naming the rule; within the rule the same knot passes the eye.
+    doc = json.loads((DEFECTS / "15-depth-default-rounded-4x6.json").read_text())
+    with pytest.raises(ValueError, match=r"cord_width \+ outline_width \+ 1.1·gap"):
+        DesignGenotype.model_validate(doc)
+    doc["style"]["gap"] = 0.06
+    assert picture_defects(DesignGenotype.model_validate(doc)) == []
 
 
 @pytest.mark.xfail(strict=True, reason="issue 10 item 1: cords along a wall of breaks "
@@ -80,6 +85,9 @@ def plain_designs(draw) -> DesignGenotype:
         "outline_width": draw(st.sampled_from([0.0, 0.02, 0.04, 0.06])),
         "gap": draw(st.sampled_from([0.04, 0.08])),
     }
+    # Only the styles the schema admits.
+    assume(style["cord_width"] + style["outline_width"] + GAP_WEIGHT * style["gap"]
+           <= MAX_PASSING_SUM)
     return DesignGenotype.model_validate(
         {"grid": {"width": p, "height": q, "breaks": [{"at": list(s)} for s in chosen]},
          "style": style})

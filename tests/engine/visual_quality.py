@@ -143,6 +143,7 @@ def _length(edge: np.ndarray) -> float:
 
 def _polygon(scene, item) -> Polygon:
     rings = [scene.ring(k) for k in range(item.first_ring, item.first_ring + item.ring_count)]
+    rings = [r for r in rings if len(r) >= 3] or [np.zeros((3, 2))]  # a ring of < 3: empty
     if len(rings) == 1:
         return Polygon(rings[0])
     # An annulus: the larger ring is the shell.

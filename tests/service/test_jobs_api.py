@@ -122,8 +122,14 @@ def test_stored_individuals_are_browsable_with_lineage(
     number = lin["key"].split("-")[1]
     assert best["name"] == f"{issue_job['id'][:8]} g{best['generation']} #{number}"
     assert set(lin["scores"]) == set(ISSUE_SPEC["fitness"])
-    # Follow the lineage back to generation 0: every parent is stored too.
-    seen, todo = 0, [best]
+    # Follow the lineage of an offspring back to generation 0: every parent is stored
+    # too. (The best may be of generation 0; an offspring is in the hall of fame or
+    # the final population.)
+    ids = issue_job["result"]["hall_of_fame"] + issue_job["result"]["population"]
+    child = next((d for d in (c.get(f"/v1/designs/{i}").json() for i in ids)
+                  if d["generation"] > 0), None)
+    assert child is not None
+    seen, todo = 0, [child]
     while todo:
         doc = todo.pop()
         seen += 1
