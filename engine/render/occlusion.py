@@ -402,6 +402,17 @@ def refined_cuts(
     else:
         c = np.array([clearance[i][k] for i, k in rows], dtype=np.float64)  # type: ignore[index]
     pred = np.stack([predicted[i][k] for i, k in rows])  # (n, side, direction)
+    # Between straight strands (off any tip) the prediction is the exact cut: only
+    # crossings on a bend are searched (on a big plain grid, almost none).
+    reach = float(pred.max()) + bracket + width
+    straight = _by_cord(js, lambda j, s: index[j].straight(s - reach, s + reach), s_o)
+    straight &= _by_cord(ii, lambda i, s: index[i].straight(s - reach, s + reach), s_c)
+    straight &= _by_cord(ii, lambda i, s: _off_tips(cords[i], s, reach), s_c)
+    bent = np.flatnonzero(~straight)
+    if bent.size == 0:
+        return out
+    ii, kk, js, s_o, s_c, c, pred = (a[bent] for a in (ii, kk, js, s_o, s_c, c, pred))
+    found_at: list[tuple[int, int, np.ndarray, np.ndarray]] = []
     # The over-cord densely around each crossing (as the search samples it), each
     # crossing lifted to its own height in one k-d tree.
     span = float(pred.max()) + bracket + float(c.max()) + width
@@ -434,8 +445,11 @@ def refined_cuts(
             g0, g1 = g[r, b], g[r, b + 1]
             frac = g0 / (g0 - g1)
             value = offset[r, b] + frac * (offset[r, b + 1] - offset[r, b])
-            for n, v in zip(r.tolist(), value.tolist(), strict=True):
-                out[ii[n]][kk[n], side, direction] = v
+            found_at.append((side, direction, r, value))
+    for side, direction, r, value in found_at:
+        for i in np.unique(ii[r]).tolist():
+            mine = ii[r] == i
+            out[i][kk[r][mine], side, direction] = value[mine]
     return out
 
 

@@ -399,30 +399,37 @@ def _inset_cuts(
     outer layer's curvature corrections, so the two ends stay ``extra`` apart.
     Crossings with no over-strand (symmetric cuts) are lengthened by ``extra``.
     """
-    out = []
+    out = [o + extra for o in outer]
+    rows = [(i, k) for i, cord in enumerate(cords) for k, o in enumerate(overs[i])
+            if o is not None and not cord.above[k]]
+    if not rows:
+        return out
+    ii = np.array([r[0] for r in rows])
+    kk = np.array([r[1] for r in rows])
+    js = np.array([overs[i][k][0] for i, k in rows])  # type: ignore[index]
+    s_o = np.array([overs[i][k][1] for i, k in rows])  # type: ignore[index]
+    s_u = np.array([cords[i].crossing_s[k] for i, k in rows])
     h = 1e-3
-    for i, cord in enumerate(cords):
-        delta = np.full(outer[i].shape, float(extra))
-        rows = [k for k, o in enumerate(overs[i]) if o is not None and not cord.above[k]]
-        if rows:
-            s_u = cord.crossing_s[rows]
-            t_u = index[i].point_at(s_u + h) - index[i].point_at(s_u - h)
-            t_o = np.empty_like(t_u)
-            for n, k in enumerate(rows):
-                j, s_o = overs[i][k]  # type: ignore[misc]
-                t_o[n] = (index[j].point_at(np.array([s_o + h])) -
-                          index[j].point_at(np.array([s_o - h])))[0]
-            t_u /= np.linalg.norm(t_u, axis=1, keepdims=True)
-            t_o /= np.linalg.norm(t_o, axis=1, keepdims=True)
-            sin = t_o[:, 0] * t_u[:, 1] - t_o[:, 1] * t_u[:, 0]
-            cos = np.sum(t_o * t_u, axis=1)
-            sign = np.where(sin < 0, -1.0, 1.0)
-            size = np.maximum(np.abs(sin), 1e-6)
-            less = np.minimum(extra * (1 - sign * cos) / size, _MAX_INSET * extra)
-            more = np.minimum(extra * (1 + sign * cos) / size, _MAX_INSET * extra)
-            # [side (left, right), direction (before, after)]
-            delta[rows] = np.stack([np.stack([less, more], 1), np.stack([more, less], 1)], 1)
-        out.append(outer[i] + delta)
+
+    def tangents(owner: np.ndarray, s: np.ndarray) -> np.ndarray:
+        t = np.empty((s.size, 2))
+        for c in np.unique(owner).tolist():
+            at = owner == c
+            t[at] = index[c].point_at(s[at] + h) - index[c].point_at(s[at] - h)
+        return t / np.linalg.norm(t, axis=1, keepdims=True)
+
+    t_u, t_o = tangents(ii, s_u), tangents(js, s_o)
+    sin = t_o[:, 0] * t_u[:, 1] - t_o[:, 1] * t_u[:, 0]
+    cos = np.sum(t_o * t_u, axis=1)
+    sign = np.where(sin < 0, -1.0, 1.0)
+    size = np.maximum(np.abs(sin), 1e-6)
+    less = np.minimum(extra * (1 - sign * cos) / size, _MAX_INSET * extra)
+    more = np.minimum(extra * (1 + sign * cos) / size, _MAX_INSET * extra)
+    # [side (left, right), direction (before, after)]
+    delta = np.stack([np.stack([less, more], 1), np.stack([more, less], 1)], 1)
+    for i in np.unique(ii).tolist():
+        mine = ii == i
+        out[i][kk[mine]] = outer[i][kk[mine]] + delta[mine]
     return out
 
 
