@@ -26,7 +26,7 @@ import httpx
 import pytest
 
 from bench.fuzz import FULL, PHASES, QUICK, SERVER_ENV, FuzzRun, explore_seed, fuzz, seed_data
-from tests.service.conftest import PROBLEM, Server
+from tests.service.conftest import Server
 
 #: The full run's floor: schemathesis must really have sent this many.
 MIN_FULL_CASES = 2000
@@ -73,20 +73,20 @@ def test_full_fuzz_finds_nothing(fuzz_server: Server) -> None:
 THIN = {"type": "polyline", "points": [[0, 0], [1000, 0]], "width": 0.01}
 
 
-@pytest.mark.parametrize(("body", "size", "status"), [
+@pytest.mark.parametrize(("body", "size"), [
     # A PNG less than a pixel tall at this width: one row of pixels, not cairo's error.
-    ({"kind": "designs", "genotype": {"grid": {"width": 200, "height": 1}}}, 16, 200),
-    ({"kind": "guide-curves", "genotype": THIN}, 256, 200),
-    # Taller than cairo can make (411,648 px): a 422 naming the limit, not a 500.
-    ({"kind": "designs", "genotype": {"grid": {"width": 1, "height": 200}}}, 4096, 422),
+    ({"kind": "designs", "genotype": {"grid": {"width": 200, "height": 1}}}, 16),
+    ({"kind": "guide-curves", "genotype": THIN}, 256),
+    # Once taller than cairo can make (411,648 px at 4096 px wide): now ``size`` is the
+    # longer side, so it is 4096 px tall and a few pixels wide.
+    ({"kind": "designs", "genotype": {"grid": {"width": 1, "height": 200}}}, 4096),
 ])
 def test_pictures_fuzzing_found_with_extreme_aspects(
-    client: httpx.Client, body: dict, size: int, status: int
+    client: httpx.Client, body: dict, size: int
 ) -> None:
     """Found by an exploring run (CELTIC_FUZZ_RANDOM=1): each once answered 500."""
     r = client.post("/v1/render", params={"format": "png", "size": size}, json=body)
-    assert r.status_code == status, r.text
-    if status == 200:
-        assert r.headers["content-type"] == "image/png" and r.content.startswith(b"\x89PNG")
-    else:
-        assert r.headers["content-type"] == PROBLEM and "at most 32767" in r.json()["detail"]
+    assert r.status_code == 200, r.text
+    assert r.headers["content-type"] == "image/png" and r.content.startswith(b"\x89PNG")
+    width, height = (int.from_bytes(r.content[k:k + 4], "big") for k in (16, 20))
+    assert max(width, height) == size and min(width, height) >= 1
