@@ -20,7 +20,7 @@ from .lookup import CurveIndex, index_curves, ranges
 from .pieces import EDGE_SIDES, CordInput, symmetric_cuts
 from .tips import TIP_REACH
 
-__all__ = ["occlusion_cuts", "over_strands", "refined_cuts"]
+__all__ = ["below_crossings", "occlusion_cuts", "over_strands", "refined_cuts"]
 
 
 def over_strands(
@@ -361,6 +361,24 @@ def _first_clear_many(
     return out
 
 
+def below_crossings(
+    cords: Sequence[CordInput], overs: list[list[tuple[int, float] | None]]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every below crossing with an over-strand, as arrays: ``(cord i, crossing k,
+    over cord j, arc length on the over cord, arc length on the under cord)``."""
+    rows = [(i, k) for i, cord in enumerate(cords) for k, o in enumerate(overs[i])
+            if o is not None and not cord.above[k]]
+    if not rows:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty, empty, np.zeros(0), np.zeros(0)
+    ii = np.array([r[0] for r in rows])
+    kk = np.array([r[1] for r in rows])
+    js = np.array([overs[i][k][0] for i, k in rows])  # type: ignore[index]
+    s_o = np.array([overs[i][k][1] for i, k in rows], dtype=np.float64)  # type: ignore[index]
+    s_c = np.array([cords[i].crossing_s[k] for i, k in rows], dtype=np.float64)
+    return ii, kk, js, s_o, s_c
+
+
 #: Samples per side of a refined cut's bracket (see :func:`refined_cuts`).
 _REFINE_SAMPLES = 33
 
@@ -388,20 +406,15 @@ def refined_cuts(
     ``clearance``: one value, or per cord (m,) one per crossing.
     """
     out = [p.copy() for p in predicted]
-    rows = [(i, k) for i, cord in enumerate(cords) for k, o in enumerate(overs[i])
-            if o is not None and not cord.above[k]]
-    if not rows:
+    ii, kk, js, s_o, s_c = below_crossings(cords, overs)
+    if ii.size == 0:
         return out
-    ii = np.array([r[0] for r in rows])
-    kk = np.array([r[1] for r in rows])
-    js = np.array([overs[i][k][0] for i, k in rows])  # type: ignore[index]
-    s_o = np.array([overs[i][k][1] for i, k in rows])  # type: ignore[index]
-    s_c = np.array([cords[i].crossing_s[k] for i, k in rows])
     if isinstance(clearance, int | float):
         c = np.full(ii.size, float(clearance))
     else:
-        c = np.array([clearance[i][k] for i, k in rows], dtype=np.float64)  # type: ignore[index]
-    pred = np.stack([predicted[i][k] for i, k in rows])  # (n, side, direction)
+        c = np.array([clearance[i][k] for i, k in zip(ii.tolist(), kk.tolist(), strict=True)],
+                     dtype=np.float64)  # type: ignore[index]
+    pred = np.stack([predicted[i][k] for i, k in zip(ii.tolist(), kk.tolist(), strict=True)])
     # Between straight strands (off any tip) the prediction is the exact cut: only
     # crossings on a bend are searched (on a big plain grid, almost none).
     reach = float(pred.max()) + bracket + width

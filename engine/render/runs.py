@@ -41,7 +41,7 @@ from .depth import depth_factors, smootherstep
 from .inflate import Band, Edge, inflate
 from .lookup import index_curves
 from .noise import CLIP, cord_noise, jitter_curve
-from .occlusion import occlusion_cuts, over_strands, refined_cuts
+from .occlusion import below_crossings, occlusion_cuts, over_strands, refined_cuts
 from .pieces import CordInput, Span
 from .style import RenderStyle
 from .tips import sharpen_tips
@@ -400,15 +400,9 @@ def _inset_cuts(
     Crossings with no over-strand (symmetric cuts) are lengthened by ``extra``.
     """
     out = [o + extra for o in outer]
-    rows = [(i, k) for i, cord in enumerate(cords) for k, o in enumerate(overs[i])
-            if o is not None and not cord.above[k]]
-    if not rows:
+    ii, kk, js, s_o, s_u = below_crossings(cords, overs)
+    if ii.size == 0:
         return out
-    ii = np.array([r[0] for r in rows])
-    kk = np.array([r[1] for r in rows])
-    js = np.array([overs[i][k][0] for i, k in rows])  # type: ignore[index]
-    s_o = np.array([overs[i][k][1] for i, k in rows])  # type: ignore[index]
-    s_u = np.array([cords[i].crossing_s[k] for i, k in rows])
     h = 1e-3
 
     def tangents(owner: np.ndarray, s: np.ndarray) -> np.ndarray:
