@@ -42,18 +42,36 @@ class Grid:
     width: int
     height: int
     breaks: Mapping[tuple[int, int], str] = field(default_factory=dict)
+    #: The breaks as arrays, sorted by (X, Y): X, Y (int64) and kind codes (int8).
+    _break_xy: np.ndarray = field(init=False, repr=False, compare=False)
+    _break_kind: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.width < 1 or self.height < 1:
             raise GridError(f"grid size must be at least 1 × 1, got {self.width} × {self.height}")
-        clean: dict[tuple[int, int], str] = {}
-        for (x, y), kind in self.breaks.items():
-            x, y = int(x), int(y)
-            self.check_internal_site(x, y)
-            if kind not in _KIND_CODE:
-                raise GridError(f"unknown mirror kind {kind!r} at ({x}, {y}): use 'h' or 'v'")
-            clean[(x, y)] = kind
-        object.__setattr__(self, "breaks", MappingProxyType(dict(sorted(clean.items()))))
+        # Checked with array operations: a 300 × 300 grid has 18 000 breaks at 10 %.
+        items = list(self.breaks.items())
+        xy = np.array([k for k, _ in items], dtype=np.int64).reshape(-1, 2)
+        kinds = [v for _, v in items]
+        unknown = set(kinds) - set(_KIND_CODE)
+        if unknown:
+            n = next(i for i, k in enumerate(kinds) if k in unknown)
+            raise GridError(f"unknown mirror kind {kinds[n]!r} at ({xy[n, 0]}, {xy[n, 1]}): "
+                            "use 'h' or 'v'")
+        p2, q2 = 2 * self.width, 2 * self.height
+        x, y = xy[:, 0], xy[:, 1]
+        bad = ((x + y) % 2 == 0) | (x <= 0) | (x >= p2) | (y <= 0) | (y >= q2)
+        if bad.any():
+            n = int(np.argmax(bad))
+            self.check_internal_site(int(x[n]), int(y[n]))  # raises, naming the rule broken
+        order = np.lexsort((y, x))
+        xy = xy[order]
+        code = np.array([_KIND_CODE[kinds[i]] for i in order.tolist()], dtype=np.int8)
+        clean = dict(zip(map(tuple, xy.tolist()), (kinds[i] for i in order.tolist()),
+                         strict=True))
+        object.__setattr__(self, "breaks", MappingProxyType(clean))
+        object.__setattr__(self, "_break_xy", xy)
+        object.__setattr__(self, "_break_kind", code)
 
     @classmethod
     def with_breaks(
@@ -101,9 +119,9 @@ class Grid:
         ys = [np.zeros_like(odd_x), np.full_like(odd_x, q2), odd_y, odd_y]
         ks = [np.full(odd_x.shape, MIRROR_H)] * 2 + [np.full(odd_y.shape, MIRROR_V)] * 2
         if self.breaks:
-            xs.append(np.array([x for x, _ in self.breaks], dtype=np.int64))
-            ys.append(np.array([y for _, y in self.breaks], dtype=np.int64))
-            ks.append(np.array([_KIND_CODE[k] for k in self.breaks.values()]))
+            xs.append(self._break_xy[:, 0])
+            ys.append(self._break_xy[:, 1])
+            ks.append(self._break_kind)
         x, y, k = np.concatenate(xs), np.concatenate(ys), np.concatenate(ks).astype(np.int8)
         order = np.lexsort((x, y))
         return x[order], y[order], k[order]
@@ -114,8 +132,7 @@ class Grid:
         mask = np.zeros((p2 + 1, q2 + 1), dtype=bool)
         mask[2:p2:2, 1:q2:2] = True  # internal vertical edges
         mask[1:p2:2, 2:q2:2] = True  # internal horizontal edges
-        for x, y in self.breaks:
-            mask[x, y] = False
+        mask[self._break_xy[:, 0], self._break_xy[:, 1]] = False
         return mask
 
     def site_kinds(self) -> np.ndarray:
@@ -131,6 +148,5 @@ class Grid:
         kinds[:, q2] = np.where(kinds[:, q2] != NOT_A_SITE, MIRROR_H, NOT_A_SITE)
         kinds[0, :] = np.where(kinds[0, :] != NOT_A_SITE, MIRROR_V, NOT_A_SITE)
         kinds[p2, :] = np.where(kinds[p2, :] != NOT_A_SITE, MIRROR_V, NOT_A_SITE)
-        for (x, y), kind in self.breaks.items():
-            kinds[x, y] = _KIND_CODE[kind]
+        kinds[self._break_xy[:, 0], self._break_xy[:, 1]] = self._break_kind
         return kinds

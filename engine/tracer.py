@@ -26,6 +26,8 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from engine.chain import CHAIN_VECTORS, turn_between
 from engine.grid import MIRROR_H, Grid
@@ -181,6 +183,52 @@ def _next_mirror(site: np.ndarray, arms: np.ndarray) -> tuple[np.ndarray, np.nda
     return (other // 2).reshape(n_j, 2), (other % 2).reshape(n_j, 2), length.reshape(n_j, 2)
 
 
+def _cycles(next_j: np.ndarray, next_slot: np.ndarray
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The cords as cycles of junctions, with array operations only.
+
+    Leaving junction j by slot e, the particle arrives at ``next_j[j, e]`` by slot
+    ``next_slot[j, e]`` and leaves it by the other slot: a permutation of the 2J
+    states (j, e). Each cord is one of its cycles, walked once each way; the cord
+    is the cycle through (j0, 0) for j0 the lowest junction on it, and cords come
+    in order of j0 (the literal walk's order: from each junction not yet seen).
+    The position of a state along its cycle is found by list ranking (pointer
+    jumping: log₂ of the longest cord rounds over all states), not by a loop.
+
+    Returns:
+        ``(junction, slot, runs per cord)``: the runs of every cord in order.
+    """
+    n_state = 2 * next_j.shape[0]
+    succ = (2 * next_j + (1 - next_slot)).ravel()
+    _, label = connected_components(
+        coo_matrix((np.ones(n_state, dtype=np.int8), (np.arange(n_state), succ)),
+                   shape=(n_state, n_state)), directed=True, connection="strong")
+    # The lowest junction of each cycle, and whether the cycle holds its slot 0.
+    lowest = np.full(label.max() + 1, n_state, dtype=np.int64)
+    np.minimum.at(lowest, label, np.arange(n_state) // 2)
+    kept = label[2 * lowest] == np.arange(lowest.size)
+    state = np.flatnonzero(kept[label])
+    # List ranking: the distance of every kept state from its cycle's first state.
+    first = 2 * lowest[label[state]]
+    index_of = np.full(n_state, -1, dtype=np.int64)
+    index_of[state] = np.arange(state.size)
+    nxt = index_of[succ[state]]
+    nxt[succ[state] == first] = -1  # the cycle's last state points to nothing
+    to_end = (nxt >= 0).astype(np.int64)
+    while np.any(nxt >= 0):
+        more = nxt >= 0
+        to_end[more] += to_end[nxt[more]]
+        nxt[more] = np.where(nxt[nxt[more]] >= 0, nxt[nxt[more]], -1)
+    cycle = label[state]
+    size = np.bincount(cycle, minlength=lowest.size)
+    position = size[cycle] - 1 - to_end
+    order = np.lexsort((position, lowest[cycle]))
+    cords = lowest[kept]
+    runs_per_cord = size[kept][np.argsort(cords, kind="stable")]
+    ordered = state[order]
+    return ordered // 2, ordered % 2, runs_per_cord.astype(np.int64)
+
+
 def trace(grid: Grid) -> Trace:
     """Trace every cord of ``grid``.
 
@@ -191,34 +239,12 @@ def trace(grid: Grid) -> Trace:
     site, arms = _mirror_junctions(grid)
     next_j, next_slot, run_len = _next_mirror(site, arms)
 
-    # Follow the cycles of junctions: leave junction j by slot e, arrive at
-    # next_j[j, e] by slot next_slot[j, e], leave it by the other slot.
-    nj, ns = next_j.tolist(), next_slot.tolist()
-    seen = bytearray(len(nj))
-    run_j: list[int] = []
-    run_e: list[int] = []
-    cord_runs: list[int] = []
-    for j0 in range(len(nj)):
-        if seen[j0]:
-            continue
-        j, e, count = j0, 0, 0
-        while True:
-            seen[j] = 1
-            run_j.append(j)
-            run_e.append(e)
-            count += 1
-            j, e = nj[j][e], 1 - ns[j][e]
-            if j == j0:
-                break
-        cord_runs.append(count)
+    rj, re, runs_per_cord = _cycles(next_j, next_slot)
 
     # Runs: where they start, which way they go, how many steps they take.
-    rj = np.array(run_j, dtype=np.int64)
-    re = np.array(run_e, dtype=np.int64)
     run_steps = run_len[rj, re].astype(np.int32)
     run_code = arms[rj, re].astype(np.uint8)
     run_x, run_y = site[rj, 0].astype(np.int32), site[rj, 1].astype(np.int32)
-    runs_per_cord = np.array(cord_runs, dtype=np.int64)
     first_run = np.cumsum(runs_per_cord) - runs_per_cord
     # The turn at a run's start is from the previous run of its cord (cyclic).
     prev_run = np.arange(rj.shape[0]) - 1
