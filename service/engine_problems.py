@@ -15,7 +15,7 @@ from pydantic import ValidationError
 
 from engine.errors import CelticError, CompositionConflict, CrossingConflict
 from schemas.errors import json_pointer
-from service.problems import field_problem, problem_detail, validation_problems
+from service.problem_documents import field_problem, problem_detail, validation_problems
 
 __all__ = ["Problem", "problem_for"]
 

@@ -10,7 +10,7 @@ a 422 problem naming the field as a JSON pointer into the spec (``/initial/2``,
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pydantic import ValidationError
 
@@ -19,8 +19,11 @@ from engine.evolution.layouts import layout_for
 from schemas.errors import error_message, json_pointer
 from schemas.evolution import MAX_WORK, JobSpec
 from service.kinds import KINDS
-from service.problems import ProblemException, field_problem, invalid, validation_problems
-from service.store import NotFound, Store
+from service.problem_documents import ProblemException, field_problem, invalid, validation_problems
+from service.store_errors import NotFound
+
+if TYPE_CHECKING:  # the store (SQLAlchemy) is the server's; workers never open it
+    from service.store import Store
 
 __all__ = ["admit", "fit_layout", "resolve_initial", "work_of"]
 

@@ -23,6 +23,7 @@ from sqlalchemy.orm import Session
 
 from service.db import Database
 from service.models import GenotypeRow, TagRow
+from service.store_errors import InvalidCursor, NotFound, ReadOnly, VersionMismatch
 
 __all__ = [
     "Document",
@@ -38,26 +39,6 @@ __all__ = [
 ]
 
 T = TypeVar("T")
-
-
-class NotFound(LookupError):
-    """No document of that kind with that id."""
-
-
-class VersionMismatch(Exception):
-    """The document exists but its version is not the one the client named."""
-
-    def __init__(self, current: int) -> None:
-        super().__init__(f"the document is at version {current}")
-        self.current = current
-
-
-class ReadOnly(Exception):
-    """A built-in document: clients may copy it but not modify or delete it."""
-
-
-class InvalidCursor(ValueError):
-    """A paging cursor this store did not hand out."""
 
 
 @dataclass(frozen=True)

@@ -46,7 +46,7 @@ def _out_of_memory_in_cairo(exc: Exception) -> bool:
 
 def _error(exc: Exception, memory_mb: int | None, args: dict[str, Any]) -> dict[str, Any]:
     from service.engine_problems import problem_for
-    from service.problems import ProblemException, field_problem, problem_detail
+    from service.problem_documents import ProblemException, field_problem, problem_detail
     from service.worker_tasks import TaskRefused
 
     if isinstance(exc, MemoryError) or _out_of_memory_in_cairo(exc):
