@@ -54,11 +54,16 @@ def pytest_collection_modifyitems(config, items):
         if long:
             config.hook.pytest_deselected(items=long)
             items[:] = [item for item in items if not item.get_closest_marker("long")]
-    # Files with a slow test first, then files with more tests before files with fewer:
-    # xdist hands out whole files in this order (--dist loadfile with
-    # --no-loadscope-reorder), and a long file handed out last keeps one core busy
-    # while the other waits at the end ("longest first" scheduling). A stable sort:
-    # every worker collects the same order, as xdist requires.
-    slow_files = {item.path for item in items if item.get_closest_marker("slow")}
+    # Longest files first: xdist hands out whole files in this order (--dist loadfile
+    # with --no-loadscope-reorder), and a long file handed out last keeps one core
+    # busy while the other waits at the end. A file's length is the seconds its slow
+    # tests declare (``@pytest.mark.slow(seconds=45)``; 5 when they do not say), then
+    # its number of tests. A stable sort: every worker collects the same order, as
+    # xdist requires.
+    seconds: Counter = Counter()
+    for item in items:
+        mark = item.get_closest_marker("slow")
+        if mark is not None:
+            seconds[item.path] += mark.kwargs.get("seconds", 5)
     per_file = Counter(item.path for item in items)
-    items.sort(key=lambda item: (item.path not in slow_files, -per_file[item.path]))
+    items.sort(key=lambda item: (-seconds[item.path], -per_file[item.path]))

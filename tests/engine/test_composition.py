@@ -164,6 +164,7 @@ def test_lines_output_has_no_fills_and_cuts_hidden_lines():
     assert checked > 100
 
 
+@pytest.mark.slow
 def test_same_genotype_same_bytes():
     for doc in (TANGLE, _lines_doc(TANGLE)):
         assert render_composition_svg(doc) == render_composition_svg(doc)

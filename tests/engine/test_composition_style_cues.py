@@ -19,6 +19,7 @@ def _with(**style) -> dict:
     return DOC | {"style": dict(DOC.get("style", {})) | style}
 
 
+@pytest.mark.slow
 def test_cues_in_the_style_change_the_drawing_deterministically():
     plain = render_composition_svg(DOC)
     hand = render_composition_svg(_with(artifacts={"seed": 3}, depth={}))

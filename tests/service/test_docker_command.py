@@ -31,7 +31,7 @@ def _json_instruction(name: str) -> list[str]:
     return json.loads(lines[-1][lines[-1].index("CMD [") + 4 :])
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=9)
 def test_image_command_serves_and_passes_its_healthcheck(tmp_path: Path) -> None:
     port = str(free_port())
     cmd = [port if arg == "8000" else arg for arg in _json_instruction("CMD")]

@@ -53,6 +53,7 @@ def assert_clean(run: FuzzRun) -> None:
     assert not run.new_failures, "\n\n".join(map(str, run.new_failures))
 
 
+@pytest.mark.slow(seconds=25)
 def test_quick_fuzz_finds_nothing(fuzz_server: Server) -> None:
     run = fuzz(fuzz_server.url, seed=explore_seed(), **QUICK)
     assert run.stop_reason == "completed", run.summary()

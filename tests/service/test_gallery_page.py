@@ -65,6 +65,7 @@ def job(http: httpx.Client) -> dict:
 # ---- plain HTTP -----------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_the_page_escapes_what_clients_named(http: httpx.Client, job: dict) -> None:
     r = http.get("/gallery", params={"job": job["id"]})
     assert r.status_code == 200 and r.headers["content-type"].startswith("text/html")

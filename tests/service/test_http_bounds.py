@@ -66,6 +66,7 @@ def slow_server(tmp_path: Path):
         srv.stop()
 
 
+@pytest.mark.slow
 def test_after_a_timeout_the_next_ten_small_renders_are_quick(slow_server):
     with httpx.Client(base_url=slow_server.url, timeout=60) as c:
         body = problem(c.post("/v1/render?format=png&size=4096", json=SLOW), 504)
@@ -88,6 +89,7 @@ def test_the_pool_binds_its_workers_to_the_thread_that_started_them():
     assert pool._env["CELTIC_WORKER_PARENT"] == str(os.getpid())
 
 
+@pytest.mark.slow
 def test_a_crowd_of_slow_renders_is_answered_within_the_bounds(tmp_path: Path):
     """24 concurrent renders that each overrun the limit: every one is answered — 504
     once a worker had it, 503 with Retry-After when none was free in time — within

@@ -15,7 +15,7 @@ from tests.service.conftest import GRID, Server
 WRITERS = 4
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=12)
 def test_acknowledged_writes_survive_sigkill(tmp_path: Path) -> None:
     db = tmp_path / "durable.db"
     srv = Server(tmp_path, db).start()

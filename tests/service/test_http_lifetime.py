@@ -32,7 +32,7 @@ def _ours(tag: str) -> list[int]:
     return found
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=45)
 @pytest.mark.skipif(not Path("/proc/self/environ").exists(), reason="needs /proc")
 def test_nothing_outlives_a_killed_server(tmp_path: Path):
     """SIGKILL ×10, each with render workers, spares and a running job: 5 s later none

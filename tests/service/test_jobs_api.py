@@ -47,6 +47,7 @@ def issue_job(jobs_server: Server) -> dict[str, Any]:
         return wait_for(c, job["id"], finished)
 
 
+@pytest.mark.slow
 def test_the_issue_spec_works_as_written_and_equals_the_engine_run(
         c: httpx.Client, issue_job: dict[str, Any]) -> None:
     assert issue_job["status"] == "succeeded", issue_job["error"]
@@ -193,6 +194,7 @@ def test_limits_are_422_problems_naming_the_field_and_limit(c: httpx.Client) -> 
     problem(c.get(f"/v1/jobs/{uuid.uuid4()}"), 404)
 
 
+@pytest.mark.slow
 def test_cancel_stops_a_running_job_within_a_generation(c: httpx.Client) -> None:
     spec = {**ISSUE_SPEC, "generations": 500, "seed": 3}
     job = post_job(c, spec)

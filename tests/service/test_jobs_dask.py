@@ -22,7 +22,7 @@ SPEC = {"kind": "designs", "population": 6, "generations": 2, "seed": 5,
         "fitness": {"single_cord": 1.0, "curvature": 1.0, "grid_fit": 1.0}}
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=10)
 def test_a_job_on_a_dask_cluster_gives_the_serial_result(tmp_path: Path) -> None:
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=True,

@@ -34,7 +34,7 @@ def _alive(pid: int) -> bool:
     return "\nState:\tZ" not in status
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=20)
 def test_a_killed_server_resumes_the_job_from_its_checkpoint(tmp_path: Path) -> None:
     db = tmp_path / "celtic.db"
     srv = job_server(tmp_path, db)

@@ -32,6 +32,7 @@ def c(srv: Server) -> Iterator[httpx.Client]:
         yield client
 
 
+@pytest.mark.slow
 def test_an_interactive_job_waits_for_the_designers_choice(c: httpx.Client) -> None:
     job = post_job(c, {**SMALL, "interactive": True, "fitness": {"grid_fit": 1.0,
                                                                 "designer": 1.0}})
@@ -144,6 +145,7 @@ def test_gallery_pages_by_fitness_and_time_with_filters(c: httpx.Client) -> None
     problem(c.get("/v1/gallery", params={"limit": 1000}), 422)
 
 
+@pytest.mark.slow
 def test_the_gallery_shows_a_jobs_current_population(c: httpx.Client) -> None:
     job = post_job(c, {**SMALL, "interactive": True, "seed": 12})
     waiting = wait_for(c, job["id"], lambda j: j["awaiting_choice"])

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import httpx
+import pytest
 from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
 from sqlalchemy import text
@@ -24,6 +25,7 @@ def _revision(db: Database) -> str:
         return MigrationContext.configure(conn).get_current_revision() or ""
 
 
+@pytest.mark.slow
 def test_a_0001_database_upgrades_in_place_at_start_up(tmp_path: Path) -> None:
     url = sqlite_url(tmp_path / "old.db")
     old = Database(url)

@@ -38,7 +38,7 @@ def test_quick_start_has_exactly_two_commands() -> None:
     assert "pytest" in lines[1]
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=45)
 def test_first_command_installs_and_serves(tmp_path: Path) -> None:
     files = subprocess.run(
         ["git", "ls-files", "--cached", "--others", "--exclude-standard"],

@@ -98,6 +98,7 @@ def test_bad_input_comes_back_as_the_problem_it_is():
     run(main())
 
 
+@pytest.mark.slow
 def test_a_timed_out_task_is_killed_and_the_next_ten_are_quick():
     """The issue's isolation test: after a timeout, 10 small renders each answer fast.
 
@@ -124,6 +125,7 @@ def test_a_timed_out_task_is_killed_and_the_next_ten_are_quick():
     run(main())
 
 
+@pytest.mark.slow
 def test_a_renders_limit_counts_from_when_its_worker_starts_it():
     async def main() -> None:
         async with own_pool(workers=1, spares=0, timeout_s=3.0, queue_wait_s=60) as pool:
@@ -172,6 +174,7 @@ def test_a_full_waiting_line_is_refused_at_once():
     run(main())
 
 
+@pytest.mark.slow
 def test_waiting_is_bounded_in_time():
     async def main() -> None:
         async with own_pool(workers=1, spares=0, timeout_s=60, queue_wait_s=0.5) as pool:
@@ -203,6 +206,7 @@ def test_an_abandoned_task_keeps_its_worker_until_it_ends():
     run(main())
 
 
+@pytest.mark.slow
 def test_a_worker_killed_from_outside_is_replaced():
     async def main() -> None:
         async with own_pool(workers=1, spares=0, timeout_s=60) as pool:
