@@ -1,9 +1,13 @@
-"""Benchmark: trace + solve on 100², 300² and 1000² plain grids.
+"""Benchmark: trace + solve on 100², 300² and 1000² plain grids, and breaks against none.
 
 Beside the vectorised tracer and solver, the literal pure-Python particle walk
 (engine.reference_tracer) runs on the same grids in the same process, so the
 ratio is meaningful on a shared, noisy machine. The naive walk is skipped on the
 largest grid unless --naive-all is given (it takes a minute or more there).
+
+Then a 300² grid with 10 % of its internal sites broken (seeded) against the plain
+300², interleaved: building the ``Grid`` and tracing it, as a ratio to the plain
+grid's (goal ≤ 1.5), and the literal walk against the vectorised trace (goal ≥ 50).
 
     python bench/trace_solve.py [--repeat 3] [--naive-all]
 """
@@ -12,6 +16,8 @@ from __future__ import annotations
 
 import argparse
 import time
+
+import numpy as np
 
 from engine.grid import Grid
 from engine.grid_crossings import solve_grid
@@ -49,6 +55,28 @@ def main() -> None:
         print(f"{n:>4} × {n:<4}{traced.crossing_count:>10} {t_trace:9.3f} {t_solve:9.3f} "
               f"{total:9.3f} {naive} {ratio}")
     print("ratio = naive walk (trace only) / vectorised trace, same grid, same process")
+    breaks_against_plain(args.repeat)
+
+
+def breaks_against_plain(repeat: int, n: int = 300, share: float = 0.1) -> None:
+    rng = np.random.default_rng(1)
+    sites = [(x, y) for x in range(1, 2 * n) for y in range(1, 2 * n) if (x + y) % 2 == 1]
+    chosen = rng.choice(len(sites), int(share * len(sites)), replace=False)
+    breaks = [sites[i] for i in chosen.tolist()]
+    best = {"plain": float("inf"), "breaks": float("inf")}
+    for _ in range(max(repeat, 3)):  # interleaved: both see the same machine
+        t0 = time.perf_counter()
+        trace(Grid(n, n))
+        best["plain"] = min(best["plain"], time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        trace(Grid.with_breaks(n, n, breaks))
+        best["breaks"] = min(best["breaks"], time.perf_counter() - t0)
+    grid = Grid.with_breaks(n, n, breaks)
+    t_naive = best_of(1, lambda: trace_naive(grid))
+    t_trace = best_of(repeat, lambda: trace(grid))
+    print(f"{n} × {n}, {share:.0%} breaks ({len(breaks)}): grid + trace {best['breaks']:.3f} s, "
+          f"plain {best['plain']:.3f} s: {best['breaks'] / best['plain']:.2f}× (goal ≤ 1.5); "
+          f"naive walk / trace {t_naive / t_trace:.0f}× (goal ≥ 50)")
 
 
 if __name__ == "__main__":
