@@ -65,7 +65,7 @@ from .svg_limits import (
 from .svg_parse import geometry_elements
 from .svg_path import bounded, parse_path
 
-__all__ = ["SvgImportError", "form_from_svg"]
+__all__ = ["END_TOLERANCE", "SvgImportError", "form_from_svg"]
 
 #: Samples kept per imported line.
 LINE_SAMPLES = 96
@@ -74,6 +74,11 @@ _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9 _.\-]{0,59}")
 
 
 # ---------------------------------------------------------------- element geometry
+
+#: How far (a share of the symmetry's length) a line may reach beyond either end of
+#: the symmetry and be clipped to its span rather than refused.
+END_TOLERANCE = 0.05
+
 
 def _floats(el: Any, name: str, *attrs: str) -> list[float]:
     out = []
@@ -263,7 +268,9 @@ def form_from_svg(
     skeleton_segments = int(np.count_nonzero(steps > 1e-12))  # the ones _project keeps
     if skeleton_segments == 0:
         raise SvgImportError("the symmetry has zero length")
-    tol = 1e-3 * length
+    # A drawn outline naturally overshoots the symmetry's ends a little (a curved
+    # symmetry in particular): up to END_TOLERANCE of its length is clipped to the span.
+    tol = END_TOLERANCE * length
     lines: list[dict[str, Any]] = []
 
     def add(entry: dict[str, Any]) -> None:
@@ -292,7 +299,7 @@ def form_from_svg(
             if s.min() < -tol or s.max() > length + tol:
                 raise SvgImportError(
                     f"<{nm}{' id=' + repr(label) if label else ''}>: the line reaches beyond "
-                    "the ends of the symmetry"
+                    f"the ends of the symmetry by more than {END_TOLERANCE:.0%} of its length"
                 )
             s = np.clip(s, 0.0, length)
             if closed:

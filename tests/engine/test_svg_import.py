@@ -394,3 +394,24 @@ def test_any_path_data_is_finite_polylines_or_an_import_error(d):
     for pts, closed in subpaths:
         assert pts.ndim == 2 and pts.shape[1] == 2 and pts.shape[0] >= (3 if closed else 2)
         assert np.isfinite(pts).all()
+
+
+def test_lines_a_little_beyond_a_curved_symmetry_are_clipped_to_its_span():
+    # Reported with 23-imported-fish.svg: an outline drawn the natural way, ending a
+    # little past the ends of a curved symmetry, was refused ("the line reaches beyond
+    # the ends of the symmetry").
+    from engine.elements.svg_import import END_TOLERANCE
+
+    svg = (b'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 100 40">'
+           b'<path id="symmetry" d="M10 20 Q 50 10 90 20"/>'
+           b'<path class="exterior" d="M8 20 C 30 0, 70 0, 92 20"/>'
+           b'<path class="exterior" d="M8 20 C 30 40, 70 40, 92 20"/></svg>')
+    doc = form_from_svg(svg, name="lens")
+    length = doc["symmetry"]["length"]
+    for line in doc["lines"]:
+        assert min(line["s"]) >= 0.0 and max(line["s"]) <= length
+        assert max(line["s"]) - min(line["s"]) > 0.95 * length  # clipped, not cut short
+    # Beyond the tolerance it is still refused, naming it.
+    far = svg.replace(b"M8 20 C 30 0, 70 0, 92 20", b"M-10 20 C 30 0, 70 0, 110 20")
+    with pytest.raises(SvgImportError, match=f"{END_TOLERANCE:.0%}"):
+        form_from_svg(far, name="lens")
