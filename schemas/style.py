@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, model_validator
 
-__all__ = ["GAP_WEIGHT", "MAX_CORNER_SUM", "MAX_PASSING_SUM", "STYLE_RULES", "Artifacts",
+__all__ = ["GAP_WEIGHT", "MAX_CORNER_SUM", "MAX_PASSING_SUM", "STORED", "STYLE_RULES",
+           "Artifacts",
            "Colour", "Depth", "SleeveName", "Sleeves", "Style"]
 
 #: A colour as ``#rrggbb``; nothing else reaches the SVG.
@@ -81,6 +82,10 @@ MAX_CORNER_SUM = 0.92
 GAP_WEIGHT = 1.1
 MAX_PASSING_SUM = 0.5
 
+#: Validation context for a document read back from the store: the style's
+#: cross-field rules, which may have tightened since it was stored, are not applied.
+STORED = {"stored": True}
+
 #: The cross-field rules, as the JSON schema publishes them (``x-constraints``).
 STYLE_RULES = [
     {"rule": f"2*cord_width + outline_width + gap <= {MAX_CORNER_SUM}",
@@ -118,9 +123,12 @@ class Style(BaseModel):
     )
 
     @model_validator(mode="after")
-    def _bands_fit_the_grid(self) -> Style:
+    def _bands_fit_the_grid(self, info: ValidationInfo) -> Style:
         # Both rules are published in the JSON schema (x-constraints below) so that
-        # clients can check a style before sending it.
+        # clients can check a style before sending it. A document read back from the
+        # store (context STORED) is not held to them: it may predate one.
+        if info.context is not None and info.context.get("stored"):
+            return self
         corner = 2 * self.cord_width + self.outline_width + self.gap
         if corner > MAX_CORNER_SUM + 1e-9:
             raise ValueError(

@@ -22,6 +22,7 @@ from fastapi.responses import JSONResponse
 from pydantic import BaseModel, Field, ValidationError
 
 from schemas.api import MAX_NAME_LENGTH, MAX_PAGE_SIZE, MAX_TAG_LENGTH, MAX_TAGS, Problem, Tag
+from schemas.style import STORED
 from service.kinds import Kind
 from service.problems import ProblemException, field_problem, invalid, validation_problems
 from service.rendering import Format, canonical_json, render_bytes
@@ -212,7 +213,10 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     json_only = [Depends(require_json)]
 
     def public(doc: Document) -> dict[str, Any]:
-        return Public.model_validate(doc.__dict__).model_dump(mode="json")
+        # As stored: a document stored before a rule of the schema tightened (a style's
+        # cross-field rule) still lists and loads; its renders and /info refuse it with
+        # a 422 naming the rule (stored_genotype validates without this context).
+        return Public.model_validate(doc.__dict__, context=STORED).model_dump(mode="json")
 
     def doc_response(doc: Document, status: int = 200, **headers: str) -> JSONResponse:
         return JSONResponse(public(doc), status_code=status,

@@ -116,3 +116,26 @@ def test_a_workers_validation_errors_point_into_the_genotype() -> None:
     assert errors["/genotype/style"]["message"].startswith("cord_width")
     assert problem["detail"].startswith("/genotype/grid/width: ")
     assert "Value error" not in json.dumps(problem)
+
+
+def test_documents_stored_before_a_rule_tightened_stay_readable(tmp_path: Path) -> None:
+    # A style stored before the rule for cords beside breaks (evolution made such
+    # styles: cord 0.38, gap 0.1) must still list and load: it answered an error when
+    # the response re-validated it. Its renders refuse it with a 422 naming the rule.
+    old = {"grid": {"width": 3, "height": 3}, "style": {"cord_width": 0.38, "gap": 0.1}}
+    settings = Settings(data_dir=tmp_path, render_workers=1, worker_spares=0)
+
+    async def scenario() -> list[httpx.Response]:
+        app = create_app(settings)
+        async with app.router.lifespan_context(app):
+            doc = app.state.store.create("designs", "old", ["evolved"], old)
+            transport = httpx.ASGITransport(app=app, raise_app_exceptions=False)
+            async with httpx.AsyncClient(transport=transport, base_url="http://t") as c:
+                return [await c.get(f"/v1/designs/{doc.id}"), await c.get("/v1/designs"),
+                        await c.get(f"/v1/designs/{doc.id}/render.svg")]
+
+    one, page, render = anyio.run(scenario)
+    assert one.status_code == 200 and one.json()["genotype"]["style"]["gap"] == 0.1
+    assert page.status_code == 200 and page.json()["data"][0]["genotype"] == one.json()["genotype"]
+    assert render.status_code == 422
+    assert "beside a break" in render.json()["errors"][0]["message"]
