@@ -17,7 +17,7 @@ decimals, so the same input gives the same bytes.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 from xml.sax.saxutils import escape, quoteattr
 
@@ -53,6 +53,21 @@ class ElementStyle:
     background: str = "#faf6ec"
     margin: float = 0.4
     px_per_cell: float = 64.0
+
+
+#: The length (cell units) up to which a form's preview is drawn with the default
+#: style as it is: the built-in serpent's. Longer forms (an import measured in the
+#: drawing's own units, say 85) get strokes, margin and pixels scaled with them, so the
+#: preview is neither hairlines nor edge to edge.
+PREVIEW_LENGTH = 8.0
+
+
+def _style_for_length(length: float) -> ElementStyle:
+    k = max(1.0, length / PREVIEW_LENGTH)
+    base = ElementStyle()
+    return replace(base, exterior_width=base.exterior_width * k,
+                   interior_width=base.interior_width * k, margin=base.margin * k,
+                   px_per_cell=base.px_per_cell / k)
 
 
 def _num(v: float) -> str:
@@ -159,7 +174,7 @@ def render_form_svg(
             Generated curves are ``stretch`` times the form's length (× scale).
     """
     form = form_from_dict(form)
-    style = style or ElementStyle()
+    style = style or _style_for_length(form.length * scale)
     length = form.length * scale * stretch
     if curve is None:
         curve = s_curve(length)

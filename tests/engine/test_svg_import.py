@@ -9,6 +9,7 @@ import pickle
 import re
 import socket
 import tracemalloc
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -415,3 +416,18 @@ def test_lines_a_little_beyond_a_curved_symmetry_are_clipped_to_its_span():
     far = svg.replace(b"M8 20 C 30 0, 70 0, 92 20", b"M-10 20 C 30 0, 70 0, 110 20")
     with pytest.raises(SvgImportError, match=f"{END_TOLERANCE:.0%}"):
         form_from_svg(far, name="lens")
+
+
+def test_an_imported_forms_preview_scales_its_strokes_and_margin_with_it():
+    # 23-imported-fish.svg, 85 drawing units long, previewed in hairlines (0.055 of a
+    # unit) edge to edge; the built-in forms (8 cells and less) keep the default style.
+    from engine.elements.render import PREVIEW_LENGTH, render_form_svg
+
+    defects = Path(__file__).resolve().parents[1] / "defects"
+    fish = form_from_svg((defects / "23-imported-fish.svg").read_bytes(), name="fish")
+    k = fish["symmetry"]["length"] / PREVIEW_LENGTH
+    widths = {float(w) for w in re.findall(r'class="exterior"[^>]*stroke-width="([0-9.]+)"',
+                                           render_form_svg(fish))}
+    assert widths and all(abs(w - 0.055 * k) < 1e-3 for w in widths)
+    bird = render_form_svg(builtin_form("bird"))
+    assert set(re.findall(r'class="exterior"[^>]*stroke-width="([0-9.]+)"', bird)) == {"0.055"}
