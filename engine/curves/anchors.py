@@ -3,9 +3,11 @@
 A crossing visit is ``CROSS``. A mirror visit's class counts its neighbouring
 visits that are mirrors turning the same way — 0: ``SINGLE`` (an isolated
 bounce, or one of an S-bend), 1: ``END`` (one end of a corner chain), 2:
-``CHAIN`` (inside a chain: a 270° end loop, a free loop). In the pointed style a
-bounce between two crossings is a ``TIP``, unless the cell it bounces into is
-cut by a perpendicular break reaching the cell centre.
+``CHAIN`` (inside a chain: a 270° end loop, a free loop). A ``SINGLE`` next to
+a mirror turning the other way runs along a corridor between parallel walls:
+``WALL`` (curve sweetening, see :mod:`engine.curves.segments`). In the pointed
+style a bounce between two crossings is a ``TIP``, unless the cell it bounces
+into is cut by a perpendicular break reaching the cell centre.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from engine.chain import CHAIN_VECTORS
-from engine.curves.segments import CROSS, SINGLE, TIP
+from engine.curves.segments import CROSS, END, SINGLE, TIP, WALL
 from engine.grid import MIRROR_H, MIRROR_V, NOT_A_SITE, Grid
 
 __all__ = ["anchor_classes", "blocked_tips", "cyclic_neighbours"]
@@ -38,18 +40,36 @@ def anchor_classes(
     nxt: np.ndarray,
     pointed: bool,
     no_tip: np.ndarray | None = None,
+    wall_ends: bool = True,
+    wall_corners: bool = True,
 ) -> np.ndarray:
-    """Anchor class of every site visit (``CROSS``, ``SINGLE``, ``END``, ``CHAIN``, ``TIP``).
+    """Anchor class of every site visit (``CROSS`` … ``WALL``).
 
     A mirror's class counts its neighbouring visits that are mirrors turning the
-    same way; in the pointed style a bounce between two crossings becomes a ``TIP``
-    unless ``no_tip`` (an (n,) bool mask) forbids it there.
+    same way; a mirror without such neighbours but beside one turning the other
+    way is a ``WALL``, and so is the end of a corner chain beside one when
+    ``wall_ends`` (the style can turn the corner into the corridor's middle) — if
+    the corner's other end opens into a corridor too, only when ``wall_corners``; in
+    the pointed style a bounce between two crossings becomes a ``TIP`` unless
+    ``no_tip`` (an (n,) bool mask) forbids it there.
     """
     sign = np.sign(turns.astype(np.int64))
     mirror = ~crossing
     same_prev = mirror[prv] & (sign[prv] == sign)
     same_next = mirror[nxt] & (sign[nxt] == sign)
     cls = np.where(mirror, SINGLE + same_prev.astype(np.int64) + same_next, CROSS)
+    # Consecutive mirrors turning opposite ways are parallel, half a cell apart.
+    other_prev = mirror[prv] & (sign[prv] == -sign)
+    other_next = mirror[nxt] & (sign[nxt] == -sign)
+    beside_wall = other_prev | other_next
+    # The end of a corner chain joins a corridor too. A corner between two
+    # corridors does so only where the style allows: a G2 quarter turn from one
+    # corridor's middle into the other's needs a radius below w/2 for wide cords,
+    # and those corners keep their apexes.
+    partner = np.where(same_prev, prv, nxt)
+    wall_end = ((cls == END) & beside_wall & wall_ends
+                & (wall_corners | ~beside_wall[partner]))
+    cls = np.where(((cls == SINGLE) & beside_wall) | wall_end, WALL, cls)
     if pointed:
         # Only bounces between two true crossings: a tip next to another mirror
         # (an S-bend) would need a radius well below w/2, so those stay rounded.

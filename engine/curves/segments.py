@@ -9,6 +9,21 @@ the anchors of consecutive sites. Anchors:
   through the site; heading parallel to the mirror; κ = sign(turn)·K(class).
   The class counts the neighbouring visits that are mirrors turning the same
   way (0 → ``SINGLE``, 1 → ``END``, 2 → ``CHAIN``);
+* **wall run** (``WALL``): a mirror visit one of whose neighbours is a mirror
+  turning the other way — the cord runs in a corridor half a cell wide
+  between two parallel walls of breaks (or a wall and the border), bouncing
+  from one to the other. Its anchor is on the corridor's centre line, ``½·½``
+  from both mirror lines, heading along them, κ = 0: consecutive wall anchors
+  join by straight segments, so the cord runs straight and parallel to the
+  walls at constant clearance instead of snaking between apexes. This is the
+  seed's *curve sweetening* for the turn pattern "+ −" (an S-bend) along a
+  wall: the pattern of alternating turns at consecutive sites is replaced by a
+  straight run, its ends joined G2 to the 45° crossings before and after. The
+  end of a corner chain beside a corridor anchors on the middle too, so the
+  corner turns into the corridor (a frame of breaks half a cell inside the
+  border runs straight along its sides); the widest cords cannot make that
+  turn G2 within |κ| ≤ 2/w and keep the corner's apex
+  (:attr:`SegmentStyle.wall_ends`, :attr:`SegmentStyle.wall_corners`);
 * **pointed tip** (``TIP``, pointed style, bounces between two crossings): a
   rounded apex like the others, but ``tip_length`` further from the mirror
   (``h_tip = h + tip_length``) with its own curvature K_tip. The centre line
@@ -41,6 +56,7 @@ __all__ = [
     "END",
     "SINGLE",
     "TIP",
+    "WALL",
     "CanonicalSamples",
     "SegmentStyle",
     "canonical_samples",
@@ -50,7 +66,11 @@ __all__ = [
 ]
 
 #: Anchor classes.
-CROSS, SINGLE, END, CHAIN, TIP = 0, 1, 2, 3, 4
+CROSS, SINGLE, END, CHAIN, TIP, WALL = 0, 1, 2, 3, 4, 5
+#: Distance of a wall-run anchor from its mirror line: the middle of a corridor
+#: half a cell wide. The style rule cord_width + outline + 1.1·gap ≤ ½ keeps the
+#: apex clearance h = (cord_width + outline + gap)/2 below it.
+WALL_CLEARANCE = 0.25
 _STEP = math.pi / 4  # 45°: the unit of chain codes and turns
 #: Relative slack on the minimum-radius constraint (rounding of the fits).
 _KAPPA_SLACK = 1e-9
@@ -211,6 +231,41 @@ class SegmentStyle:
     def kappa_limit(self) -> float:
         return _kappa_limit(self.cord_width)
 
+    @property
+    def wall_ends(self) -> bool:
+        """Whether a corner chain may turn straight into a corridor's middle.
+
+        The G2 quarter turn from a corner apex to the corridor's centre line is
+        tighter than the corner itself; the widest cords the schema admits
+        (w ≳ 0.4) cannot make it within |κ| ≤ 2/w, and keep the corner's apex
+        at the corridor's end instead (the corridor's inner anchors still run
+        straight).
+        """
+        return _wall_fits(self)[0]
+
+    @property
+    def wall_corners(self) -> bool:
+        """Whether a corner between two corridors can turn from the middle of one
+        into the middle of the other: a G2 quarter turn of chord ¼·√2, which needs
+        cords no wider than about 0.35."""
+        return _wall_fits(self)[1]
+
+
+@lru_cache(maxsize=512)  # a failed fit raises, and lru_cache does not keep exceptions
+def _wall_fits(style: SegmentStyle) -> tuple[bool, bool]:
+    """(:attr:`SegmentStyle.wall_ends`, :attr:`SegmentStyle.wall_corners`)."""
+
+    def fits(*pairs: tuple[int, int]) -> bool:
+        try:
+            for a, b in pairs:
+                canonical_segment(2, a, 2, b, style)
+        except GeometryError:
+            return False
+        return True
+
+    ends = fits((END, WALL), (WALL, END), (CHAIN, WALL), (WALL, CHAIN))
+    return ends, ends and fits((WALL, WALL))
+
 
 def anchor_pose(site: np.ndarray, phi_in: float, turn: int, cls: int, style: SegmentStyle) -> Pose:
     """The anchor of a site visit.
@@ -219,7 +274,7 @@ def anchor_pose(site: np.ndarray, phi_in: float, turn: int, cls: int, style: Seg
         site: the site in cell units (not doubled).
         phi_in: heading of the arriving step (radians).
         turn: turn at the site in units of 45° (0 at a crossing).
-        cls: anchor class (``CROSS`` … ``TIP``).
+        cls: anchor class (``CROSS`` … ``WALL``).
 
     The segments arriving at and leaving an anchor share this pose (G2 joins).
     """
@@ -234,6 +289,9 @@ def anchor_pose(site: np.ndarray, phi_in: float, turn: int, cls: int, style: Seg
     if cls == TIP:
         d = sgn * style.h_tip
         return Pose(x + d * nx, y + d * ny, psi, sgn * style.tip_curvature)
+    if cls == WALL:
+        d = sgn * WALL_CLEARANCE
+        return Pose(x + d * nx, y + d * ny, psi, 0.0)
     d = sgn * style.h
     return Pose(x + d * nx, y + d * ny, psi, sgn * style.curvatures[cls - 1])
 

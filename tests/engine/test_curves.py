@@ -251,6 +251,26 @@ def test_random_break_layouts(grid: Grid, corner: str) -> None:
     check_cord_curves(grid, corner)
 
 
+@pytest.mark.parametrize("corner", ["rounded", "pointed"])
+def test_a_cord_in_a_corridor_runs_straight_along_its_middle(corner: str) -> None:
+    # Two parallel walls half a cell apart (the central ones of defect 18): the cord
+    # between them bounces +, −, + at consecutive sites. Curve sweetening runs it
+    # straight down the corridor's middle, a quarter cell from both walls.
+    grid = Grid.with_breaks(8, 6, [(8, 5), (8, 7), (7, 6, "v")])
+    t = trace(grid)
+    check_cord_curves(grid, corner)
+    middles = 0
+    for cc in cord_curves(t, corner=corner):
+        c = cc.curve
+        inside = (np.abs(c.xy[:, 0] - 3.75) < 0.2) & (c.xy[:, 1] > 2.5) & (c.xy[:, 1] < 3.5)
+        if inside.any():
+            middles += 1
+            assert np.allclose(c.xy[inside, 0], 3.75, atol=1e-9)
+            assert np.allclose(c.kappa[inside], 0.0, atol=1e-9)
+            assert np.allclose(np.abs(c.tangent[inside, 1]), 1.0, atol=1e-9)
+    assert middles == 1
+
+
 def test_free_loop_is_a_circle() -> None:
     (cc,) = cord_curves(trace(Grid(1, 1)))
     r = np.hypot(*(cc.curve.xy - 0.5).T)

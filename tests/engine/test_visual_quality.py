@@ -47,10 +47,32 @@ def test_the_depth_defect_is_refused_and_closed_within_the_rules() -> None:
     assert picture_defects(DesignGenotype.model_validate(doc)) == []
 
 
-@pytest.mark.xfail(strict=True, reason="issue 10 item 1: cords along a wall of breaks "
-                   "still snake (curve sweetening not built yet)")
+@pytest.mark.parametrize("name", ["18-rounded-8x6-same-breaks", "04-pointed-8x6"])
+def test_a_cord_between_parallel_walls_runs_straight(name: str) -> None:
+    # Before curve sweetening the cord in the half-cell corridors either side of the
+    # central wall snaked between apexes 0.04 off the corridor's middle (|κ| up to 2).
+    assert picture_defects(_defect(name)) == []
+
+
+@pytest.mark.parametrize("cord_width", [0.24, 0.3, 0.36])
+def test_a_frame_of_breaks_inside_the_border_runs_straight_round_the_panel(
+        cord_width: float) -> None:
+    # A line of breaks half a cell inside the border on all four sides: one cord
+    # runs round the panel in that corridor, straight along every side, turning
+    # the corners from the middle of one side's corridor into the next.
+    n = 5
+    sides = range(2, 2 * n - 1, 2)
+    breaks = [{"at": [x, y], "mirror": "h"} for x in sides for y in (1, 2 * n - 1)]
+    breaks += [{"at": [x, y], "mirror": "v"} for y in sides for x in (1, 2 * n - 1)]
+    design = DesignGenotype.model_validate(
+        {"grid": {"width": n, "height": n, "breaks": breaks}, "style": {"cord_width": cord_width}})
+    assert picture_defects(design) == []
+
+
 def test_a_cord_along_a_wall_keeps_its_width() -> None:
-    # The cord passing a row of breaks pinches to half its width between them.
+    # A 1-cell strip between a wall and the border: the cord twists from one to the
+    # other. The eye once read the tight loop at the wall's end as 40 % too wide
+    # (it paired the two sides by their share of the run, not by place).
     design = DesignGenotype.model_validate(
         {"grid": {"width": 5, "height": 2, "breaks": [{"at": [3, 2]}, {"at": [1, 2]}]}})
     assert picture_defects(design) == []
@@ -68,15 +90,13 @@ def test_pointed_tips_beside_a_break_keep_the_gap() -> None:
 
 @st.composite
 def plain_designs(draw) -> DesignGenotype:
-    """Random grids with a few breaks, away from walls of consecutive breaks (item 1,
-    not yet fixed), in plain styles across the schema's widths."""
+    """Random grids with breaks of either mirror kind — walls, corners and corridors
+    among them — in plain styles across the schema's widths."""
     p, q = draw(st.integers(2, 5)), draw(st.integers(2, 5))
     sites = internal_sites(p, q)
-    chosen = draw(st.lists(st.sampled_from(sites), unique=True, max_size=max(1, len(sites) // 4)))
-    # No two breaks one cell apart on one mirror line (a wall).
-    chosen = [s for s in chosen if not any(
-        (s[0] == t[0] and abs(s[1] - t[1]) == 2) or (s[1] == t[1] and abs(s[0] - t[0]) == 2)
-        for t in chosen if t != s)]
+    chosen = draw(st.lists(st.sampled_from(sites), unique=True, max_size=max(1, len(sites) // 3)))
+    mirrors = draw(st.lists(st.sampled_from([None, "h", "v"]), min_size=len(chosen),
+                            max_size=len(chosen)))
     style = {
         # Pointed tips facing a break can still overlap their neighbour: see
         # test_pointed_tips_beside_a_break_keep_the_gap.
@@ -88,16 +108,14 @@ def plain_designs(draw) -> DesignGenotype:
     # Only the styles the schema admits.
     assume(style["cord_width"] + style["outline_width"] + GAP_WEIGHT * style["gap"]
            <= MAX_PASSING_SUM)
+    breaks = [{"at": list(s), **({"mirror": m} if m else {})}
+              for s, m in zip(chosen, mirrors, strict=True)]
     return DesignGenotype.model_validate(
-        {"grid": {"width": p, "height": q, "breaks": [{"at": list(s)} for s in chosen]},
-         "style": style})
+        {"grid": {"width": p, "height": q, "breaks": breaks}, "style": style})
 
 
 @settings(max_examples=examples(0.3), deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(plain_designs())
 def test_random_plain_layouts_look_right(design: DesignGenotype) -> None:
-    # Every check but the width, which still flags the tight loop beside a single
-    # break (the band measured across its turn reads up to 40 % wider): see issue 10.
-    defects = [d for d in picture_defects(design) if not d.startswith("width")]
-    assert defects == [], design.model_dump(mode="json", exclude_defaults=True)
+    assert picture_defects(design) == [], design.model_dump(mode="json", exclude_defaults=True)

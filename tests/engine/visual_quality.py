@@ -19,6 +19,11 @@ polygon drawn on it):
   hand-drawn ones vary the width on purpose);
 * ``gap``: outlines of different runs keep at least the style's gap between them
   (less ``GAP_TOLERANCE``), except where the runs join at a crossing's over-strand.
+
+And per corridor — two parallel mirrors (breaks or the border) half a cell apart,
+side by side, which a cord runs between — the check ``straight``: the centre
+line runs parallel to the walls in the middle of the corridor (within
+``STRAIGHT_OFFSET``), as a knotwork artist runs a cord along a wall.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from engine.grid import MIRROR_H, MIRROR_V
 from engine.knotwork import _render_style, _scene, build
 from engine.render import run_polygons
 from schemas.design import DesignGenotype
@@ -43,6 +49,12 @@ WIDTH_TOLERANCE = 0.12
 FOLD_AREA = 2e-4
 #: Absolute tolerance of the gap (cell units).
 GAP_TOLERANCE = 0.01
+#: Largest distance (cells) of a cord running along a corridor from the corridor's
+#: middle: about a pixel at 1024 px for a 12-cell picture. A cord that snakes
+#: between the walls' apexes is 0.25 − h off (0.04 at cord width 0.3); at the
+#: widest styles a corner turning from one corridor into another cannot reach both
+#: middles G2 within |κ| ≤ 2/w and keeps its apexes, at most 0.01 off.
+STRAIGHT_OFFSET = 0.012
 
 
 def picture_defects(design: DesignGenotype) -> list[str]:
@@ -83,26 +95,37 @@ def picture_defects(design: DesignGenotype) -> list[str]:
                                    f"(width {ow})")
             outlines.append((where, outer_v))
     defects += _gap_defects(outlines, gap)
+    defects += _corridor_defects(knot)
     if style.artifacts is None and style.depth is None and w > ow:
-        defects += _width_defects(run_polygons(knot.render_inputs(), style), w - ow)
+        cords = knot.render_inputs()
+        defects += _width_defects(run_polygons(cords, style), cords, w - ow)
     return defects
 
 
-def _width_defects(per_cord, width: float) -> list[str]:
-    """Fills whose two sides are not ``width`` apart: from each side's points (away
-    from the cut ends) to the facing stretch of the other side (within 0.3 of
-    the run, so a side seen across a tight loop's hole does not count), the nearest
-    distance. A constant-width band gives ``width`` from both sides; round a pointed
-    corner only the outer point is farther (from the inner corner), so the side with
-    the smaller largest distance is held to the width, and both sides' smallest
-    distances too (no pinch)."""
+def _width_defects(per_cord, cords, width: float) -> list[str]:
+    """Fills whose two sides are not ``width`` apart.
+
+    Each side's points (away from the cut ends) are placed along the run's centre
+    line (their nearest centre point, looked for near the same share of the run,
+    so a pass of the run over itself does not capture them); each point's
+    distance to the other side's points at about the same place along the centre
+    (within a quarter width) is its width there. Pairing by centre position, not
+    by share of each side, keeps the two sides of a tight loop facing each other
+    although the outer side is far longer. A constant-width band gives ``width``
+    from both sides; round a pointed corner only the outer point is farther (from
+    the inner corner), so the side with the smaller largest distance is held to
+    the width, and both sides' smallest distances too (no pinch)."""
     defects = []
     for i, polygons in enumerate(per_cord):
         fills = [p for p in polygons if p.layer == "band" and p.state != "loop"]
         for n, poly in enumerate(fills):
             left, right = poly.parts[0], poly.parts[2][::-1]  # both from start to stop
-            d_lr = _facing_distances(left, right, width)
-            d_rl = _facing_distances(right, left, width)
+            centre = _run_centre(cords[i].curve, poly.run.inner)
+            if centre is None or len(left) < 2 or len(right) < 2:
+                continue
+            s_left, s_right = _along(left, centre), _along(right, centre)
+            d_lr = _facing_distances(left, s_left, right, s_right, width)
+            d_rl = _facing_distances(right, s_right, left, s_left, width)
             if d_lr.size == 0 or d_rl.size == 0:
                 continue
             widest = min(d_lr.max(), d_rl.max())
@@ -113,21 +136,48 @@ def _width_defects(per_cord, width: float) -> list[str]:
     return defects
 
 
-def _facing_distances(side: np.ndarray, other: np.ndarray, margin: float) -> np.ndarray:
-    """Distance from each point of ``side`` (away from its ends) to the stretch of
-    ``other`` at about the same share of the run's length."""
-    if len(side) < 2 or len(other) < 2:
-        return np.zeros(0)
-    t_side = _share(side)
-    t_other = _share(other)
-    along = t_side * _length(side)
-    keep = (along > margin) & (along < _length(side) - margin)
+def _run_centre(curve, span) -> tuple[np.ndarray, np.ndarray] | None:
+    """(s, xy) of the centre line over a run's span, densely sampled."""
+    a = min(span.left[0], span.right[0])
+    b = max(span.left[1], span.right[1])
+    if curve.closed and b < a:
+        b += curve.length
+    if b - a <= 1e-9:
+        return None
+    s = np.linspace(a, b, max(8, int((b - a) / 0.005)))
+    sm = np.mod(s, curve.length) if curve.closed else s
+    period = curve.length if curve.closed else None
+    xy = np.stack([np.interp(sm, curve.s, curve.xy[:, k], period=period) for k in (0, 1)], axis=1)
+    return s, xy
+
+
+def _along(edge: np.ndarray, centre: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """Arc length of the centre point nearest each edge point, looked for within a
+    third of the run around the point's share of its edge."""
+    s, xy = centre
+    share = _share(edge)
+    k = len(s)
+    out = np.empty(len(edge))
+    for j, (p, t) in enumerate(zip(edge, share, strict=True)):
+        lo = max(0, int((t - 1 / 3) * k))
+        hi = min(k, int((t + 1 / 3) * k) + 1)
+        d = np.hypot(*(xy[lo:hi] - p).T)
+        out[j] = s[lo + int(np.argmin(d))]
+    return out
+
+
+def _facing_distances(side: np.ndarray, s_side: np.ndarray, other: np.ndarray,
+                      s_other: np.ndarray, margin: float) -> np.ndarray:
+    """Distance from each point of ``side`` (away from the run's ends) to the
+    stretch of ``other`` beside the same place on the centre line."""
+    s0, s1 = min(s_side[0], s_other[0]), max(s_side[-1], s_other[-1])
+    keep = (s_side > s0 + margin) & (s_side < s1 - margin)
     out = []
-    for p, t in zip(side[keep], t_side[keep], strict=True):
-        window = np.flatnonzero(np.abs(t_other - t) <= 0.3)
-        if window.size < 2:
+    for p, s in zip(side[keep], s_side[keep], strict=True):
+        window = np.flatnonzero(np.abs(s_other - s) <= margin / 4)
+        if window.size == 0:
             continue
-        lo, hi = window[0], window[-1] + 1
+        lo, hi = max(0, window[0] - 1), min(len(other), window[-1] + 2)
         out.append(shapely.distance(shapely.LineString(other[lo:hi]), shapely.Point(p)))
     return np.array(out)
 
@@ -137,8 +187,51 @@ def _share(edge: np.ndarray) -> np.ndarray:
     return along / max(along[-1], 1e-12)
 
 
-def _length(edge: np.ndarray) -> float:
-    return float(np.sum(np.linalg.norm(np.diff(edge, axis=0), axis=1)))
+def _corridors(kinds: np.ndarray) -> list[tuple[int, float, float, float, float]]:
+    """Corridors between parallel mirrors half a cell apart, side by side.
+
+    Returns:
+        ``(axis, middle, lo, hi)`` rows: the corridor runs along ``axis`` (0: x,
+        1: y) from ``lo`` to ``hi``, its middle line at ``middle`` on the other axis.
+    """
+    out = []
+    for x, y in zip(*np.nonzero((kinds == MIRROR_V) | (kinds == MIRROR_H)), strict=True):
+        kind = kinds[x, y]
+        for dx in (-1, 1):
+            # The next site along the wall direction (y for a 'v' mirror, x for 'h').
+            bx, by = (x + dx, y + 1) if kind == MIRROR_V else (x + 1, y + dx)
+            if not (0 <= bx < kinds.shape[0] and 0 <= by < kinds.shape[1]):
+                continue
+            if kinds[bx, by] != kind:
+                continue
+            if kind == MIRROR_V:  # walls x = x/2 and bx/2; overlap y ∈ [y/2, by/2]
+                out.append((1, (x + bx) / 4, y / 2, by / 2))
+            else:
+                out.append((0, (y + by) / 4, x / 2, bx / 2))
+    return out
+
+
+def _corridor_defects(knot) -> list[str]:
+    """Centre lines that snake along a corridor instead of running straight."""
+    corridors = _corridors(knot.trace.grid.site_kinds())
+    if not corridors:
+        return []
+    defects = []
+    for i, c in enumerate(knot.curves):
+        xy, kappa = c.curve.xy, c.curve.kappa
+        for axis, middle, lo, hi in corridors:
+            across = 1 - axis
+            inside = ((xy[:, axis] > lo + 0.01) & (xy[:, axis] < hi - 0.01)
+                      & (np.abs(xy[:, across] - middle) < 0.25))
+            if not inside.any():
+                continue
+            off = float(np.max(np.abs(xy[inside, across] - middle)))
+            bend = float(np.max(np.abs(kappa[inside])))
+            if off > STRAIGHT_OFFSET:
+                where = f"{'xy'[axis]} {lo:g}–{hi:g}, {'yx'[axis]} = {middle:g}"
+                defects.append(f"straight: cord-{i} snakes along the corridor at {where} "
+                               f"(off its middle by {off:.4f}, |κ| up to {bend:.3f})")
+    return defects
 
 
 def _polygon(scene, item) -> Polygon:
