@@ -81,7 +81,8 @@ def anchor_classes(
 
 
 def blocked_tips(grid: Grid, sites2: np.ndarray, chain: np.ndarray, prv: np.ndarray) -> np.ndarray:
-    """Mirror visits facing, across their cell, a break perpendicular to their mirror.
+    """Mirror visits facing, across their cell, a break perpendicular to their mirror
+    or a mirror parallel to it.
 
     Args:
         grid: the traced grid.
@@ -89,8 +90,12 @@ def blocked_tips(grid: Grid, sites2: np.ndarray, chain: np.ndarray, prv: np.ndar
         chain: (n,) chain code of the step leaving each visit.
         prv: (n,) index of the previous visit of the same cord.
 
-    That break reaches the cell centre, ½ from the mirror line: a pointed tip
-    (``h_tip`` ≈ 0.32 from the line by default) would come closer to it than w/2.
+    A perpendicular break reaches the cell centre, ½ from the mirror line: a
+    pointed tip (``h_tip`` ≈ 0.32 from the line by default) would come closer to
+    it than w/2. A parallel mirror (a break or the border) one cell across makes
+    the cell a corridor a cell wide with a cord bouncing off each wall, back to
+    back: their centre lines are 1 − 2h apart, and a tip ``tip_length`` further
+    in would run the bands into each other.
     """
     d_in = CHAIN_VECTORS[chain[prv]]
     d_out = CHAIN_VECTORS[chain]
@@ -101,5 +106,5 @@ def blocked_tips(grid: Grid, sites2: np.ndarray, chain: np.ndarray, prv: np.ndar
     ok &= opp[:, 1] < kinds.shape[1]
     opp = np.where(ok[:, None], opp, 0)
     k_opp = np.where(ok, kinds[opp[:, 0], opp[:, 1]], NOT_A_SITE)
-    h_mirror = perp[:, 0] == 0
-    return np.where(h_mirror, k_opp == MIRROR_V, k_opp == MIRROR_H) & np.any(perp != 0, axis=1)
+    mirror_opp = (k_opp == MIRROR_V) | (k_opp == MIRROR_H)
+    return mirror_opp & np.any(perp != 0, axis=1)

@@ -214,7 +214,8 @@ def check_cord_curves(grid: Grid, corner: str) -> dict[str, float]:
 
 
 def _tip_visits(grid: Grid, cord) -> set[int]:
-    """Mirror visits between two crossings not facing a perpendicular break (the tips)."""
+    """Mirror visits between two crossings facing no mirror across their cell (the
+    tips): neither a perpendicular break nor a parallel break or border."""
     n = cord.length
     out = set()
     for k in range(n):
@@ -222,8 +223,8 @@ def _tip_visits(grid: Grid, cord) -> set[int]:
             continue
         d_in, d_out = CHAIN_VECTORS[cord.chain[k - 1]], CHAIN_VECTORS[cord.chain[k]]
         x, y = cord.sites[k] + d_out - d_in
-        mine = "h" if d_in[0] == d_out[0] else "v"
-        if grid.breaks.get((int(x), int(y))) not in (None, mine):
+        on_border = x in (0, 2 * grid.width) or y in (0, 2 * grid.height)
+        if (int(x), int(y)) in grid.breaks or on_border:
             continue
         out.add(k)
     return out

@@ -78,10 +78,10 @@ def test_a_cord_along_a_wall_keeps_its_width() -> None:
     assert picture_defects(design) == []
 
 
-@pytest.mark.xfail(strict=True, reason="issue 10: a pointed tip bouncing beside a break "
-                   "overlaps the neighbouring cord (0.045 cell² before Bain's construction, "
-                   "0.011 after)")
 def test_pointed_tips_beside_a_break_keep_the_gap() -> None:
+    # A break a cell from the border: a cord bounces off each, back to back, and two
+    # tips each a tip length further in overlapped (0.011 cell²). Such bounces stay
+    # rounded, as those facing a perpendicular break do.
     design = DesignGenotype.model_validate({
         "grid": {"width": 2, "height": 3, "breaks": [{"at": [2, 3]}]},
         "style": {"outline_width": 0.02, "corner": "pointed"}})
@@ -98,9 +98,7 @@ def plain_designs(draw) -> DesignGenotype:
     mirrors = draw(st.lists(st.sampled_from([None, "h", "v"]), min_size=len(chosen),
                             max_size=len(chosen)))
     style = {
-        # Pointed tips facing a break can still overlap their neighbour: see
-        # test_pointed_tips_beside_a_break_keep_the_gap.
-        "corner": "rounded",
+        "corner": draw(st.sampled_from(["rounded", "pointed"])),
         "cord_width": draw(st.sampled_from([0.24, 0.3, 0.36])),
         "outline_width": draw(st.sampled_from([0.0, 0.02, 0.04, 0.06])),
         "gap": draw(st.sampled_from([0.04, 0.08])),
