@@ -22,6 +22,13 @@ from .tips import TIP_REACH
 
 __all__ = ["below_crossings", "occlusion_cuts", "over_strands", "refined_cuts"]
 
+#: Samples of the over-cord per cord width where the cuts are searched. The
+#: distance to a chord of length ℓ is off by at most ℓ²·κ/8, and the search only
+#: compares distances with the clearance (≥ w/2): at w/16 and κ ≤ 2/w that is
+#: below w/1000 — a thirtieth of a pixel at 1024 px on 12 cells — where w/64 cost
+#: four times the points for nothing visible.
+OVER_LINE_SAMPLES = 16
+
 
 def over_strands(
     cords: Sequence[CordInput], width: float, index: Sequence[CurveIndex] | None = None
@@ -261,7 +268,7 @@ def _searched_cuts(
     out = np.full((ii.size, 2, 2), np.nan)
     per_row = np.ndim(clearance) > 0
     widest = float(np.max(clearance)) if per_row else float(clearance)
-    spacing = width / 64  # over-line sampling: distance error ≤ spacing²/(8·clearance)
+    spacing = width / 64  # distance error ≤ spacing²/(8·clearance)
     todo = np.arange(ii.size)
     for reach in _reaches(widest, width):
         if todo.size == 0:
@@ -429,7 +436,7 @@ def refined_cuts(
     # The over-cord densely around each crossing (as the search samples it), each
     # crossing lifted to its own height in one k-d tree.
     span = float(pred.max()) + bracket + float(c.max()) + width
-    spacing = width / 64
+    spacing = width / OVER_LINE_SAMPLES
     n_line = int(np.ceil(2 * span / spacing)) + 1
     t = np.linspace(s_o - span, s_o + span, n_line, axis=1)
     line = _by_cord(js, lambda j, tt: index[j].point_at(tt), t)
