@@ -11,13 +11,12 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from types import MappingProxyType
 
 import numpy as np
 
 from engine.errors import GridError
 
-__all__ = ["CROSSING", "MIRROR_H", "MIRROR_V", "NOT_A_SITE", "Grid", "default_mirror"]
+__all__ = ["CROSSING", "MIRROR_H", "MIRROR_V", "NOT_A_SITE", "BreakMap", "Grid", "default_mirror"]
 
 #: Codes of :meth:`Grid.site_kinds`.
 NOT_A_SITE, CROSSING, MIRROR_H, MIRROR_V = 0, 1, 2, 3
@@ -29,6 +28,37 @@ def default_mirror(x: int, y: int) -> str:
     return "h" if y % 2 == 0 else "v"
 
 
+class BreakMap(Mapping[tuple[int, int], str]):
+    """The breaks of a grid, site ``(X, Y)`` → ``'h'`` / ``'v'``, backed by its arrays.
+
+    Read-only. Its length and truth need no dictionary; lookups build one on first
+    use — so a grid made from arrays (a 300 × 300 grid has 18 000 breaks at 10 %)
+    is traced without a Python object per break.
+    """
+
+    def __init__(self, xy: np.ndarray, code: np.ndarray) -> None:
+        self.xy, self.code = xy, code
+        self._dict: dict[tuple[int, int], str] | None = None
+
+    def _lookup(self) -> dict[tuple[int, int], str]:
+        if self._dict is None:
+            names = np.where(self.code == MIRROR_H, "h", "v").tolist()
+            self._dict = dict(zip(map(tuple, self.xy.tolist()), names, strict=True))
+        return self._dict
+
+    def __getitem__(self, site: tuple[int, int]) -> str:
+        return self._lookup()[site]
+
+    def __iter__(self):
+        return iter(self._lookup())
+
+    def __len__(self) -> int:
+        return int(self.xy.shape[0])
+
+    def __repr__(self) -> str:
+        return f"BreakMap({self._lookup()!r})"
+
+
 @dataclass(frozen=True)
 class Grid:
     """A p × q grid and the mirrors placed at its internal sites.
@@ -36,7 +66,8 @@ class Grid:
     Attributes:
         width: p, the number of columns of cells (≥ 1).
         height: q, the number of rows of cells (≥ 1).
-        breaks: internal site ``(X, Y)`` → mirror kind ``'h'`` or ``'v'``.
+        breaks: internal site ``(X, Y)`` → mirror kind ``'h'`` or ``'v'`` (given as
+            any mapping; kept as a :class:`BreakMap` in (X, Y) order).
     """
 
     width: int
@@ -49,15 +80,27 @@ class Grid:
     def __post_init__(self) -> None:
         if self.width < 1 or self.height < 1:
             raise GridError(f"grid size must be at least 1 × 1, got {self.width} × {self.height}")
-        # Checked with array operations: a 300 × 300 grid has 18 000 breaks at 10 %.
-        items = list(self.breaks.items())
-        xy = np.array([k for k, _ in items], dtype=np.int64).reshape(-1, 2)
-        kinds = [v for _, v in items]
-        unknown = set(kinds) - set(_KIND_CODE)
-        if unknown:
-            n = next(i for i, k in enumerate(kinds) if k in unknown)
-            raise GridError(f"unknown mirror kind {kinds[n]!r} at ({xy[n, 0]}, {xy[n, 1]}): "
-                            "use 'h' or 'v'")
+        if isinstance(self.breaks, BreakMap):  # from :meth:`from_arrays`: checked there
+            xy, code = self.breaks.xy, self.breaks.code
+        else:
+            items = list(self.breaks.items())
+            xy = np.array([k for k, _ in items], dtype=np.int64).reshape(-1, 2)
+            names = np.array([v for _, v in items], dtype=object)
+            code = np.zeros(len(items), dtype=np.int8)
+            for name, value in _KIND_CODE.items():
+                code[names == name] = value
+            if np.any(code == 0):
+                n = int(np.argmax(code == 0))
+                raise GridError(f"unknown mirror kind {names[n]!r} at ({xy[n, 0]}, {xy[n, 1]}): "
+                                "use 'h' or 'v'")
+            xy, code = self._checked(xy, code)
+            object.__setattr__(self, "breaks", BreakMap(xy, code))
+        object.__setattr__(self, "_break_xy", xy)
+        object.__setattr__(self, "_break_kind", code)
+
+    def _checked(self, xy: np.ndarray, code: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The breaks sorted by (X, Y), after refusing non-sites, border sites and
+        duplicates (array operations; the first offender is named)."""
         p2, q2 = 2 * self.width, 2 * self.height
         x, y = xy[:, 0], xy[:, 1]
         bad = ((x + y) % 2 == 0) | (x <= 0) | (x >= p2) | (y <= 0) | (y >= q2)
@@ -65,27 +108,54 @@ class Grid:
             n = int(np.argmax(bad))
             self.check_internal_site(int(x[n]), int(y[n]))  # raises, naming the rule broken
         order = np.lexsort((y, x))
-        xy = xy[order]
-        code = np.array([_KIND_CODE[kinds[i]] for i in order.tolist()], dtype=np.int8)
-        clean = dict(zip(map(tuple, xy.tolist()), (kinds[i] for i in order.tolist()),
-                         strict=True))
-        object.__setattr__(self, "breaks", MappingProxyType(clean))
-        object.__setattr__(self, "_break_xy", xy)
-        object.__setattr__(self, "_break_kind", code)
+        xy, code = xy[order], code[order]
+        same = np.all(xy[1:] == xy[:-1], axis=1)
+        if same.any():
+            n = int(np.argmax(same))
+            raise GridError(f"duplicate break at ({xy[n, 0]}, {xy[n, 1]})")
+        return xy, code
+
+    @classmethod
+    def from_arrays(cls, width: int, height: int, xy: np.ndarray,
+                    kinds: np.ndarray | None = None) -> Grid:
+        """A grid from an (n, 2) integer array of break sites and, optionally, (n,)
+        kind codes (``MIRROR_H`` / ``MIRROR_V``; default: along each site's edge).
+
+        Checked with array operations, like any grid; duplicates are refused.
+        """
+        xy = np.asarray(xy, dtype=np.int64).reshape(-1, 2)
+        if kinds is None:
+            code = np.where(xy[:, 1] % 2 == 0, MIRROR_H, MIRROR_V).astype(np.int8)
+        else:
+            code = np.asarray(kinds, dtype=np.int8).reshape(-1)
+            if code.shape[0] != xy.shape[0] or np.any((code != MIRROR_H) & (code != MIRROR_V)):
+                raise GridError("kinds must give MIRROR_H or MIRROR_V for every break site")
+        shell = cls(width, height)  # validates the size
+        xy, code = shell._checked(xy, code)
+        return cls(width, height, BreakMap(xy, code))
 
     @classmethod
     def with_breaks(
         cls, width: int, height: int, breaks: Iterable[tuple[int, int] | tuple[int, int, str]] = ()
     ) -> Grid:
         """Build a grid from ``(X, Y)`` or ``(X, Y, kind)`` tuples; duplicates are refused."""
-        mirrors: dict[tuple[int, int], str] = {}
-        for b in breaks:
-            x, y = int(b[0]), int(b[1])
-            kind = b[2] if len(b) > 2 else default_mirror(x, y)  # type: ignore[misc]
-            if (x, y) in mirrors:
-                raise GridError(f"duplicate break at ({x}, {y})")
-            mirrors[(x, y)] = kind
-        return cls(width, height, mirrors)
+        rows = list(breaks)
+        try:  # all plain (X, Y) pairs: one conversion in C
+            pairs = np.asarray(rows, dtype=np.int64)
+        except (TypeError, ValueError):  # some name their kind
+            pairs = None
+        if pairs is not None and pairs.ndim == 2 and pairs.shape[1] == 2:
+            return cls.from_arrays(width, height, pairs)
+        xy = np.array([(int(b[0]), int(b[1])) for b in rows], dtype=np.int64).reshape(-1, 2)
+        code = np.where(xy[:, 1] % 2 == 0, MIRROR_H, MIRROR_V).astype(np.int8)
+        for n, b in enumerate(rows):
+            if len(b) > 2:
+                kind = b[2]  # type: ignore[misc]
+                if kind not in _KIND_CODE:
+                    raise GridError(f"unknown mirror kind {kind!r} at ({xy[n, 0]}, {xy[n, 1]}): "
+                                    "use 'h' or 'v'")
+                code[n] = _KIND_CODE[kind]
+        return cls.from_arrays(width, height, xy, code)
 
     def check_internal_site(self, x: int, y: int) -> None:
         """Raise :class:`GridError` unless ``(X, Y)`` is an internal site of this grid."""

@@ -202,7 +202,7 @@ def _cycles(next_j: np.ndarray, next_slot: np.ndarray
     succ = (2 * next_j + (1 - next_slot)).ravel()
     _, label = connected_components(
         coo_matrix((np.ones(n_state, dtype=np.int8), (np.arange(n_state), succ)),
-                   shape=(n_state, n_state)), directed=True, connection="strong")
+                   shape=(n_state, n_state)), directed=True, connection="weak")
     # The lowest junction of each cycle, and whether the cycle holds its slot 0.
     lowest = np.full(label.max() + 1, n_state, dtype=np.int64)
     np.minimum.at(lowest, label, np.arange(n_state) // 2)
