@@ -128,6 +128,33 @@ def _json(value: Any) -> bytes:
     return orjson.dumps(value, option=orjson.OPT_SERIALIZE_NUMPY)
 
 
+#: Rows of an array written per slice by :func:`_write_json`.
+_ROWS_PER_SLICE = 65536
+
+
+def _write_json(value: dict[str, Any], out: Any) -> None:
+    """``value`` as one line of JSON on the binary stream ``out`` — the same bytes as
+    :func:`_json` — with its arrays written a slice at a time. The PD code of a
+    1000 × 1000 grid is 66 MB of text: written whole, orjson's growing buffer and
+    the copy to add a newline held it two or three times over."""
+    import numpy as np
+    import orjson
+
+    arrays = {k: v for k, v in value.items() if isinstance(v, np.ndarray) and v.ndim == 2}
+    rest = orjson.dumps({k: v for k, v in value.items() if k not in arrays},
+                        option=orjson.OPT_SERIALIZE_NUMPY)
+    out.write(rest[:-1])
+    separator = b"," if len(rest) > 2 else b""
+    for key, array in arrays.items():
+        out.write(separator + orjson.dumps(key) + b":[")
+        separator = b","
+        for i in range(0, array.shape[0], _ROWS_PER_SLICE):
+            part = orjson.dumps(array[i:i + _ROWS_PER_SLICE], option=orjson.OPT_SERIALIZE_NUMPY)
+            out.write((b"," if i else b"") + part[1:-1])
+        out.write(b"]")
+    out.write(b"}\n")
+
+
 def _one_line(exc: ValidationError) -> str:
     more = f" (and {exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
     return error_line(exc.errors(include_input=False)[0], "design") + more
@@ -160,7 +187,7 @@ def _run(args: argparse.Namespace) -> None:
         info = knot.info(with_pd=not args.no_pd)
         if args.json:
             sys.stdout.flush()
-            sys.stdout.buffer.write(_json(info) + b"\n")
+            _write_json(info, sys.stdout.buffer)
         else:
             for key in ("width", "height", "breaks", "cords", "open", "crossings", "free_loops"):
                 print(f"{key}: {info[key]}")

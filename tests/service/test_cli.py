@@ -10,6 +10,9 @@ from pathlib import Path
 
 import pytest
 
+from engine.knotwork import build
+from engine.pd import pd_array
+from schemas.design import DesignGenotype
 from service.cli import main
 from tests.service.conftest import celtic
 
@@ -34,6 +37,10 @@ def test_the_command_line_takes_grids_past_the_services_limit() -> None:
     info = json.loads(run.stdout)
     assert info["crossings"] == 2 * 400 * 300 - 400 - 300 == len(info["pd"])
     assert info["cords"] == 100
+    # The PD code is written a slice of rows at a time: the slices join into the
+    # engine's own array, row for row.
+    knot = build(DesignGenotype.model_validate({"grid": {"width": 400, "height": 300}}))
+    assert info["pd"] == pd_array(knot.trace, knot.solution).tolist()
     too_big = celtic("info", "--grid", "2001x2", "--json")
     assert too_big.returncode == 2 and "2000" in too_big.stderr
 
