@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from engine.chain import CHAIN_VECTORS
-from engine.curves.segments import CROSS, END, SINGLE, TIP, WALL
+from engine.curves.segments import CROSS, END, SINGLE, TIP, WALL, WALL_END
 from engine.grid import MIRROR_H, MIRROR_V, NOT_A_SITE, Grid
 
 __all__ = ["anchor_classes", "blocked_tips", "cyclic_neighbours"]
@@ -41,15 +41,13 @@ def anchor_classes(
     pointed: bool,
     no_tip: np.ndarray | None = None,
     wall_ends: bool = True,
-    wall_corners: bool = True,
 ) -> np.ndarray:
-    """Anchor class of every site visit (``CROSS`` … ``WALL``).
+    """Anchor class of every site visit (``CROSS`` … ``WALL_END``).
 
     A mirror's class counts its neighbouring visits that are mirrors turning the
     same way; a mirror without such neighbours but beside one turning the other
-    way is a ``WALL``, and so is the end of a corner chain beside one when
-    ``wall_ends`` (the style can turn the corner into the corridor's middle) — if
-    the corner's other end opens into a corridor too, only when ``wall_corners``; in
+    way is a ``WALL``; the end of a corner chain beside one is a ``WALL_END`` when
+    ``wall_ends`` (the style can turn the corner into the corridor's middle); in
     the pointed style a bounce between two crossings becomes a ``TIP`` unless
     ``no_tip`` (an (n,) bool mask) forbids it there.
     """
@@ -62,14 +60,10 @@ def anchor_classes(
     other_prev = mirror[prv] & (sign[prv] == -sign)
     other_next = mirror[nxt] & (sign[nxt] == -sign)
     beside_wall = other_prev | other_next
-    # The end of a corner chain joins a corridor too. A corner between two
-    # corridors does so only where the style allows: a G2 quarter turn from one
-    # corridor's middle into the other's needs a radius below w/2 for wide cords,
-    # and those corners keep their apexes.
-    partner = np.where(same_prev, prv, nxt)
-    wall_end = ((cls == END) & beside_wall & wall_ends
-                & (wall_corners | ~beside_wall[partner]))
-    cls = np.where(((cls == SINGLE) & beside_wall) | wall_end, WALL, cls)
+    # The end of a corner chain joins a corridor too, where the style can turn it
+    # into the corridor's middle.
+    cls = np.where((cls == SINGLE) & beside_wall, WALL, cls)
+    cls = np.where((cls == END) & beside_wall & wall_ends, WALL_END, cls)
     if pointed:
         # Only bounces between two true crossings: a tip next to another mirror
         # (an S-bend) would need a radius well below w/2, so those stay rounded.

@@ -38,7 +38,7 @@ __all__ = ["CordCurve", "cord_curve", "cord_curves", "cord_segments"]
 
 # Rotation (cos, sin) taking chain code 1 to chain code 1 + 2r.
 _ROT = np.array([(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)])
-_N_CLS = 6
+_N_CLS = 7
 _N_TURN = 9  # turns −4..4
 
 
@@ -86,8 +86,8 @@ def _classify(
     pointed = style.corner == "pointed"
     sites2 = np.concatenate([c.sites for c in cords]).astype(np.int64)
     no_tip = blocked_tips(grid, sites2, chain, prv) if pointed and grid is not None else None
-    cls = anchor_classes(turns, crossing, prv, nxt, pointed, no_tip, style.wall_ends,
-                         style.wall_corners)
+    cls = anchor_classes(turns, crossing, prv, nxt, pointed, no_tip,
+                         style.wall_end_curvature is not None)
     # Segment type of every step: (turn, class) at both of its sites.
     key = (((turns + 4) * _N_CLS + cls) * _N_TURN + turns[nxt] + 4) * _N_CLS + cls[nxt]
     ukeys, inv = np.unique(key, return_inverse=True)

@@ -18,12 +18,17 @@ the anchors of consecutive sites. Anchors:
   walls at constant clearance instead of snaking between apexes. This is the
   seed's *curve sweetening* for the turn pattern "+ −" (an S-bend) along a
   wall: the pattern of alternating turns at consecutive sites is replaced by a
-  straight run, its ends joined G2 to the 45° crossings before and after. The
-  end of a corner chain beside a corridor anchors on the middle too, so the
-  corner turns into the corridor (a frame of breaks half a cell inside the
-  border runs straight along its sides); the widest cords cannot make that
-  turn G2 within |κ| ≤ 2/w and keep the corner's apex
-  (:attr:`SegmentStyle.wall_ends`, :attr:`SegmentStyle.wall_corners`);
+  straight run, its ends joined G2 to the 45° crossings before and after;
+* **corner into a corridor** (``WALL_END``): the end of a corner chain beside a
+  corridor anchors on the corridor's middle too, so the corner turns into the
+  corridor (a frame of breaks half a cell inside the border runs straight
+  along its sides). Its curvature is the smallest K_we ≥ 0 with which every
+  segment through it fits |κ| ≤ 2/w (:attr:`SegmentStyle.wall_end_curvature`):
+  0 for most styles — then the corridor is exactly straight — and a little
+  more for cords wider than about 0.35, whose G2 quarter turn from one
+  corridor's middle into the next needs it (the corridor then bends by a few
+  thousandths of a cell near the corner). The widest cords (≳ 0.4) have no
+  such K and keep the corner's apex;
 * **pointed tip** (``TIP``, pointed style, bounces between two crossings): a
   rounded apex like the others, but ``tip_length`` further from the mirror
   (``h_tip = h + tip_length``) with its own curvature K_tip. The centre line
@@ -57,6 +62,7 @@ __all__ = [
     "SINGLE",
     "TIP",
     "WALL",
+    "WALL_END",
     "CanonicalSamples",
     "SegmentStyle",
     "canonical_samples",
@@ -66,7 +72,7 @@ __all__ = [
 ]
 
 #: Anchor classes.
-CROSS, SINGLE, END, CHAIN, TIP, WALL = 0, 1, 2, 3, 4, 5
+CROSS, SINGLE, END, CHAIN, TIP, WALL, WALL_END = 0, 1, 2, 3, 4, 5, 6
 #: Distance of a wall-run anchor from its mirror line: the middle of a corridor
 #: half a cell wide. The style rule cord_width + outline + 1.1·gap ≤ ½ keeps the
 #: apex clearance h = (cord_width + outline + gap)/2 below it.
@@ -232,49 +238,46 @@ class SegmentStyle:
         return _kappa_limit(self.cord_width)
 
     @property
-    def wall_ends(self) -> bool:
-        """Whether a corner chain may turn straight into a corridor's middle.
+    def wall_end_curvature(self) -> float | None:
+        """K_we, the curvature of a corner's anchor on a corridor's middle; None
+        when no curvature lets the corner turn into the corridor within |κ| ≤ 2/w."""
+        return _wall_end_curvature(self)
 
-        The G2 quarter turn from a corner apex to the corridor's centre line is
-        tighter than the corner itself; the widest cords the schema admits
-        (w ≳ 0.4) cannot make it within |κ| ≤ 2/w, and keep the corner's apex
-        at the corridor's end instead (the corridor's inner anchors still run
-        straight).
-        """
-        return _wall_fits(self)[0]
 
-    @property
-    def wall_corners(self) -> bool:
-        """Whether a corner between two corridors can turn from the middle of one
-        into the middle of the other: a G2 quarter turn of chord ¼·√2, which needs
-        cords no wider than about 0.35."""
-        return _wall_fits(self)[1]
+#: Candidate corner-into-corridor curvatures, in units of the curvature limit 2/w.
+_WALL_END_STEPS = np.linspace(0.0, 0.9, 19)
 
 
 @lru_cache(maxsize=512)  # a failed fit raises, and lru_cache does not keep exceptions
-def _wall_fits(style: SegmentStyle) -> tuple[bool, bool]:
-    """(:attr:`SegmentStyle.wall_ends`, :attr:`SegmentStyle.wall_corners`)."""
-
-    def fits(*pairs: tuple[int, int]) -> bool:
+def _wall_end_curvature(style: SegmentStyle) -> float | None:
+    """The smallest K_we on :data:`_WALL_END_STEPS` with which every segment through
+    a ``WALL_END`` anchor fits: from and to a corner apex (``END``, ``CHAIN``)
+    and another corner on a corridor (same turn), and along a corridor to a
+    ``WALL`` or another corner (opposite turns)."""
+    pairs = [(2, END, 2, WALL_END), (2, CHAIN, 2, WALL_END), (2, WALL_END, 2, WALL_END),
+             (2, WALL_END, -2, WALL), (2, WALL_END, -2, WALL_END)]
+    pairs += [(t1, c1, t0, c0) for t0, c0, t1, c1 in pairs]
+    for step in _WALL_END_STEPS.tolist():
+        k = step * style.kappa_limit
         try:
-            for a, b in pairs:
-                canonical_segment(2, a, 2, b, style)
+            for t0, c0, t1, c1 in pairs:
+                _wall_segment(t0, c0, t1, c1, style, k)
         except GeometryError:
-            return False
-        return True
-
-    ends = fits((END, WALL), (WALL, END), (CHAIN, WALL), (WALL, CHAIN))
-    return ends, ends and fits((WALL, WALL))
+            continue
+        return k
+    return None
 
 
-def anchor_pose(site: np.ndarray, phi_in: float, turn: int, cls: int, style: SegmentStyle) -> Pose:
+def anchor_pose(site: np.ndarray, phi_in: float, turn: int, cls: int, style: SegmentStyle,
+                wall_end_k: float | None = None) -> Pose:
     """The anchor of a site visit.
 
     Args:
         site: the site in cell units (not doubled).
         phi_in: heading of the arriving step (radians).
         turn: turn at the site in units of 45° (0 at a crossing).
-        cls: anchor class (``CROSS`` … ``WALL``).
+        cls: anchor class (``CROSS`` … ``WALL_END``).
+        wall_end_k: K_we to use (default: the style's own).
 
     The segments arriving at and leaving an anchor share this pose (G2 joins).
     """
@@ -289,9 +292,13 @@ def anchor_pose(site: np.ndarray, phi_in: float, turn: int, cls: int, style: Seg
     if cls == TIP:
         d = sgn * style.h_tip
         return Pose(x + d * nx, y + d * ny, psi, sgn * style.tip_curvature)
-    if cls == WALL:
+    if cls in (WALL, WALL_END):
         d = sgn * WALL_CLEARANCE
-        return Pose(x + d * nx, y + d * ny, psi, 0.0)
+        if cls == WALL:
+            k = 0.0
+        else:
+            k = sgn * (style.wall_end_curvature or 0.0 if wall_end_k is None else wall_end_k)
+        return Pose(x + d * nx, y + d * ny, psi, k)
     d = sgn * style.h
     return Pose(x + d * nx, y + d * ny, psi, sgn * style.curvatures[cls - 1])
 
@@ -308,9 +315,15 @@ def canonical_segment(turn0: int, cls0: int, turn1: int, cls1: int, style: Segme
     Raises:
         GeometryError: if the segment cannot be fitted or breaks |κ| ≤ 2/w.
     """
+    return _wall_segment(turn0, cls0, turn1, cls1, style, None)
+
+
+def _wall_segment(turn0: int, cls0: int, turn1: int, cls1: int, style: SegmentStyle,
+                  wall_end_k: float | None) -> Segment:
+    """:func:`canonical_segment` with a given K_we (uncached: the search for K_we)."""
     phi = _STEP  # chain code 1
-    start = anchor_pose(np.zeros(2), phi - turn0 * _STEP, turn0, cls0, style)
-    end = anchor_pose(np.array([0.5, 0.5]), phi, turn1, cls1, style)
+    start = anchor_pose(np.zeros(2), phi - turn0 * _STEP, turn0, cls0, style, wall_end_k)
+    end = anchor_pose(np.array([0.5, 0.5]), phi, turn1, cls1, style, wall_end_k)
     if cls0 == CROSS and cls1 == CROSS:
         return Segment(0.0, 0.0, phi, 0.0, 0.0, 0.0, 0.0, math.sqrt(0.5))
     seg = fit_segment(start, end, turn=wrap_angle(end.heading - start.heading))

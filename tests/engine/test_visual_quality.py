@@ -117,3 +117,26 @@ def plain_designs(draw) -> DesignGenotype:
 @given(plain_designs())
 def test_random_plain_layouts_look_right(design: DesignGenotype) -> None:
     assert picture_defects(design) == [], design.model_dump(mode="json", exclude_defaults=True)
+
+
+@st.composite
+def cued_designs(draw) -> DesignGenotype:
+    """The random layouts of :func:`plain_designs` with depth cues, hand-drawn
+    artifacts, or both (the eye does not hold varying widths to the style's)."""
+    design = draw(plain_designs())
+    style = design.style.model_dump(mode="json")
+    cues = draw(st.sampled_from(["depth", "artifacts", "both"]))
+    if cues in ("depth", "both"):
+        style["depth"] = {"reach": draw(st.sampled_from([0.4, 0.6]))}
+    if cues in ("artifacts", "both"):
+        style["artifacts"] = {"seed": draw(st.integers(0, 2**16))}
+    return DesignGenotype.model_validate(
+        {"grid": design.grid.model_dump(mode="json"), "style": style})
+
+
+@pytest.mark.slow(seconds=15)
+@settings(max_examples=examples(0.2), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(cued_designs())
+def test_random_layouts_with_depth_cues_and_artifacts_look_right(design: DesignGenotype) -> None:
+    assert picture_defects(design) == [], design.model_dump(mode="json", exclude_defaults=True)

@@ -51,9 +51,9 @@ FOLD_AREA = 2e-4
 GAP_TOLERANCE = 0.01
 #: Largest distance (cells) of a cord running along a corridor from the corridor's
 #: middle: about a pixel at 1024 px for a 12-cell picture. A cord that snakes
-#: between the walls' apexes is 0.25 − h off (0.04 at cord width 0.3); at the
-#: widest styles a corner turning from one corridor into another cannot reach both
-#: middles G2 within |κ| ≤ 2/w and keeps its apexes, at most 0.01 off.
+#: between the walls' apexes is 0.25 − h off (0.04 at cord width 0.3); cords wider
+#: than about 0.35 need a little curvature where a corner turns into a corridor,
+#: which bends it by up to 0.01 at cord width 0.42.
 STRAIGHT_OFFSET = 0.012
 
 
@@ -94,7 +94,12 @@ def picture_defects(design: DesignGenotype) -> list[str]:
                     defects.append(f"rim: {where} keeps only {rim:.4f} of outline "
                                    f"(width {ow})")
             outlines.append((where, outer_v))
-    defects += _gap_defects(outlines, gap)
+    # Hand-drawn noise moves a band's edges on purpose: by up to the width variation
+    # and twice the line's jitter between two bands, typically; they must not touch.
+    noise = (style.artifacts.amplitude + 2 * style.artifacts.jitter
+             if style.artifacts is not None else 0.0)
+    defects += _gap_defects(outlines, max(gap - noise, 0.0) if noise else gap,
+                            touch=noise > 0)
     defects += _corridor_defects(knot)
     if style.artifacts is None and style.depth is None and w > ow:
         cords = knot.render_inputs()
@@ -234,6 +239,17 @@ def _corridor_defects(knot) -> list[str]:
     return defects
 
 
+def _overlaps(outlines: list[tuple[str, Polygon]]) -> list[tuple[str, str, float]]:
+    """Pairs of outlines of different runs that overlap, with the overlap's area."""
+    tree = shapely.STRtree([p for _, p in outlines])
+    out = []
+    for a, (where, poly) in enumerate(outlines):
+        for b in tree.query(poly, predicate="intersects"):
+            if b > a:
+                out.append((where, outlines[b][0], poly.intersection(outlines[b][1]).area))
+    return out
+
+
 def _polygon(scene, item) -> Polygon:
     rings = [scene.ring(k) for k in range(item.first_ring, item.first_ring + item.ring_count)]
     rings = [r for r in rings if len(r) >= 3] or [np.zeros((3, 2))]  # a ring of < 3: empty
@@ -273,11 +289,16 @@ def _densified(ring: np.ndarray, step: float) -> np.ndarray:
     return np.concatenate(parts)
 
 
-def _gap_defects(outlines: list[tuple[str, Polygon]], gap: float) -> list[str]:
+def _gap_defects(outlines: list[tuple[str, Polygon]], gap: float,
+                 touch: bool = False) -> list[str]:
     """Outlines of different runs closer than the gap (touching ones join over a
-    crossing's over-strand, where a run below ends beside the run above)."""
-    if gap <= 0:
+    crossing's over-strand, where a run below ends beside the run above); with
+    ``touch``, runs that overlap although the gap allowed is 0."""
+    if gap <= 0 and not touch:
         return []
+    if gap <= 0:
+        return [f"gap: {a} and {b} overlap by {area:.5f}"
+                for a, b, area in _overlaps(outlines) if area > 1e-5]
     tree = shapely.STRtree([p for _, p in outlines])
     defects = []
     for a, (where, poly) in enumerate(outlines):
