@@ -6,6 +6,8 @@ positions ``s`` along a symmetry (skeleton): ``{"s": [...], "d": [...],
 covers ``[s[0], s[-1]]``; a ``closed`` line (an eye, a nostril) is a loop of
 ``(s, d)`` points in order, ``s`` need not be monotone. Exterior lines are the
 outermost outline of an element, the ones that occlude what passes below.
+``corners`` lists the samples where the line turns sharply (the apex of a V):
+the line is smooth between them and keeps its angle there.
 
 A sleeve has a single symmetry of unit length: ``s ∈ [0, 1]`` along it and
 ``d`` across it in units of the cord width (``±½`` are the cord's edges).
@@ -48,6 +50,10 @@ class DistanceLine(BaseModel):
     exterior: bool = Field(default=False, description="part of the outermost outline")
     closed: bool = Field(default=False, description="a loop (s need not be monotone)")
     name: ElementName | None = None
+    corners: list[int] = Field(
+        default_factory=list, max_length=MAX_LINE_POINTS,
+        description="indices of the samples where the line has a corner (a kink), in "
+        "increasing order: interior samples of an open line, any of a closed one")
 
     @model_validator(mode="after")
     def _well_formed(self) -> DistanceLine:
@@ -60,6 +66,13 @@ class DistanceLine(BaseModel):
                 raise ValueError("a closed line needs at least 3 points")
         elif any(b <= a for a, b in zip(self.s, self.s[1:], strict=False)):
             raise ValueError("s must be strictly increasing along an open line")
+        n = len(self.s)
+        lo, hi = (0, n - 1) if self.closed else (1, n - 2)
+        if any(b <= a for a, b in zip(self.corners, self.corners[1:], strict=False)):
+            raise ValueError("corners must be strictly increasing sample indices")
+        if self.corners and not (lo <= self.corners[0] and self.corners[-1] <= hi):
+            what = "a closed line's samples" if self.closed else "the interior samples"
+            raise ValueError(f"corners must be indices of {what}: {lo} … {hi}")
         return self
 
 

@@ -1,9 +1,10 @@
 """Hypothesis strategies shared by the test suite: grids and break layouts, SVG
-documents for the importer; and :func:`examples`, the example count of a test whose
-examples are expensive."""
+documents and polylines with corners for the importer; and :func:`examples`, the
+example count of a test whose examples are expensive."""
 
 from __future__ import annotations
 
+import numpy as np
 from hypothesis import settings
 from hypothesis import strategies as st
 
@@ -174,3 +175,24 @@ def svg_documents(draw) -> str:
     wrap = draw(st.sampled_from([0, 0, 0, 1, 3, 62, 70]))  # around the depth limit of 64
     return ('<svg xmlns="http://www.w3.org/2000/svg">' + "<g>" * wrap + inner + "</g>" * wrap
             + "</svg>")
+
+
+@st.composite
+def polylines_with_corners(draw):
+    """A polyline (SVG units) running left to right over the skeleton M0 0 L100 0, its
+    headings within ±75°, each vertex turning by 20° or more (beyond CORNER_ANGLE)."""
+    k = draw(st.integers(2, 6))
+    heading = draw(st.floats(-75.0, 75.0))
+    headings = [heading]
+    for _ in range(k):
+        room = [(lo, hi) for lo, hi in ((heading + 20.0, 75.0), (-75.0, heading - 20.0))
+                if hi >= lo]
+        lo, hi = draw(st.sampled_from(room))
+        heading = draw(st.floats(lo, hi))
+        headings.append(heading)
+    steps = [draw(st.floats(2.0, 12.0)) for _ in headings]
+    rad = np.radians(headings)
+    xy = np.cumsum(np.vstack([[0.0, 0.0], np.column_stack([np.cos(rad), np.sin(rad)])
+                              * np.array(steps)[:, None]]), axis=0)
+    fit = min(1.0, 90.0 / np.ptp(xy[:, 0]), 30.0 / max(np.abs(xy[:, 1]).max(), 1e-9))
+    return xy * fit + [draw(st.floats(2.0, 5.0)), draw(st.floats(-5.0, 5.0))]

@@ -210,7 +210,7 @@ def _alike(form: Form, motifs: list[Motif], tol: float) -> bool:
             return False
         for i, j in zip(first.lines, m.lines, strict=True):
             u, v = form.lines[i], form.lines[j]
-            if u.closed != v.closed or u.s.shape != v.s.shape:
+            if u.closed != v.closed or u.s.shape != v.s.shape or u.corners != v.corners:
                 return False
             if not np.allclose(u.s - first.centre, v.s - m.centre, atol=tol):
                 return False

@@ -235,7 +235,8 @@ def _posed_row(form: Form, row: OrnamentRow, curve: SampledCurve, knots_s: np.nd
         for a, b in zip(row.motifs[j].lines, row.motifs[j + 1].lines, strict=True):
             u, v = form.lines[a], form.lines[b]
             rel = (1.0 - f) * (u.s - centres[j]) + f * (v.s - centres[j + 1])
-            motif = Line(rel, (1.0 - f) * u.d + f * v.d, u.exterior, u.closed)
+            motif = Line(rel, (1.0 - f) * u.d + f * v.d, u.exterior, u.closed,
+                         corners=u.corners)  # alike motifs have the same corners
             pts = motif.points(spacing)
             sig = at + scale * pts[:, 0]
             p, _, n = curve_frame(curve, sig)

@@ -5,9 +5,14 @@ geometry element (``path``, ``line``, ``polyline``, ``polygon``, and
 ``circle``/``ellipse`` for eyes) with class ``exterior`` or ``interior`` is a
 line. Each point of a line is projected onto the skeleton — arc length along
 it and signed distance, left of the skeleton's direction positive — which
-turns the drawing into distance functions d(s). A closed drawn line (``Z``,
-a polygon, a circle) stays a closed line; an open one is split where its arc
-length turns back, so each piece is a function of s.
+turns the drawing into distance functions d(s) (:mod:`.svg_project`). A closed
+drawn line (``Z``, a polygon, a circle) stays a closed line; an open one is
+split where its arc length turns back, so each piece is a function of s.
+
+A line's *corners* — joints where the drawn
+tangent turns by more than :data:`.svg_path.CORNER_ANGLE`, such as the apex of a
+V — are found on the drawing's own commands and kept as the line's ``corners``,
+where its interpolation breaks (:mod:`.lines`), while curves stay smooth.
 
 The parser is defusedxml's ``iterparse`` (:mod:`.svg_parse`): DTDs, entity
 declarations and external entities are refused before anything expands. Only
@@ -63,12 +68,10 @@ from .svg_limits import (
     SvgImportError,
 )
 from .svg_parse import geometry_elements
-from .svg_path import bounded, parse_path
+from .svg_path import CORNER_ANGLE, Subpath, bounded, parse_path, polyline_corners
+from .svg_project import monotone_pieces, project, resample_closed, resample_open
 
-__all__ = ["END_TOLERANCE", "SvgImportError", "form_from_svg"]
-
-#: Samples kept per imported line.
-LINE_SAMPLES = 96
+__all__ = ["CORNER_ANGLE", "END_TOLERANCE", "SvgImportError", "form_from_svg"]
 
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9 _.\-]{0,59}")
 
@@ -90,14 +93,14 @@ def _floats(el: Any, name: str, *attrs: str) -> list[float]:
     return bounded(out, f"<{name}>")
 
 
-def _element_geometry(el: Any, name: str, budget: Budget) -> list[tuple[np.ndarray, bool]]:
+def _element_geometry(el: Any, name: str, budget: Budget) -> list[Subpath]:
     """The element's polylines in its own coordinates, spending ``budget``."""
     if name == "path":
         return parse_path(el.attrib.get("d", ""), budget=budget)
     if name == "line":
         x1, y1, x2, y2 = _floats(el, name, "x1", "y1", "x2", "y2")
         budget.spend_points(2)
-        return [(np.array([[x1, y1], [x2, y2]]), False)]
+        return [Subpath(np.array([[x1, y1], [x2, y2]]), False, np.zeros(2))]
     if name in ("polyline", "polygon"):
         nums = [x for x in re.split(r"[\s,]+", el.attrib.get("points", "").strip()) if x]
         if len(nums) // 2 > MAX_ELEMENT_POINTS:  # counted before anything is converted
@@ -111,7 +114,8 @@ def _element_geometry(el: Any, name: str, budget: Budget) -> list[tuple[np.ndarr
         if len(v) % 2 or len(v) < 4:
             raise SvgImportError(f"<{name}>: points needs an even count of at least 4 numbers")
         budget.spend_points(len(v) // 2)
-        return [(np.array(v).reshape(-1, 2), name == "polygon")]
+        pts = np.array(v).reshape(-1, 2)
+        return [Subpath(pts, name == "polygon", polyline_corners(pts, name == "polygon"))]
     if name in ("circle", "ellipse"):
         if name == "circle":
             cx, cy, r = _floats(el, name, "cx", "cy", "r")
@@ -120,105 +124,22 @@ def _element_geometry(el: Any, name: str, budget: Budget) -> list[tuple[np.ndarr
             cx, cy, rx, ry = _floats(el, name, "cx", "cy", "rx", "ry")
         t = np.linspace(0.0, 2 * np.pi, 32, endpoint=False)
         budget.spend_points(t.shape[0])
-        return [(np.column_stack([cx + rx * np.cos(t), cy + ry * np.sin(t)]), True)]
+        return [Subpath(np.column_stack([cx + rx * np.cos(t), cy + ry * np.sin(t)]), True,
+                        np.zeros(t.shape[0]))]
     return []
 
 
-def _placed_geometry(el: Any, name: str, m: np.ndarray, budget: Budget
-                     ) -> list[tuple[np.ndarray, bool]]:
+def _placed_geometry(el: Any, name: str, m: np.ndarray, budget: Budget) -> list[Subpath]:
     """The element's polylines in engine coordinates (transformed, y up)."""
     out = []
-    for pts, closed in _element_geometry(el, name, budget):
+    for pts, closed, turns in _element_geometry(el, name, budget):
         h = np.column_stack([pts, np.ones(len(pts))]) @ m.T
         xy = h[:, :2].copy()
         xy[:, 1] = -xy[:, 1]  # SVG y down → engine y up
         if not np.isfinite(xy).all():  # bounded numbers, but many large transforms
             raise SvgImportError(f"<{name}>: the transformed points are not finite")
-        out.append((xy, closed))
+        out.append(Subpath(xy, closed, turns))
     return out
-
-
-# ---------------------------------------------------------------- projection
-
-def _project(skel: np.ndarray, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Arc length along and signed distance from the polyline ``skel`` (left positive).
-
-    Points beyond the ends are projected on the end segments' extensions. Every
-    point is measured against every segment (the caller bounds points × segments),
-    in chunks of about a million pairs, with squared distances and in-place
-    arithmetic: (points, segments) arrays only, no (points, segments, 2) ones.
-    """
-    a = skel[:-1]
-    ab = skel[1:] - a
-    seg_len = np.hypot(ab[:, 0], ab[:, 1])
-    keep = seg_len > 1e-12
-    a, ab, seg_len = a[keep], ab[keep], seg_len[keep]
-    cum = np.concatenate([[0.0], np.cumsum(seg_len)])
-    abx, aby, len2 = ab[:, 0], ab[:, 1], seg_len**2
-    s_out = np.empty(pts.shape[0])
-    d_out = np.empty(pts.shape[0])
-    chunk = max(1, 1_000_000 // a.shape[0])
-    for i in range(0, pts.shape[0], chunk):
-        p = pts[i:i + chunk]
-        apx = p[:, 0, None] - a[None, :, 0]
-        apy = p[:, 1, None] - a[None, :, 1]
-        t = (apx * abx + apy * aby) / len2
-        # clamp to the segment, except the first segment's start and the last one's end
-        np.maximum(t[:, 1:], 0.0, out=t[:, 1:])
-        np.minimum(t[:, :-1], 1.0, out=t[:, :-1])
-        dx = apx - t * abx
-        dy = apy - t * aby
-        dx *= dx
-        dy *= dy
-        dx += dy  # squared distance to each segment
-        k = np.argmin(dx, axis=1)
-        r = np.arange(p.shape[0])
-        s_out[i:i + chunk] = cum[k] + t[r, k] * seg_len[k]
-        cross = abx[k] * apy[r, k] - aby[k] * apx[r, k]
-        d_out[i:i + chunk] = np.sign(cross) * np.sqrt(dx[r, k])
-    return s_out, d_out
-
-
-def _monotone_pieces(s: np.ndarray, d: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-    ds = np.diff(s)
-    keep = np.concatenate([[True], np.abs(ds) > 1e-9])
-    s, d = s[keep], d[keep]
-    if s.shape[0] < 2:
-        return []
-    sign = np.sign(np.diff(s))
-    pieces = []
-    start = 0
-    for i in range(1, sign.shape[0]):
-        if sign[i] != sign[start]:
-            pieces.append((s[start:i + 1], d[start:i + 1]))
-            start = i
-    pieces.append((s[start:], d[start:]))
-    out = []
-    for ps, pd in pieces:
-        if ps[0] > ps[-1]:
-            ps, pd = ps[::-1], pd[::-1]
-        if ps.shape[0] >= 2:
-            out.append((ps, pd))
-    return out
-
-
-def _resample_open(s: np.ndarray, d: np.ndarray) -> tuple[list[float], list[float]]:
-    if s.shape[0] <= LINE_SAMPLES:
-        return s.tolist(), d.tolist()
-    chord = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(s), np.diff(d)))])
-    t = np.linspace(0.0, chord[-1], LINE_SAMPLES)
-    s2 = np.interp(t, chord, s)
-    d2 = np.interp(t, chord, d)
-    keep = np.concatenate([[True], np.diff(s2) > 1e-9])
-    return s2[keep].tolist(), d2[keep].tolist()
-
-
-def _resample_closed(s: np.ndarray, d: np.ndarray) -> tuple[list[float], list[float]]:
-    loop = np.vstack([np.column_stack([s, d]), [[s[0], d[0]]]])
-    chord = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(loop, axis=0).T))])
-    n = min(LINE_SAMPLES, max(8, s.shape[0]))
-    t = np.linspace(0.0, chord[-1], n, endpoint=False)
-    return np.interp(t, chord, loop[:, 0]).tolist(), np.interp(t, chord, loop[:, 1]).tolist()
 
 
 def form_from_svg(
@@ -254,9 +175,9 @@ def form_from_svg(
     if len(skeletons) > 1:
         raise SvgImportError('more than one element has id="symmetry"')
     parts = _placed_geometry(*skeletons[0], budget)
-    if len(parts) != 1 or parts[0][1]:
+    if len(parts) != 1 or parts[0].closed:
         raise SvgImportError('the symmetry must be a single open path')
-    skel = parts[0][0]
+    skel = parts[0].points
     steps = np.hypot(*np.diff(skel, axis=0).T)
     length = float(steps.sum())
     if not length > 0:
@@ -293,9 +214,9 @@ def form_from_svg(
         label = el.attrib.get("id")
         if label is not None and not _NAME.fullmatch(label):
             label = None  # not a valid line name: keep the line, drop the name
-        for xy, closed in _placed_geometry(el, nm, m, budget):
+        for xy, closed, turn in _placed_geometry(el, nm, m, budget):
             budget.spend_pairs(xy.shape[0], skeleton_segments)
-            s, d = _project(skel, xy)
+            s, d = project(skel, xy)
             if s.min() < -tol or s.max() > length + tol:
                 raise SvgImportError(
                     f"<{nm}{' id=' + repr(label) if label else ''}>: the line reaches beyond "
@@ -303,21 +224,21 @@ def form_from_svg(
                 )
             s = np.clip(s, 0.0, length)
             if closed:
-                if np.allclose(xy[0], xy[-1]):
-                    s, d = s[:-1], d[:-1]
+                if np.allclose(xy[0], xy[-1]):  # the closing turn is counted at the first
+                    s, d, turn = s[:-1], d[:-1], turn[:-1]
                 if s.shape[0] < 3:
                     continue
-                ss, dd = _resample_closed(s, d)
+                ss, dd, cc = resample_closed(s, d, turn)
                 entry = {"s": ss, "d": dd, "exterior": exterior, "closed": True}
-                add(entry | ({"name": label} if label else {}))
+                add(entry | ({"name": label} if label else {}) | ({"corners": cc} if cc else {}))
                 continue
-            pieces = _monotone_pieces(s, d)
-            for j, (ps, pd) in enumerate(pieces):
-                ss, dd = _resample_open(ps, pd)
+            pieces = monotone_pieces(s, d, turn)
+            for j, (ps, pd, pt) in enumerate(pieces):
+                ss, dd, cc = resample_open(ps, pd, pt)
                 entry = {"s": ss, "d": dd, "exterior": exterior}
                 if label:
                     entry["name"] = label if len(pieces) == 1 else f"{label}-{j}"
-                add(entry)
+                add(entry | ({"corners": cc} if cc else {}))
     if not lines:
         raise SvgImportError('no lines: draw them with class="exterior" or class="interior"')
     if stretch is None:

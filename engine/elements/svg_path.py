@@ -1,8 +1,13 @@
 """SVG geometry: path data and ``transform`` attributes as numpy point arrays.
 
 :func:`parse_path` reads path data (M L H V C S Q T A Z, absolute and
-relative, implicit repeats) into polylines, sampling curves and arcs;
-:func:`parse_transform` reads a ``transform`` attribute into a 3 × 3 matrix.
+relative, implicit repeats) into polylines, sampling curves and arcs, and finds
+their *corners*: the joints between commands where the drawn tangent turns by
+more than :data:`CORNER_ANGLE` (measured on the exact tangents of each command,
+so the samples of a flattened curve are never corners and smooth joins — ``S``,
+``T`` — are not either); :func:`polyline_corners` does the same for the vertices
+of a polyline. :func:`parse_transform` reads a ``transform`` attribute into a
+3 × 3 matrix; an affine map keeps a corner a corner and a smooth join smooth.
 Both refuse malformed input with :class:`SvgImportError`, and input beyond
 the bounds of :mod:`engine.elements.svg_limits` (numbers beyond
 ``MAX_COORDINATE``, more than ``MAX_PATH_COMMANDS`` commands or
@@ -15,6 +20,7 @@ from __future__ import annotations
 
 import math
 import re
+from typing import NamedTuple
 
 import numpy as np
 
@@ -27,7 +33,22 @@ from .svg_limits import (
     SvgImportError,
 )
 
-__all__ = ["MAX_POINTS", "SvgImportError", "bounded", "parse_path", "parse_transform"]
+__all__ = [
+    "CORNER_ANGLE",
+    "MAX_POINTS",
+    "Subpath",
+    "SvgImportError",
+    "bounded",
+    "parse_path",
+    "parse_transform",
+    "polyline_corners",
+    "turn_angles",
+]
+
+#: A joint whose drawn tangent turns by more than this (degrees) is a corner: the
+#: apex of a V. Below it the join reads as smooth (a polyline drawn densely along a
+#: curve turns by a few degrees at each vertex).
+CORNER_ANGLE = 10.0
 
 #: Radii below this are a straight line (as radius 0 is in SVG): their squares
 #: would underflow to zero in the endpoint-to-centre conversion.
@@ -48,6 +69,48 @@ _TOKEN = re.compile(r"[MmLlHhVvCcSsQqTtAaZz]|[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]
 _ARGS = {"M": 2, "L": 2, "H": 1, "V": 1, "C": 6, "S": 4, "Q": 4, "T": 2, "A": 7, "Z": 0}
 
 
+class Subpath(NamedTuple):
+    """One subpath: ``points`` (m, 2), ``closed``, and ``turns`` (m,): the angle in
+    degrees the drawn tangent turns by at each point (0 inside a flattened curve)."""
+
+    points: np.ndarray
+    closed: bool
+    turns: np.ndarray
+
+    @property
+    def corners(self) -> np.ndarray:
+        """Indices of the points that are corners (turn above :data:`CORNER_ANGLE`)."""
+        return np.flatnonzero(self.turns > CORNER_ANGLE)
+
+
+def turn_angles(t_in: np.ndarray, t_out: np.ndarray) -> np.ndarray:
+    """(k,) angles in degrees between tangent directions ``t_in`` and ``t_out`` (k, 2)."""
+    cross = t_in[:, 0] * t_out[:, 1] - t_in[:, 1] * t_out[:, 0]
+    dot = (t_in * t_out).sum(axis=1)
+    return np.degrees(np.abs(np.arctan2(cross, dot)))
+
+
+def polyline_corners(points: np.ndarray, closed: bool) -> np.ndarray:
+    """(m,) turn (degrees) at every vertex of a polyline; 0 at the ends of an open one.
+    Repeated points are stepped over (the turn is counted at the last of them)."""
+    turns = np.zeros(points.shape[0])
+    step = np.diff(np.vstack([points, points[:1]]) if closed else points, axis=0)
+    seg = np.flatnonzero(np.hypot(step[:, 0], step[:, 1]) > 0.0)  # segment i: point i → i+1
+    if seg.size < 2:
+        return turns
+    prev, nxt = (seg, np.roll(seg, -1)) if closed else (seg[:-1], seg[1:])
+    turns[nxt] = turn_angles(step[prev], step[nxt])  # at the start of the next segment
+    return turns
+
+
+def _direction(*vectors: np.ndarray) -> np.ndarray | None:
+    """The first of ``vectors`` that is not zero (a tangent), or None."""
+    for v in vectors:
+        if np.hypot(v[0], v[1]) > 0.0:
+            return v
+    return None
+
+
 def _bezier(p: list[np.ndarray], n: int) -> np.ndarray:
     t = np.linspace(0.0, 1.0, n + 1)[1:, None]
     if len(p) == 3:
@@ -57,11 +120,12 @@ def _bezier(p: list[np.ndarray], n: int) -> np.ndarray:
 
 
 def _arc(p0: np.ndarray, rx: float, ry: float, phi_deg: float, large: bool, sweep: bool,
-         p1: np.ndarray, n: int) -> np.ndarray:
-    """Points of an SVG elliptical arc (endpoint parametrisation, SVG 1.1 F.6.5)."""
+         p1: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Points of an SVG elliptical arc (endpoint parametrisation, SVG 1.1 F.6.5) and its
+    tangent directions at the start and the end."""
     rx, ry = abs(rx), abs(ry)
     if rx < _TINY_RADIUS or ry < _TINY_RADIUS or np.allclose(p0, p1):
-        return p1[None, :]
+        return p1[None, :], p1 - p0, p1 - p0
     phi = math.radians(phi_deg)
     c, s = math.cos(phi), math.sin(phi)
     dx, dy = (p0 - p1) / 2.0
@@ -89,12 +153,23 @@ def _arc(p0: np.ndarray, rx: float, ry: float, phi_deg: float, large: bool, swee
         dth += 2 * math.pi
     t = th1 + dth * np.linspace(0.0, 1.0, n + 1)[1:]
     ex, ey = rx * np.cos(t), ry * np.sin(t)
-    return np.column_stack([c * ex - s * ey + cx, s * ex + c * ey + cy])
+
+    def tangent(a: float) -> np.ndarray:  # d/dt of the point at angle a, along the sweep
+        dx, dy = -rx * math.sin(a), ry * math.cos(a)
+        return math.copysign(1.0, dth) * np.array([c * dx - s * dy, s * dx + c * dy])
+
+    return (np.column_stack([c * ex - s * ey + cx, s * ex + c * ey + cy]),
+            tangent(th1), tangent(th1 + dth))
 
 
-def parse_path(d: str, steps: int = 24, budget: Budget | None = None
-               ) -> list[tuple[np.ndarray, bool]]:
-    """The subpaths of SVG path data as ``(points (m, 2), closed)``, curves flattened.
+def parse_path(d: str, steps: int = 24, budget: Budget | None = None) -> list[Subpath]:
+    """The subpaths of SVG path data (:class:`Subpath`: points (m, 2), closed, the turn
+    at every point), curves flattened.
+
+    A turn is measured where one command meets the next (and, on a closed subpath,
+    where the closing segment meets its neighbours), between the exact tangents of
+    the two commands; a closed subpath whose last point repeats its first counts the
+    closing turn at the first.
 
     Supports M L H V C S Q T A Z, absolute and relative, with implicit repeats.
     ``budget`` carries the drawing-wide limits across calls (commands, points);
@@ -107,8 +182,10 @@ def parse_path(d: str, steps: int = 24, budget: Budget | None = None
     tokens = _TOKEN.findall(d)
     if re.sub(r"[\s,]", "", d) != "".join(tokens):
         raise SvgImportError("path data contains characters that are not commands or numbers")
-    out: list[tuple[np.ndarray, bool]] = []
+    out: list[Subpath] = []
     pts: list[np.ndarray] = []
+    # (index of the command's first point's predecessor, tangent at start, at end)
+    drawn: list[tuple[int, np.ndarray, np.ndarray]] = []
     cur = np.zeros(2)
     start = np.zeros(2)
     last_ctrl: np.ndarray | None = None
@@ -118,13 +195,20 @@ def parse_path(d: str, steps: int = 24, budget: Budget | None = None
     flushed = 0  # points in ``out``: a running count, not a sum over ``out`` every step
 
     def flush(closed: bool) -> None:
-        nonlocal pts, flushed
+        nonlocal pts, flushed, drawn
         # A closed subpath needs three points to enclose anything; "M0 0 L1 1 Z" draws
         # one segment there and back, which is the open line it looks like.
         if len(pts) >= 2:
-            out.append((np.array(pts), closed and len(pts) >= 3))
+            closed = closed and len(pts) >= 3
+            xy = np.array(pts)
+            out.append(Subpath(xy, closed, _joint_turns(xy, closed, drawn)))
             flushed += len(pts)
-        pts = []
+        pts, drawn = [], []
+
+    def draw(t0: np.ndarray | None, t1: np.ndarray | None) -> None:
+        # a zero-length command has no tangent; after a closepath pts may be empty
+        if pts and t0 is not None and t1 is not None:
+            drawn.append((len(pts) - 1, t0, t1))
 
     while i < len(tokens):
         budget.spend_command()  # before the work: a million "z" are a million steps
@@ -168,6 +252,9 @@ def parse_path(d: str, steps: int = 24, budget: Budget | None = None
                 cur = np.array([(cur[0] if rel else 0.0) + a[0], cur[1]])
             else:
                 cur = np.array([cur[0], (cur[1] if rel else 0.0) + a[0]])
+            if pts:
+                seg = _direction(cur - pts[-1])
+                draw(seg, seg)
             pts.append(cur.copy())
             last_ctrl = None
         elif up in "CS":
@@ -176,6 +263,7 @@ def parse_path(d: str, steps: int = 24, budget: Budget | None = None
             else:
                 c1 = 2 * cur - last_ctrl if last_ctrl is not None and last_cmd in "CS" else cur
                 c2, p = base + a[0:2], base + a[2:4]
+            draw(_direction(c1 - cur, c2 - cur, p - cur), _direction(p - c2, p - c1, p - cur))
             pts.extend(_bezier([cur, c1, c2, p], steps))
             last_ctrl, cur = c2, p
         elif up in "QT":
@@ -184,11 +272,14 @@ def parse_path(d: str, steps: int = 24, budget: Budget | None = None
             else:
                 c1 = 2 * cur - last_ctrl if last_ctrl is not None and last_cmd in "QT" else cur
                 p = base + a[0:2]
+            draw(_direction(c1 - cur, p - cur), _direction(p - c1, p - cur))
             pts.extend(_bezier([cur, c1, p], steps))
             last_ctrl, cur = c1, p
         elif up == "A":
             p = base + a[5:7]
-            pts.extend(_arc(cur, a[0], a[1], a[2], a[3] != 0, a[4] != 0, p, steps))
+            arc, t0, t1 = _arc(cur, a[0], a[1], a[2], a[3] != 0, a[4] != 0, p, steps)
+            draw(_direction(t0), _direction(t1))
+            pts.extend(arc)
             cur, last_ctrl = p, None
         last_cmd = up
         if flushed + len(pts) > MAX_ELEMENT_POINTS:
@@ -198,6 +289,25 @@ def parse_path(d: str, steps: int = 24, budget: Budget | None = None
     flush(False)
     budget.spend_points(flushed)
     return out
+
+
+def _joint_turns(xy: np.ndarray, closed: bool,
+                 drawn: list[tuple[int, np.ndarray, np.ndarray]]) -> np.ndarray:
+    """(m,) turn in degrees at every joint of a subpath's commands (0 elsewhere)."""
+    turns = np.zeros(xy.shape[0])
+    if closed:
+        gap = xy[0] - xy[-1]
+        if np.hypot(gap[0], gap[1]) > 0.0:  # the closing segment is drawn too
+            drawn = [*drawn, (xy.shape[0] - 1, gap, gap)]
+        if len(drawn) >= 2:  # the last command meets the first at the start
+            drawn = [*drawn, (0, drawn[0][1], drawn[0][2])]
+    if len(drawn) < 2:
+        return turns
+    at = np.array([j for j, _, _ in drawn[1:]])
+    t_in = np.array([t1 for _, _, t1 in drawn[:-1]])
+    t_out = np.array([t0 for _, t0, _ in drawn[1:]])
+    turns[at] = turn_angles(t_in, t_out)
+    return turns
 
 
 # ---------------------------------------------------------------- transforms

@@ -82,6 +82,63 @@ def test_line_validation_and_json():
     assert np.allclose(again.points(0.05), closed.points(0.05))
 
 
+def _turn_at(xy: np.ndarray, k: int, h: float = 0.05, closed: bool = False) -> float:
+    """The turn (degrees) at point k of a polyline, seen from the points h either side."""
+    if closed:  # point k to the middle
+        xy = np.roll(np.vstack([xy, xy[:1]])[:-1], len(xy) // 2 - k, axis=0)
+        xy, k = np.vstack([xy, xy[:1]]), len(xy) // 2
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))])
+
+    def at(a: float) -> np.ndarray:
+        return np.array([np.interp(a, arc, xy[:, 0]), np.interp(a, arc, xy[:, 1])])
+
+    u, v = xy[k] - at(arc[k] - h), at(arc[k] + h) - xy[k]
+    return float(np.degrees(abs(np.arctan2(u[0] * v[1] - u[1] * v[0], u @ v))))
+
+
+def test_a_line_keeps_its_corners_and_is_smooth_between_them():
+    s, d = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0]), np.array([0.0, 0.5, 0.8, 0.0, 0.4, 0.5])
+    sharp, round_ = Line(s, d, corners=(3,)), Line(s, d)
+    pts = sharp.points(0.01)
+    k = int(np.flatnonzero(pts[:, 0] == 3.0)[0])
+    assert pts[k, 1] == 0.0 and _turn_at(pts, k) > 60.0  # the V at s = 3 is kept
+    rounded = round_.points(0.01)
+    k = int(np.flatnonzero(rounded[:, 0] == 3.0)[0])
+    assert _turn_at(rounded, k) < 15.0  # without the corner, PCHIP rounds it
+    # either side of the corner, the line is the PCHIP of that run of samples alone
+    from scipy.interpolate import PchipInterpolator
+
+    left, right = np.linspace(0, 3, 50), np.linspace(3, 5, 50)
+    assert np.allclose(sharp(left), PchipInterpolator(s[:4], d[:4])(left))
+    assert np.allclose(sharp(right), PchipInterpolator(s[3:], d[3:])(right))
+    assert np.isnan(sharp(5.5))
+    again = line_from_dict(json.loads(json.dumps(line_to_dict(sharp))))
+    assert again.corners == (3,) and np.allclose(again.points(0.05), sharp.points(0.05))
+    assert "corners" not in line_to_dict(round_)
+    for bad in [(0,), (5,), (3, 2), (2, 2)]:
+        with pytest.raises(GeometryError, match="corners"):
+            Line(s, d, corners=bad)
+
+
+def test_a_closed_line_keeps_its_corners():
+    # a D: a round belly from (0, -1) to (0, 1), and the straight back closing it
+    th = np.linspace(-np.pi / 2, np.pi / 2, 9)
+    s, d = np.cos(th), np.sin(th)
+    s[0] = s[-1] = 0.0
+    loop = Line(s, d, closed=True, corners=(0, len(s) - 1))
+    pts = loop.points(0.01)
+    for corner in ([0.0, -1.0], [0.0, 1.0]):
+        k = int(np.argmin(np.linalg.norm(pts - corner, axis=1)))
+        assert np.allclose(pts[k], corner) and _turn_at(pts, k, closed=True) > 60.0
+    back = pts[np.abs(pts[:, 0]) < 1e-9]
+    assert back.shape[0] > 50  # the back is the straight segment s = 0
+    belly = pts[pts[:, 0] > 0.05]
+    assert np.allclose(np.hypot(*belly.T), 1.0, atol=5e-3)
+    assert max(_turn_at(pts, k, 0.02, closed=True) for k in range(len(pts))
+               if np.linalg.norm(pts[k] - [0, 1]) > 0.05
+               and np.linalg.norm(pts[k] - [0, -1]) > 0.05) < 2.5  # smooth elsewhere
+
+
 # ------------------------------------------------------------------ schemas
 
 
@@ -448,6 +505,28 @@ def test_an_uneven_row_is_stretched_as_before():
     assert ornament_rows(form) == ()
     posed = pose(form, straight_curve(3 * form.length))
     assert sum(1 for pl in posed.lines if pl.name.startswith("scale-")) == 28
+
+
+def test_a_row_of_chevrons_keeps_its_corners_when_repeated():
+    # Five alike V-shaped marks evenly spaced along a stretch body are a row; repeated on
+    # a body twice as long, every copy keeps its apex sharp.
+    lines = [{"s": [0.0, 10.0], "d": [1.0, 1.0], "exterior": True},
+             {"s": [0.0, 10.0], "d": [-1.0, -1.0], "exterior": True}]
+    for c in (3.0, 4.0, 5.0, 6.0, 7.0):
+        lines.append({"s": [c - 0.3, c, c + 0.3], "d": [-0.4, 0.4, -0.4], "corners": [1]})
+    form = form_from_dict({"name": "row", "symmetry": {"length": 10.0}, "lines": lines,
+                           "segments": [{"start": 0, "end": 2, "kind": "rigid"},
+                                        {"start": 2, "end": 8, "kind": "stretch"},
+                                        {"start": 8, "end": 10, "kind": "rigid"}]})
+    assert len(ornament_rows(form)) == 1
+    posed = pose(form, straight_curve(16.0))
+    marks = [pl for pl in posed.lines if not pl.exterior]
+    assert len(marks) > 5
+    for pl in marks:
+        k = int(np.argmax(pl.xy[:, 1]))
+        assert pl.xy[k, 1] == pytest.approx(0.4)
+        assert _turn_at(pl.xy, k) == pytest.approx(180 - 2 * np.degrees(np.arctan(0.3 / 0.8)),
+                                                   abs=0.5)
 
 
 # ------------------------------------------------------------------ render

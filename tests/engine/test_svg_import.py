@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, event, example, given, settings
+from hypothesis import strategies as st
 
 from engine.elements import (
     SvgImportError,
@@ -23,12 +24,19 @@ from engine.elements import (
     form_to_svg,
     svg_limits,
 )
+from engine.elements.form import form_to_dict
 from engine.elements.lines import ElementError
 from engine.elements.svg_path import parse_path
 from engine.errors import CelticError
 from schemas.form import MAX_FORM_LENGTH, FormGenotype
 from schemas.sleeve import MAX_LINES
-from tests.strategies import svg_documents, svg_path_data
+from tests.engine.line_art_support import (
+    angle_deg,
+    apex_angle_deg,
+    distance_to_polyline,
+    preview_lines,
+)
+from tests.strategies import examples, polylines_with_corners, svg_documents, svg_path_data
 
 
 def compare_forms(a, b, tol):
@@ -75,12 +83,12 @@ def test_svg_import_projects_onto_a_curved_skeleton(no_network):
 
 
 def test_parse_path_commands():
-    (pts, closed), = parse_path("m 1 1 h 2 v 2 H 1 z")
+    (pts, closed, _), = parse_path("m 1 1 h 2 v 2 H 1 z")
     assert closed and np.allclose(pts, [[1, 1], [3, 1], [3, 3], [1, 3]])
-    (pts, _), = parse_path("M0,0 C 0,1 1,1 1,0 S 2,-1 2,0 Q 3,1 4,0 T 6,0")
+    (pts, _, _), = parse_path("M0,0 C 0,1 1,1 1,0 S 2,-1 2,0 Q 3,1 4,0 T 6,0")
     assert np.allclose(pts[-1], [6, 0])
     assert np.allclose(pts[24], [1, 0])
-    (pts, _), = parse_path("M 0 0 A 1 1 0 0 1 2 0")
+    (pts, _, _), = parse_path("M 0 0 A 1 1 0 0 1 2 0")
     assert np.allclose(np.hypot(pts[:, 0] - 1, pts[:, 1]), 1.0)
     assert pts[:, 1].min() < -0.99  # sweep 1 in y-down: through (1, −1)
     two = parse_path("M0 0 L1 0 M 0 1 1 1")
@@ -392,9 +400,10 @@ def test_any_path_data_is_finite_polylines_or_an_import_error(d):
     except SvgImportError as exc:
         assert str(exc)
         return
-    for pts, closed in subpaths:
+    for pts, closed, turns in subpaths:
         assert pts.ndim == 2 and pts.shape[1] == 2 and pts.shape[0] >= (3 if closed else 2)
         assert np.isfinite(pts).all()
+        assert turns.shape == pts.shape[:1] and np.all((turns >= 0) & (turns <= 180))
 
 
 def test_lines_a_little_beyond_a_curved_symmetry_are_clipped_to_its_span():
@@ -431,3 +440,124 @@ def test_an_imported_forms_preview_scales_its_strokes_and_margin_with_it():
     assert widths and all(abs(w - 0.055 * k) < 1e-3 for w in widths)
     bird = render_form_svg(builtin_form("bird"))
     assert set(re.findall(r'class="exterior"[^>]*stroke-width="([0-9.]+)"', bird)) == {"0.055"}
+
+
+# --- 23-imported-fish: the drawing comes back as drawn ----------------------------------
+
+FISH = Path(__file__).resolve().parents[1] / "defects" / "23-imported-fish.svg"
+#: The fish's drawing (SVG units, y down): the spine, the lens's two outlines, the V.
+FISH_SPINE = np.array([[5.0, 20.0], [90.0, 20.0]])
+FISH_OUTLINES = ([[5, 20], [30, 0], [70, 0], [90, 20]], [[5, 20], [30, 40], [70, 40], [90, 20]])
+FISH_V = np.array([[60.0, 20.0], [70.0, 14.0], [80.0, 20.0]])
+
+
+def _cubic(p: list[list[float]], n: int = 400) -> np.ndarray:
+    b = np.asarray(p, dtype=float)
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    return ((1 - t) ** 3 * b[0] + 3 * (1 - t) ** 2 * t * b[1] + 3 * (1 - t) * t**2 * b[2]
+            + t**3 * b[3])
+
+
+def _as_the_service_stores_it(doc: dict) -> FormGenotype:
+    """An import as the service keeps it: the worker's genotype as JSON, stored, read back
+    (service.worker_tasks.import_svg, then the store), ready for the kind's render."""
+    stored = json.dumps(FormGenotype.model_validate(doc).model_dump(mode="json"))
+    return FormGenotype.model_validate_json(stored)
+
+
+def _fish_preview() -> tuple[FormGenotype, dict[str, list[np.ndarray]]]:
+    from engine.elements.render import render_form_svg
+
+    fish = _as_the_service_stores_it(form_from_svg(FISH.read_bytes(), name="fish"))
+    return fish, preview_lines(render_form_svg(fish, "straight"))
+
+
+def test_the_v_of_an_imported_drawing_keeps_its_angle():
+    # Reported: the V-shaped interior line became an arc (PCHIP rounded its apex).
+    _, lines = _fish_preview()
+    (v,) = lines["interior"]
+    drawn = angle_deg(FISH_V[0], FISH_V[1], FISH_V[2])  # 118.1°
+    assert apex_angle_deg(v, reach=0.05) == pytest.approx(drawn, abs=0.5)
+    assert apex_angle_deg(v, reach=0.5) == pytest.approx(drawn, abs=0.5)  # straight arms
+    assert distance_to_polyline(v + FISH_SPINE[0], FISH_V).max() < 1e-6 * 85
+
+
+def _turn(u: np.ndarray, v: np.ndarray) -> float:
+    return float(np.degrees(abs(np.arctan2(u[0] * v[1] - u[1] * v[0], u @ v))))
+
+
+@settings(max_examples=examples(0.3))
+@given(polylines_with_corners(), st.sampled_from(["polyline", "path"]))
+def test_imported_polylines_keep_their_corners(xy, element):
+    nums = " ".join(f"{x:.6f},{y:.6f}" for x, y in xy)
+    line = (f'<polyline class="interior" points="{nums}"/>' if element == "polyline" else
+            f'<path class="interior" d="M{nums.replace(" ", " L", )}"/>')
+    svg = f'{SVG}<path id="symmetry" d="M0 0 L100 0"/>{line}</svg>'
+    doc = json.loads(json.dumps(form_from_svg(svg)))  # stored as JSON
+    (ln,) = form_from_dict(doc).lines
+    assert list(ln.corners) == list(range(1, len(xy) - 1))
+    src = np.column_stack([xy[:, 0], -xy[:, 1]])  # engine (s, d): y up
+    for j in range(1, len(xy) - 1):
+        h = 0.25 * min(src[j, 0] - src[j - 1, 0], src[j + 1, 0] - src[j, 0])
+        at = np.array([src[j, 0] - h, src[j, 0], src[j, 0] + h])
+        before, apex, after = np.column_stack([at, ln(at)])
+        assert np.allclose(apex, src[j], atol=1e-5)
+        want = _turn(src[j] - src[j - 1], src[j + 1] - src[j])
+        assert _turn(apex - before, after - apex) == pytest.approx(want, abs=0.1)
+    # and the posed, rendered line keeps them: every drawn vertex is on it, sharp
+    from engine.elements.render import render_form_svg
+
+    (drawn,) = preview_lines(render_form_svg(doc, "straight"))["interior"]
+    assert distance_to_polyline(drawn, src * [1, -1]).max() < 1e-3
+
+
+def test_smooth_curves_have_no_corners_and_joints_that_turn_have_one():
+    svg = (f'{SVG}<path id="symmetry" d="M0 0 L100 0"/>'
+           '<path class="interior" d="M5 5 C 20 -10, 30 -10, 40 5 S 60 20, 70 5"/>'  # G1
+           '<path class="interior" d="M5 -5 Q 20 -20, 40 -5 L 70 -20"/>'  # a turn at 40
+           '<polygon class="interior" points="50,-1 52,-3 54,-1 52,1"/></svg>')  # a diamond
+    smooth, turned, diamond = json.loads(json.dumps(form_from_svg(svg)))["lines"]
+    assert "corners" not in smooth
+    (c,) = turned["corners"]
+    assert turned["s"][c] == pytest.approx(40.0)
+    assert len(diamond["corners"]) == 4
+    d = form_from_dict({"name": "x", "symmetry": {"length": 100}, "lines": [diamond],
+                        "segments": [{"start": 0, "end": 100, "kind": "stretch"}]}).lines[0]
+    loop = d.points(0.05)
+    for vertex in ([50, 1], [52, 3], [54, 1], [52, -1]):  # engine y up
+        k = int(np.argmin(np.linalg.norm(loop - vertex, axis=1)))
+        assert np.allclose(loop[k], vertex, atol=1e-9)
+        u, v = loop[k] - loop[k - 1], loop[(k + 1) % len(loop)] - loop[k]
+        assert _turn(u, v) == pytest.approx(90.0, abs=0.5)  # a square's corners
+
+
+def test_corners_are_checked_and_stored():
+    fish = form_from_svg(FISH.read_bytes(), name="fish")
+    back = form_to_dict(form_from_dict(fish))
+    assert back["lines"][2]["corners"] == [1]
+    bad = [
+        ({"corners": [0]}, "/lines/2/corners", "interior samples"),
+        ({"corners": [1, 1]}, "/lines/2/corners", "increasing"),
+    ]
+    for change, where, needle in bad:
+        doc = json.loads(json.dumps(fish))
+        doc["lines"][2] |= change
+        with pytest.raises(ElementError, match=needle) as refused:
+            form_from_dict(doc)
+        assert where in str(refused.value).split(":")[0] or "/lines/2" in str(refused.value)
+    builtin = form_to_dict(builtin_form("serpent"))
+    assert all("corners" not in ln for ln in builtin["lines"])
+
+
+def test_parse_path_finds_the_corners_on_the_commands_tangents():
+    def corners(d):
+        (sub,) = parse_path(d)
+        return {int(i): round(float(sub.turns[i]), 3) for i in sub.corners}
+
+    assert corners("m 1 1 h 2 v 2 H 1 z") == {0: 90, 1: 90, 2: 90, 3: 90}
+    # C→S and Q→T join smoothly; S meets Q at 45° (point 48: two curves of 24 samples)
+    assert corners("M0,0 C 0,1 1,1 1,0 S 2,-1 2,0 Q 3,1 4,0 T 6,0") == {48: 45}
+    assert corners("M0 0 A 1 1 0 0 1 2 0 A 1 1 0 0 1 4 0") == {24: 180}  # a cusp
+    assert corners("M0 0 A 1 1 0 0 1 2 0 A 1 1 0 0 0 4 0") == {}  # an S of two arcs
+    assert corners("M0 0 L1 0 L1 0 L2 1") == {2: 45}  # a repeated point is stepped over
+    assert corners("M0 0 L1 0 L1 1 L0 0 Z") == {0: 135, 1: 90, 2: 135}
