@@ -5,7 +5,9 @@
 * **anatomy** — ``lines``, distance functions d(s) along the symmetry
   (:class:`schemas.sleeve.DistanceLine`), in the form's own units (cells);
 * **symmetry** — the skeleton, a straight line of length ``L`` in the
-  genotype, bent onto a guide curve when the form is posed;
+  genotype, bent onto a guide curve when the form is posed; an imported
+  drawing keeps the shape its skeleton was drawn with (``points``), on which
+  the form's preview poses it, so the drawing comes back as drawn;
 * **segmentation** — ``segments`` covering ``[0, L]`` without gaps or overlaps,
   each ``rigid`` (a head, a tail: keeps its length) or ``stretch`` (a body);
 * **pivots** — arc length and angle range where parts may turn (stored for later).
@@ -16,14 +18,17 @@ but nothing depends on that.
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from schemas.sleeve import MAX_LINES, DistanceLine, ElementName
+from schemas.sleeve import MAX_LINE_POINTS, MAX_LINES, DistanceLine, ElementName
 
 __all__ = [
     "MAX_FORM_LENGTH",
+    "MAX_SYMMETRY_POINTS",
+    "SYMMETRY_LENGTH_TOLERANCE",
     "FormGenotype",
     "FormSegment",
     "Pivot",
@@ -32,15 +37,38 @@ __all__ = [
 
 #: Longest symmetry of a form, in cells.
 MAX_FORM_LENGTH = 1000.0
+#: Most points of a symmetry's drawn shape.
+MAX_SYMMETRY_POINTS = MAX_LINE_POINTS
+#: How far the drawn shape's length may differ from ``length``, as a share of it.
+SYMMETRY_LENGTH_TOLERANCE = 1e-3
 _TOL = 1e-6
 
 
 class Symmetry(BaseModel):
-    """The skeleton of a form: its arc length."""
+    """The skeleton of a form: its arc length, and the shape it was drawn with (if any)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     length: float = Field(gt=0.0, le=MAX_FORM_LENGTH, description="arc length L of the symmetry")
+    points: list[tuple[float, float]] | None = Field(
+        default=None, min_length=2, max_length=MAX_SYMMETRY_POINTS,
+        description="the symmetry as drawn (an imported form): a polyline (x, y), y up, "
+        "from its start at s = 0 to its end at s = L, as long as L; the form's preview "
+        "poses the form on it")
+
+    @model_validator(mode="after")
+    def _drawn_as_long(self) -> Symmetry:
+        if self.points is None:
+            return self
+        if not all(math.isfinite(v) and abs(v) <= MAX_FORM_LENGTH
+                   for p in self.points for v in p):
+            raise ValueError(f"points must be finite numbers within ±{MAX_FORM_LENGTH:g}")
+        drawn = sum(math.dist(a, b) for a, b in zip(self.points, self.points[1:], strict=False))
+        if abs(drawn - self.length) > SYMMETRY_LENGTH_TOLERANCE * self.length:
+            raise ValueError(
+                f"points draw a symmetry {drawn:g} long, not its length {self.length:g} "
+                f"(within {SYMMETRY_LENGTH_TOLERANCE:.1%})")
+        return self
 
 
 class FormSegment(BaseModel):

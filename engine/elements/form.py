@@ -1,8 +1,9 @@
 """Forms: zoomorphs and plants as line art along a skeleton (seed §3, Figure 5).
 
 :class:`Form` is the engine side of :class:`schemas.form.FormGenotype`:
-anatomy (:class:`engine.elements.lines.Line`\\ s), the symmetry's length,
-segmentation (rigid / stretch intervals covering ``[0, L]``) and pivots.
+anatomy (:class:`engine.elements.lines.Line`\\ s), the symmetry's length
+(and, for an imported drawing, its shape as drawn: ``drawn``), segmentation
+(rigid / stretch intervals covering ``[0, L]``) and pivots.
 
 **Repeating rows.** A stretch segment may carry a *row* of ornaments — the
 scales or chevrons of a serpent's body — that an artist repeats at a constant
@@ -86,7 +87,8 @@ class Pivot:
 
 @dataclass(frozen=True, eq=False)
 class Form:
-    """A form: ``length`` of its symmetry, ``lines``, ``segments``, ``pivots``."""
+    """A form: ``length`` of its symmetry, ``lines``, ``segments``, ``pivots``;
+    ``drawn`` (k, 2), the symmetry's polyline as drawn from its start, or None."""
 
     name: str
     length: float
@@ -94,6 +96,7 @@ class Form:
     segments: tuple[FormSegment, ...]
     pivots: tuple[Pivot, ...] = ()
     description: str = ""
+    drawn: np.ndarray | None = None
 
     @property
     def rigid_length(self) -> float:
@@ -139,6 +142,8 @@ def form_from_dict(doc: Mapping[str, Any] | FormGenotype | Form) -> Form:
         pivots=tuple(Pivot(p["s"], p["min_angle"], p["max_angle"], p.get("name"))
                      for p in g["pivots"]),
         description=g.get("description", ""),
+        drawn=(None if g["symmetry"].get("points") is None
+               else np.asarray(g["symmetry"]["points"], dtype=np.float64)),
     )
 
 
@@ -152,10 +157,13 @@ def form_to_dict(form: Form, decimals: int = 5) -> dict[str, Any]:
         out = {"s": p.s, "min_angle": p.min_angle, "max_angle": p.max_angle}
         return out | ({"name": p.name} if p.name else {})
 
+    symmetry: dict[str, Any] = {"length": form.length}
+    if form.drawn is not None:  # unrounded: its length must stay the symmetry's
+        symmetry["points"] = form.drawn.tolist()
     return {
         "name": form.name,
         "description": form.description,
-        "symmetry": {"length": form.length},
+        "symmetry": symmetry,
         "lines": [line_to_dict(ln, decimals) for ln in form.lines],
         "segments": [seg(g) for g in form.segments],
         "pivots": [piv(p) for p in form.pivots],

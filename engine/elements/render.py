@@ -3,7 +3,8 @@
 * :func:`posed_form_svg_paths` — the SVG elements of a posed form: a paper
   fill inside its exterior outline (:func:`engine.elements.pose.outline_loops`),
   the interior lines, then the exterior lines drawn heavier.
-* :func:`render_form_svg` — a standalone document: a form posed on a gentle
+* :func:`render_form_svg` — a standalone document: a form posed on its own
+  symmetry as drawn (an imported drawing: :func:`drawn_curve`), else on a gentle
   S-curve (or a straight or given guide curve).
 * :func:`render_sleeved_cord` — the sleeves of knotwork cords, as line art.
 * :func:`form_to_svg` — a form's genotype as a designer's SVG (the skeleton as
@@ -24,12 +25,14 @@ from xml.sax.saxutils import escape, quoteattr
 import numpy as np
 
 from engine.curves.sampled import SampledCurve
+from engine.errors import GeometryError
 
 from .form import Form, form_from_dict
 from .pose import PosedForm, outline_loops, pose
 
 __all__ = [
     "ElementStyle",
+    "drawn_curve",
     "form_to_svg",
     "posed_form_svg_paths",
     "render_form_svg",
@@ -146,6 +149,21 @@ def s_curve(length: float, bend: float = 0.9, spacing: float = 0.01) -> SampledC
     return _curve_from_kappa(kappa, length, theta0=-bend / 2.0)
 
 
+def drawn_curve(form: Form, scale: float = 1.0) -> SampledCurve:
+    """The form's symmetry as it was drawn (``form.drawn``), ``scale`` times its size: the
+    interpolating cubic spline through its points (a straight line through two), so a
+    flattened curve comes back as the curve and a straight spine stays straight.
+
+    Raises:
+        GeometryError: if the form has no drawn symmetry.
+    """
+    from engine.guides.resample import resample_points  # only an imported form needs it
+
+    if form.drawn is None:
+        raise GeometryError(f"form {form.name!r} has no drawn symmetry")
+    return resample_points(form.drawn * scale, closed=False)
+
+
 def _document(body: Sequence[str], points: np.ndarray, style: ElementStyle) -> str:
     lo = points.min(axis=0) - style.margin
     hi = points.max(axis=0) + style.margin
@@ -170,13 +188,19 @@ def render_form_svg(
     """A standalone SVG of ``form`` posed on a guide curve.
 
     Args:
-        curve: a guide curve, ``"straight"``, or ``None`` for a gentle S-curve.
-            Generated curves are ``stretch`` times the form's length (× scale).
+        curve: a guide curve, ``"straight"``, ``"s"`` for a gentle S-curve, or ``None``
+            for the form's default: its symmetry as drawn (an imported drawing comes
+            back as drawn) or, when it has none, the S-curve. Generated curves are
+            ``stretch`` times the form's length (× scale); the drawn one is the drawing
+            ``scale × stretch`` times its size, and the form covers all of it.
     """
     form = form_from_dict(form)
     style = style or _style_for_length(form.length * scale)
     length = form.length * scale * stretch
-    if curve is None:
+    if curve is None and form.drawn is not None:
+        curve = drawn_curve(form, scale * stretch)
+        length = curve.length
+    elif curve is None:
         curve = s_curve(length)
     elif isinstance(curve, str):
         curve = straight_curve(length) if curve == "straight" else s_curve(length)

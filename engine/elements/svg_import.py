@@ -9,10 +9,12 @@ turns the drawing into distance functions d(s) (:mod:`.svg_project`). A closed
 drawn line (``Z``, a polygon, a circle) stays a closed line; an open one is
 split where its arc length turns back, so each piece is a function of s.
 
-A line's *corners* — joints where the drawn
+The drawing comes back as drawn: a line's *corners* — joints where the drawn
 tangent turns by more than :data:`.svg_path.CORNER_ANGLE`, such as the apex of a
 V — are found on the drawing's own commands and kept as the line's ``corners``,
-where its interpolation breaks (:mod:`.lines`), while curves stay smooth.
+where its interpolation breaks (:mod:`.lines`), while curves stay smooth; the
+skeleton's own shape is kept as the symmetry's ``points`` (from its start, y
+up), on which the form's preview poses it (a straight spine previews straight).
 
 The parser is defusedxml's ``iterparse`` (:mod:`.svg_parse`): DTDs, entity
 declarations and external entities are refused before anything expands. Only
@@ -58,7 +60,7 @@ from typing import Any
 import numpy as np
 
 from engine.errors import CelticError
-from schemas.form import MAX_FORM_LENGTH
+from schemas.form import MAX_FORM_LENGTH, MAX_SYMMETRY_POINTS, SYMMETRY_LENGTH_TOLERANCE
 from schemas.sleeve import MAX_LINES
 
 from .form import form_from_dict
@@ -140,6 +142,23 @@ def _placed_geometry(el: Any, name: str, m: np.ndarray, budget: Budget) -> list[
             raise SvgImportError(f"<{name}>: the transformed points are not finite")
         out.append(Subpath(xy, closed, turns))
     return out
+
+
+def _drawn_symmetry(skel: np.ndarray, steps: np.ndarray, length: float) -> dict[str, Any]:
+    """The symmetry of the genotype: its length and the skeleton as drawn, from its
+    start (so bounded by its length). A skeleton of more than ``MAX_SYMMETRY_POINTS``
+    points (a densely flattened curve) keeps that many, evenly spread along it; if they
+    no longer draw it as long (a dense zigzag), the shape is left out and the preview
+    poses the form on its default curve."""
+    pts = skel[np.concatenate([[True], steps > 1e-12])] - skel[0]
+    if pts.shape[0] > MAX_SYMMETRY_POINTS:
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+        pick = np.searchsorted(arc, np.linspace(0.0, arc[-1], MAX_SYMMETRY_POINTS))
+        pts = pts[np.unique(pick)]
+        drawn = float(np.hypot(*np.diff(pts, axis=0).T).sum())
+        if abs(drawn - length) > 0.5 * SYMMETRY_LENGTH_TOLERANCE * length:
+            return {"length": length}
+    return {"length": length, "points": pts.tolist()}
 
 
 def form_from_svg(
@@ -250,7 +269,7 @@ def form_from_svg(
             {"start": a, "end": b, "kind": "stretch"},
             {"start": b, "end": length, "kind": "rigid"},
         ) if g["end"] > g["start"]]
-    doc = {"name": name, "symmetry": {"length": length}, "lines": lines,
+    doc = {"name": name, "symmetry": _drawn_symmetry(skel, steps, length), "lines": lines,
            "segments": segments, "pivots": []}
     try:
         form_from_dict(doc)  # validate (sizes, ranges) and build every line

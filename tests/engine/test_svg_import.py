@@ -34,6 +34,8 @@ from tests.engine.line_art_support import (
     angle_deg,
     apex_angle_deg,
     distance_to_polyline,
+    max_turn_deg,
+    mirror_error,
     preview_lines,
 )
 from tests.strategies import examples, polylines_with_corners, svg_documents, svg_path_data
@@ -469,7 +471,23 @@ def _fish_preview() -> tuple[FormGenotype, dict[str, list[np.ndarray]]]:
     from engine.elements.render import render_form_svg
 
     fish = _as_the_service_stores_it(form_from_svg(FISH.read_bytes(), name="fish"))
-    return fish, preview_lines(render_form_svg(fish, "straight"))
+    return fish, preview_lines(render_form_svg(fish))  # what GET …/render.svg draws
+
+
+def test_a_lens_on_a_straight_spine_is_previewed_symmetric_about_a_straight_line():
+    # Reported: the lens came back as an S-shaped wave (previewed on the default S-curve).
+    fish, lines = _fish_preview()
+    upper, lower = lines["exterior"]
+    tips = upper[0], upper[-1]
+    length = fish.symmetry.length
+    assert mirror_error(upper, lower, *tips) < 1e-3 * length
+    assert mirror_error(lower, upper, *tips) < 1e-3 * length
+    # ... and as drawn: the preview is the drawing, moved to start at the origin.
+    for drawn, got in zip(FISH_OUTLINES, (upper, lower), strict=True):
+        back = got + FISH_SPINE[0]
+        assert distance_to_polyline(back, _cubic(drawn)).max() < 2e-3 * length
+    # smooth curves stay smooth: taken 0.5 apart, a posed outline turns by under 2°
+    assert max(max_turn_deg(x, 0.5) for x in (upper, lower)) < 2.0
 
 
 def test_the_v_of_an_imported_drawing_keeps_its_angle():
@@ -480,6 +498,35 @@ def test_the_v_of_an_imported_drawing_keeps_its_angle():
     assert apex_angle_deg(v, reach=0.05) == pytest.approx(drawn, abs=0.5)
     assert apex_angle_deg(v, reach=0.5) == pytest.approx(drawn, abs=0.5)  # straight arms
     assert distance_to_polyline(v + FISH_SPINE[0], FISH_V).max() < 1e-6 * 85
+
+
+def test_a_curved_symmetry_is_previewed_on_its_own_curve():
+    # Lines 3 units either side of a quadratic spine (and a short one 1 unit in) come
+    # back where they were drawn, not on an S-curve.
+    t = np.linspace(0.0, 1.0, 200)[:, None]
+    p0, p1, p2 = np.array([10.0, 20.0]), np.array([50.0, 0.0]), np.array([90.0, 30.0])
+    q = (1 - t) ** 2 * p0 + 2 * (1 - t) * t * p1 + t**2 * p2
+    dq = 2 * (1 - t) * (p1 - p0) + 2 * t * (p2 - p1)
+    n = np.column_stack([-dq[:, 1], dq[:, 0]]) / np.linalg.norm(dq, axis=1)[:, None]
+    drawn = [q + 3 * n, q - 3 * n, (q + n)[60:120]]
+
+    def pts(xy):
+        return " ".join(f"{x:.4f},{y:.4f}" for x, y in xy)
+
+    svg = ('<svg xmlns="http://www.w3.org/2000/svg"><path id="symmetry" '
+           'd="M10 20 Q50 0 90 30"/>'
+           + "".join(f'<polyline class="{c}" points="{pts(xy)}"/>'
+                     for c, xy in zip(("exterior", "exterior", "interior"), drawn, strict=True))
+           + "</svg>")
+    from engine.elements.render import render_form_svg
+
+    form = _as_the_service_stores_it(form_from_svg(svg))
+    assert form.symmetry.points is not None and form.symmetry.points[0] == (0.0, 0.0)
+    lines = preview_lines(render_form_svg(form))
+    got = [*lines["exterior"], *lines["interior"]]
+    length = form.symmetry.length
+    for xy, line in zip(drawn, got, strict=True):
+        assert distance_to_polyline(line + p0, xy).max() < 2e-3 * length
 
 
 def _turn(u: np.ndarray, v: np.ndarray) -> float:
@@ -507,7 +554,7 @@ def test_imported_polylines_keep_their_corners(xy, element):
     # and the posed, rendered line keeps them: every drawn vertex is on it, sharp
     from engine.elements.render import render_form_svg
 
-    (drawn,) = preview_lines(render_form_svg(doc, "straight"))["interior"]
+    (drawn,) = preview_lines(render_form_svg(doc))["interior"]
     assert distance_to_polyline(drawn, src * [1, -1]).max() < 1e-3
 
 
@@ -531,10 +578,11 @@ def test_smooth_curves_have_no_corners_and_joints_that_turn_have_one():
         assert _turn(u, v) == pytest.approx(90.0, abs=0.5)  # a square's corners
 
 
-def test_corners_are_checked_and_stored():
+def test_corners_and_the_drawn_symmetry_are_checked_and_stored():
     fish = form_from_svg(FISH.read_bytes(), name="fish")
+    assert fish["symmetry"]["points"] == [[0.0, 0.0], [85.0, 0.0]]
     back = form_to_dict(form_from_dict(fish))
-    assert back["lines"][2]["corners"] == [1]
+    assert back["symmetry"] == fish["symmetry"] and back["lines"][2]["corners"] == [1]
     bad = [
         ({"corners": [0]}, "/lines/2/corners", "interior samples"),
         ({"corners": [1, 1]}, "/lines/2/corners", "increasing"),
@@ -545,7 +593,12 @@ def test_corners_are_checked_and_stored():
         with pytest.raises(ElementError, match=needle) as refused:
             form_from_dict(doc)
         assert where in str(refused.value).split(":")[0] or "/lines/2" in str(refused.value)
+    doc = json.loads(json.dumps(fish))
+    doc["symmetry"]["points"] = [[0, 0], [40, 0]]
+    with pytest.raises(ElementError, match="40 long, not its length 85"):
+        form_from_dict(doc)
     builtin = form_to_dict(builtin_form("serpent"))
+    assert "points" not in builtin["symmetry"]  # the built-ins keep their S-curve preview
     assert all("corners" not in ln for ln in builtin["lines"])
 
 
@@ -561,3 +614,21 @@ def test_parse_path_finds_the_corners_on_the_commands_tangents():
     assert corners("M0 0 A 1 1 0 0 1 2 0 A 1 1 0 0 0 4 0") == {}  # an S of two arcs
     assert corners("M0 0 L1 0 L1 0 L2 1") == {2: 45}  # a repeated point is stepped over
     assert corners("M0 0 L1 0 L1 1 L0 0 Z") == {0: 135, 1: 90, 2: 135}
+
+
+def test_a_dense_skeleton_keeps_its_shape_at_fewer_points():
+    from schemas.form import MAX_SYMMETRY_POINTS
+
+    th = np.linspace(0.0, np.pi / 2, 5000)
+    arc = " ".join(f"{20 * np.cos(t):.6f},{20 * np.sin(t):.6f}" for t in th)
+    line = '<line class="interior" x1="19" y1="1" x2="19" y2="3"/>'
+    doc = form_from_svg(f'{SVG}<polyline id="symmetry" points="{arc}"/>{line}</svg>')
+    points = np.array(doc["symmetry"]["points"])
+    assert len(points) == MAX_SYMMETRY_POINTS and np.allclose(points[0], 0.0)
+    assert np.allclose(np.hypot(*(points - [-20.0, 0.0]).T), 20.0, atol=1e-6)  # the arc
+    FormGenotype.model_validate(doc)  # as long as the symmetry
+    # a dense zigzag thinned is shorter than itself: its shape is left out
+    zigzag = " ".join(f"{i * 0.004:.3f},{0.05 * (i % 2):.3f}" for i in range(5000))
+    doc = form_from_svg(f'{SVG}<polyline id="symmetry" points="{zigzag}"/>'
+                        '<line class="interior" x1="1" y1="1" x2="9" y2="1"/></svg>')
+    assert "points" not in doc["symmetry"]

@@ -4,6 +4,7 @@ and its limits."""
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 import httpx
 import pytest
@@ -11,6 +12,7 @@ import pytest
 from engine.elements import svg_limits
 from engine.elements.builtins import builtin_form
 from engine.elements.render import form_to_svg
+from tests.engine.line_art_support import apex_angle_deg, mirror_error, preview_lines
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -152,3 +154,24 @@ def test_the_import_description_states_every_limit(client: httpx.Client) -> None
         stated = re.search(rf"`{name}` \(([0-9.e+]+)", text)
         assert stated, f"{name} is not in the description"
         assert float(stated.group(1)) == getattr(svg_limits, name), name
+
+
+def test_an_imported_drawing_comes_back_as_drawn(client: httpx.Client) -> None:
+    # 23-imported-fish.svg, through the import endpoint, the store and the form's render:
+    # the lens was previewed as an S-shaped wave and its V as an arc.
+    fish = Path(__file__).resolve().parents[1] / "defects" / "23-imported-fish.svg"
+    answer = client.post("/v1/forms/import-svg", params={"name": "fish"},
+                         content=fish.read_bytes(), headers={"content-type": "image/svg+xml"})
+    assert answer.status_code == 201, answer.text
+    doc = answer.json()
+    assert doc["genotype"]["symmetry"]["points"] == [[0.0, 0.0], [85.0, 0.0]]
+    assert [ln["corners"] for ln in doc["genotype"]["lines"]] == [[], [], [1]]
+    svg = client.get(f"/v1/forms/{doc['id']}/render.svg")
+    assert svg.status_code == 200
+    lines = preview_lines(svg.text)
+    upper, lower = lines["exterior"]
+    assert mirror_error(upper, lower, upper[0], upper[-1]) < 0.1  # of 85: about a line
+    (v,) = lines["interior"]
+    assert apex_angle_deg(v, reach=0.05) == pytest.approx(118.07, abs=0.5)  # as drawn
+    png = client.get(f"/v1/forms/{doc['id']}/render.png", params={"size": 400})
+    assert png.status_code == 200 and png.content.startswith(PNG)
