@@ -20,12 +20,19 @@ still disagree are set by depth, so alternation breaks only there. When the
 crossings have no alternating solution at all, the depth-decided crossings
 are taken out of the alternation and the rest solved alone. ``flip`` inverts
 the depth-decided states too (the knot seen from behind).
+
+**Relaxed.** With ``relaxed`` a tangle that has no alternating solution is not
+refused: its states break alternation at the fewest crossings
+(:mod:`engine.relaxed_crossings`), and everything that does alternate is solved
+exactly as without it. :meth:`Interlace.non_alternating` lists where the drawn
+states fail to alternate, whatever caused it (the tangle, or depth).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -35,9 +42,10 @@ from engine.crossings import CrossingSolution, solve_crossings
 from engine.curves.sampled import SampledCurve
 from engine.errors import CrossingConflict
 from engine.intersect import Intersections, SolverInput, find_intersections, solver_input
+from engine.relaxed_crossings import non_alternating_passes, solve_crossings_relaxed
 from engine.render import CordInput, RenderStyle, render_svg
 
-__all__ = ["DEPTH_TOL", "Interlace", "crossing_depths", "interlace", "interlace_svg",
+__all__ = ["DEPTH_TOL", "Interlace", "Solved", "crossing_depths", "interlace", "interlace_svg",
            "solve_with_depth"]
 
 #: Depth difference (cells) above which depth, not alternation, decides a crossing.
@@ -61,6 +69,22 @@ class Interlace:
     crossing_s: tuple[np.ndarray, ...]
     #: how many crossings depth set against the alternating solution
     depth_overrides: int = 0
+    #: whether no states break alternation at fewer crossings (proven by the solver; False
+    #: when depth set crossings against it or a relaxed search stopped at its limit)
+    minimal: bool = True
+
+    def non_alternating(self) -> np.ndarray:
+        """Sorted pass indices whose state equals the previous pass's on their curve
+        (the first pass of a closed curve follows its last); empty when every curve
+        alternates."""
+        closed = np.array([c.closed for c in self.curves], dtype=bool)
+        return non_alternating_passes(self.solution, closed)
+
+    def non_alternating_points(self) -> np.ndarray:
+        """(k, 2) where the drawn states fail to alternate: the intersection of each
+        non-alternating pass (a crossing twice when both of its passes are)."""
+        ids = self.solution.pass_intersection[self.non_alternating()]
+        return self.intersections.point[ids].reshape(-1, 2)
 
     def cord_inputs(self) -> list[CordInput]:
         """The renderer's input: each curve with its crossings and states."""
@@ -77,7 +101,7 @@ class Interlace:
 
 
 def interlace(curves: Sequence[SampledCurve], *, flip: bool = False,
-              depth_tol: float = DEPTH_TOL) -> Interlace:
+              depth_tol: float = DEPTH_TOL, relaxed: bool = False) -> Interlace:
     """Find and solve the crossings of ``curves``.
 
     Each curve's first pass is above unless ``flip``; the rest follows. Where
@@ -86,13 +110,14 @@ def interlace(curves: Sequence[SampledCurve], *, flip: bool = False,
 
     Raises:
         CrossingConflict: when no alternating assignment exists (names the
-            intersections and curves of an odd cycle).
+            intersections and curves of an odd cycle); never when ``relaxed``.
     """
     curves = tuple(curves)
     found = find_intersections(curves)
     inputs = solver_input(found, curves)
-    solution, overrides = solve_with_depth(curves, found, inputs, flip=flip, tol=depth_tol)
-    return Interlace(curves, found, solution, tuple(inputs.crossing_s), overrides)
+    solved = solve_with_depth(curves, found, inputs, flip=flip, tol=depth_tol, relaxed=relaxed)
+    return Interlace(curves, found, solved.solution, tuple(inputs.crossing_s),
+                     solved.depth_overrides, solved.minimal)
 
 
 def crossing_depths(curves: Sequence[SampledCurve], found: Intersections) -> np.ndarray:
@@ -110,17 +135,32 @@ def crossing_depths(curves: Sequence[SampledCurve], found: Intersections) -> np.
     return z
 
 
+class Solved(NamedTuple):
+    """What :func:`solve_with_depth` found."""
+
+    solution: CrossingSolution
+    #: how many crossings depth set against the alternating solution
+    depth_overrides: int
+    #: no states break alternation at fewer crossings (see :attr:`Interlace.minimal`)
+    minimal: bool
+
+
 def solve_with_depth(curves: Sequence[SampledCurve], found: Intersections,
                      inputs: SolverInput, *, flip: bool = False,
-                     tol: float = DEPTH_TOL) -> tuple[CrossingSolution, int]:
+                     tol: float = DEPTH_TOL, relaxed: bool = False) -> Solved:
     """Alternating states, with depth deciding where two depths differ by more than ``tol``.
 
+    With ``relaxed``, where no alternating solution exists (even without the
+    depth-decided crossings) the states break alternation at the fewest
+    crossings instead (:func:`engine.relaxed_crossings.solve_fewest_non_alternating`).
+
     Returns:
-        The solution and how many crossings depth set against alternation.
+        The solution, how many crossings depth set against alternation, and whether
+        no states break alternation at fewer crossings.
 
     Raises:
         CrossingConflict: when even without the depth-decided crossings the
-            rest has no alternating solution.
+            rest has no alternating solution, unless ``relaxed``.
     """
     first = [not flip] * len(curves)
     z = crossing_depths(curves, found)
@@ -128,13 +168,23 @@ def solve_with_depth(curves: Sequence[SampledCurve], found: Intersections,
     decisive = np.isfinite(dz) & (np.abs(dz) > tol)
     want = (dz > 0) != flip  # pass 0 above
     if not decisive.any():
-        return solve_crossings(inputs.sequences, inputs.closed, first_above=first), 0
+        if relaxed:
+            got = solve_crossings_relaxed(inputs.sequences, inputs.closed, first_above=first,
+                                          sign=found.sign)
+            return Solved(got.solution, 0, got.minimal)
+        return Solved(solve_crossings(inputs.sequences, inputs.closed, first_above=first), 0,
+                      True)
+    minimal = True
     try:
         sol = solve_crossings(inputs.sequences, inputs.closed, first_above=first)
     except CrossingConflict:
         sol = _solve_without(inputs, decisive, first)
         if sol is None:
-            raise
+            if not relaxed:
+                raise
+            # Fewest on the crossings depth leaves; with depth's states put back
+            # among them, the whole is not proven minimal.
+            sol, minimal = _solve_without_relaxed(inputs, decisive, first, found.sign), False
     above = sol.above.copy()
     # The first pass of an intersection met in pass order is its pass 0.
     inter = sol.pass_intersection
@@ -157,7 +207,8 @@ def solve_with_depth(curves: Sequence[SampledCurve], found: Intersections,
     above[p1[dec]] = ~want[ids[dec]]
     fixed = CrossingSolution(sol.pass_curve, sol.pass_intersection, above, sol.curve_start,
                              sol.curve_count)
-    return fixed, int(wrong.sum())
+    overrides = int(wrong.sum())
+    return Solved(fixed, overrides, minimal and overrides == 0)
 
 
 def _solve_without(inputs: SolverInput, decisive: np.ndarray,
@@ -171,6 +222,21 @@ def _solve_without(inputs: SolverInput, decisive: np.ndarray,
         part = solve_crossings(rest, inputs.closed, first_above=first)
     except CrossingConflict:
         return None
+    return _with_placeholders(inputs, decisive, part)
+
+
+def _solve_without_relaxed(inputs: SolverInput, decisive: np.ndarray, first: list[bool],
+                           sign: np.ndarray) -> CrossingSolution:
+    """:func:`_solve_without` with the fewest non-alternating crossings instead."""
+    rest = [[x for x in seq if not decisive[x]] for seq in inputs.sequences]
+    got = solve_crossings_relaxed(rest, inputs.closed, first_above=first, sign=sign)
+    return _with_placeholders(inputs, decisive, got.solution)
+
+
+def _with_placeholders(inputs: SolverInput, decisive: np.ndarray,
+                       part: CrossingSolution) -> CrossingSolution:
+    """The states of ``part`` (the crossings depth does not decide) as a full solution;
+    depth-decided passes get a placeholder state."""
     pc, pi, above = [], [], []
     for c, seq in enumerate(inputs.sequences):
         states = iter(part.curve_states(c).tolist())

@@ -31,7 +31,8 @@ from scipy.sparse.csgraph import breadth_first_order, connected_components
 
 from engine.errors import CrossingConflict
 
-__all__ = ["CrossingSolution", "solve_crossings", "solve_passes", "state_at"]
+__all__ = ["CrossingSolution", "Spanning", "solve_crossings", "solve_passes", "spanning_bits",
+           "spanning_states", "state_at"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,6 +112,69 @@ def solve_passes(
         pairs: optional (m, 2) indices of the two passes of every intersection,
             when the caller knows them (saves a sort); validated cheaply.
     """
+    span = spanning_states(pass_curve, pass_intersection, closed, first_above=first_above,
+                           pairs=pairs)
+    sol = span.solution
+    if span.odd_closed.size:
+        raise _odd_closed_conflict(span.odd_closed, sol.pass_curve, sol.pass_intersection)
+    if span.broken.size:
+        ids, involved = _odd_cycle(int(span.broken[0]), span.c1, span.c2, span.need, span.x,
+                                   span.pred, sol.pass_intersection[span.p1])
+        raise CrossingConflict(
+            f"no alternating solution: around intersections {ids} a needed reservation is "
+            f"already taken (an odd cycle of constraints through curves {involved}); "
+            f"{span.broken.size} intersection(s) in conflict",
+            intersections=ids,
+            curves=involved,
+        )
+    return sol
+
+
+@dataclass(frozen=True, eq=False)
+class Spanning:
+    """The spanning-forest assignment, before it is checked: what :func:`solve_passes`
+    returns when it holds, and where it fails when it does not.
+
+    Attributes:
+        solution: every pass's state ``x_c XOR (k mod 2)``; where the assignment
+            fails, the two passes of a ``broken`` intersection have the same state.
+        p1, p2: (m,) the first and second pass of every intersection (by pass index).
+        c1, c2: (m,) their curves.
+        need: (m,) int8, the parity ``x_c1 XOR x_c2`` each intersection asks for.
+        x: (C,) int8, the bit of every curve.
+        pred: (C,) the spanning forest's predecessor of every curve (−1 at roots).
+        broken: indices (into ``p1``) of the intersections the bits do not satisfy.
+        odd_closed: closed curves meeting an odd number of passes.
+    """
+
+    solution: CrossingSolution
+    p1: np.ndarray
+    p2: np.ndarray
+    c1: np.ndarray
+    c2: np.ndarray
+    need: np.ndarray
+    x: np.ndarray
+    pred: np.ndarray
+    broken: np.ndarray
+    odd_closed: np.ndarray
+
+
+def spanning_states(
+    pass_curve: np.ndarray,
+    pass_intersection: np.ndarray,
+    closed: np.ndarray,
+    *,
+    first_above: Sequence[bool] | np.ndarray | None = None,
+    pairs: np.ndarray | None = None,
+) -> Spanning:
+    """One bit per curve from a breadth-first spanning forest, and where it fails.
+
+    Takes the arguments of :func:`solve_passes`; never raises a conflict (the
+    caller decides: :func:`solve_passes` raises, :mod:`engine.frustration` repairs).
+
+    Raises:
+        ValueError: when an intersection is not met exactly twice.
+    """
     pass_curve = np.asarray(pass_curve)
     inter = np.asarray(pass_intersection)
     n_curves = int(closed.shape[0])
@@ -118,10 +182,7 @@ def solve_passes(
     start = np.cumsum(counts) - counts
     index_on_curve = np.arange(pass_curve.shape[0], dtype=np.int64) - start[pass_curve]
     parity = (index_on_curve & 1).astype(np.int8)
-
     odd_closed = np.flatnonzero(closed & (counts % 2 == 1))
-    if odd_closed.size:
-        raise _odd_closed_conflict(odd_closed, pass_curve, inter)
 
     if pairs is None:
         order = np.argsort(inter, kind="stable")
@@ -139,19 +200,11 @@ def solve_passes(
     # x_c1 XOR x_c2 must equal this for the two passes to differ.
     need = (1 ^ parity[p1] ^ parity[p2]).astype(np.int8)
 
-    x, pred = _spanning_assignment(n_curves, c1, c2, need, counts, first_above)
+    x, pred = spanning_bits(n_curves, c1, c2, need, counts, first_above)
     above = (x[pass_curve] ^ parity).astype(bool)
     broken = np.flatnonzero(above[p1] == above[p2])
-    if broken.size:
-        ids, involved = _odd_cycle(int(broken[0]), c1, c2, need, x, pred, inter[p1])
-        raise CrossingConflict(
-            f"no alternating solution: around intersections {ids} a needed reservation is "
-            f"already taken (an odd cycle of constraints through curves {involved}); "
-            f"{broken.size} intersection(s) in conflict",
-            intersections=ids,
-            curves=involved,
-        )
-    return CrossingSolution(pass_curve, inter, above, start, counts)
+    return Spanning(CrossingSolution(pass_curve, inter, above, start, counts), p1, p2, c1, c2,
+                    need, x, pred, broken, odd_closed)
 
 
 def _odd_closed_conflict(odd_closed: np.ndarray, pass_curve: np.ndarray,
@@ -219,7 +272,7 @@ def _odd_cycle(
     return sorted(set(ids)), sorted(set(path))
 
 
-def _spanning_assignment(
+def spanning_bits(
     n_curves: int,
     c1: np.ndarray,
     c2: np.ndarray,
@@ -227,10 +280,15 @@ def _spanning_assignment(
     counts: np.ndarray,
     first_above: Sequence[bool] | np.ndarray | None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """One bit per curve satisfying the constraints of a spanning forest.
+    """One bit per node (a curve) satisfying the parity edges of a spanning forest.
+
+    Edge i asks ``x[c1[i]] XOR x[c2[i]] = need[i]``; only the forest's edges are
+    sure to hold (the caller checks the rest). The root of each connected group
+    (its lowest index) takes its ``first_above`` bit (default 1), unless it has
+    no edges (``counts`` 0): then every node keeps its own.
 
     Returns:
-        The bits and the forest's predecessor of every curve (−1 at roots).
+        The bits and the forest's predecessor of every node (−1 at roots).
     """
     prefer = np.ones(n_curves, dtype=np.int8)
     if first_above is not None:

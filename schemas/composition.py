@@ -13,6 +13,10 @@
 Every reference is given exactly once, inline or by id. The service resolves
 ids into inline documents before the engine sees them. The crossings of all
 elements are solved together; ``flip`` gives the mirror image of the states.
+``alternation`` says what happens when they cannot alternate along every strand:
+``"strict"`` (the default) refuses the composition with a 422 naming the
+elements in conflict; ``"fewest-non-alternating"`` draws it anyway, breaking
+alternation at the fewest crossings (``/info`` says how many and where).
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ from schemas.style import DEFAULT_PALETTE, Artifacts, Colour, Depth
 
 __all__ = [
     "MAX_ELEMENTS",
+    "Alternation",
     "CompositionElement",
     "CompositionGenotype",
     "CompositionStyle",
@@ -39,6 +44,10 @@ __all__ = [
 
 #: Most elements on one canvas.
 MAX_ELEMENTS = 64
+
+#: What to do when the crossings cannot alternate along every strand (see the module
+#: docstring): refuse, or draw with the fewest non-alternating crossings.
+Alternation = Literal["strict", "fewest-non-alternating"]
 
 Coord = Annotated[float, Field(ge=-MAX_COORDINATE, le=MAX_COORDINATE, allow_inf_nan=False)]
 Offset = tuple[Coord, Coord]
@@ -157,11 +166,21 @@ class CompositionStyle(BaseModel):
 
 
 class CompositionGenotype(BaseModel):
-    """``{"elements": [...], "style": {...}, "flip": false}`` (see the module docstring)."""
+    """``{"elements": [...], "style": {...}, "flip": false, "alternation": "strict"}``
+    (see the module docstring)."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     elements: list[CompositionElement] = Field(min_length=1, max_length=MAX_ELEMENTS)
     style: CompositionStyle = Field(default_factory=CompositionStyle)
     flip: bool = False
+    alternation: Alternation = Field(
+        default="strict",
+        description=(
+            "when the crossings have no solution that alternates along every strand (a "
+            "tangle): 'strict' refuses the composition (422, naming the elements in "
+            "conflict); 'fewest-non-alternating' draws it anyway with the fewest crossings "
+            "where a strand's over/under fails to alternate, reported by /info "
+            "(non_alternating, non_alternating_sites, non_alternating_minimal). "
+            "Compositions that alternate are drawn the same either way."))
 

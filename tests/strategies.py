@@ -1,12 +1,17 @@
-"""Hypothesis strategies shared by the test suite: grids and break layouts, SVG
-documents for the importer; and :func:`examples`, the example count of a test whose
-examples are expensive."""
+"""Hypothesis strategies shared by the test suite: grids and break layouts, tangles
+(abstract crossing sequences and curves in the plane), SVG documents for the importer;
+and :func:`examples`, the example count of a test whose examples are expensive."""
 
 from __future__ import annotations
 
-from hypothesis import settings
+import itertools
+
+import numpy as np
+from hypothesis import reject, settings
 from hypothesis import strategies as st
 
+from engine.curves.sampled import SampledCurve
+from engine.errors import GeometryError
 from engine.grid import Grid
 
 
@@ -42,6 +47,45 @@ def grids(draw, max_size: int = 8, min_size: int = 1, mirror_kinds: bool = True)
         else:
             breaks.append((x, y))
     return Grid.with_breaks(p, q, breaks)
+
+
+# --- tangles: crossing sequences, abstract or drawn -------------------------------------
+
+
+@st.composite
+def crossing_sequences(draw, max_intersections: int = 9,
+                       max_curves: int = 4) -> tuple[list[list[int]], list[bool]]:
+    """Curves as sequences of intersection ids (each id met twice over all of them) and
+    whether each is closed: any combinatorics, most of it not drawable in the plane."""
+    m = draw(st.integers(1, max_intersections))
+    passes = draw(st.permutations([i for i in range(m) for _ in (0, 1)]))
+    n = draw(st.integers(1, max_curves))
+    cuts = sorted(draw(st.lists(st.integers(0, 2 * m), min_size=n - 1, max_size=n - 1)))
+    bounds = [0, *cuts, 2 * m]
+    curves = [list(passes[a:b]) for a, b in itertools.pairwise(bounds)]
+    closed = draw(st.lists(st.booleans(), min_size=n, max_size=n))
+    return curves, closed
+
+
+@st.composite
+def plane_curves(draw, max_curves: int = 3, max_points: int = 6,
+                 closed: bool | None = None) -> list[SampledCurve]:
+    """A few smooth curves in the plane through random points in a 4 × 4 box, open or
+    closed (``closed`` None: either, at random)."""
+    from engine.guides import resample_points
+
+    coordinate = st.floats(0.0, 4.0, allow_nan=False).map(lambda v: round(v, 3))
+    out = []
+    for _ in range(draw(st.integers(1, max_curves))):
+        shut = draw(st.booleans()) if closed is None else closed
+        k = draw(st.integers(3 if shut else 2, max_points))
+        points = draw(st.lists(st.tuples(coordinate, coordinate), min_size=k, max_size=k,
+                               unique=True))
+        try:
+            out.append(resample_points(np.array(points, dtype=np.float64), closed=shut))
+        except GeometryError:  # points too close to make a curve
+            reject()
+    return out
 
 
 # --- SVG documents for the importer: small, nested, often broken ------------------------

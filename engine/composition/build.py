@@ -8,7 +8,10 @@ ends). Where two space curves (guides with depth z, forms posed on them)
 cross at depths more than a tolerance apart the nearer goes over and
 alternation decides the rest. Where no alternating solution exists (the seed's tangle case)
 :class:`engine.errors.CompositionConflict`
-names the elements and intersections in conflict.
+names the elements and intersections in conflict — unless the genotype's
+``alternation`` is ``"fewest-non-alternating"``: then the tangle is drawn with
+the fewest crossings where alternation breaks (:mod:`engine.relaxed_crossings`), and
+:meth:`Composition.info` says how many, where, and whether that is proven minimal.
 """
 
 from __future__ import annotations
@@ -56,7 +59,12 @@ class Composition:
         return self.knot.crossing_s[strand]
 
     def info(self) -> dict[str, Any]:
-        """A summary: elements, strands, crossings, strands per element."""
+        """A summary: elements, strands, crossings, strands per element, and where the
+        drawn states fail to alternate (``non_alternating``: how many passes have the
+        state of the pass before them on their strand; their crossings in canvas
+        coordinates, sorted; whether no states have fewer)."""
+        points = self.knot.non_alternating_points()
+        sites = sorted((round(float(x), 6), round(float(y), 6)) for x, y in points)
         return {
             "elements": len(self.genotype.elements),
             "strands": len(self.strands),
@@ -65,6 +73,10 @@ class Composition:
             "flip": self.genotype.flip,
             "strands_per_element": [sum(1 for s in self.strands if s.element == i)
                                     for i in range(len(self.genotype.elements))],
+            "alternation": self.genotype.alternation,
+            "non_alternating": len(sites),
+            "non_alternating_sites": [list(p) for p in sites],
+            "non_alternating_minimal": self.knot.minimal,
         }
 
 
@@ -86,7 +98,8 @@ def build_composition(genotype: Mapping[str, Any] | CompositionGenotype) -> Comp
     """Gather the strands of every element and solve their crossings together.
 
     Raises:
-        CompositionConflict: when no alternating solution exists.
+        CompositionConflict: when no alternating solution exists and the genotype's
+            ``alternation`` is ``"strict"``.
         CelticError: when an element cannot be built (named) or a reference is unresolved.
     """
     genotype = composition_from_dict(genotype)
@@ -94,11 +107,13 @@ def build_composition(genotype: Mapping[str, Any] | CompositionGenotype) -> Comp
     curves = [s.curve for s in strands]
     found = _crossings(curves)
     inputs = solver_input(found, curves)
+    relaxed = genotype.alternation == "fewest-non-alternating"
     try:
-        solution, overrides = solve_with_depth(curves, found, inputs, flip=genotype.flip)
+        solved = solve_with_depth(curves, found, inputs, flip=genotype.flip, relaxed=relaxed)
     except CrossingConflict as exc:
         raise _conflict(exc, strands, curves, found, inputs, genotype.flip) from None
-    knot = Interlace(tuple(curves), found, solution, tuple(inputs.crossing_s), overrides)
+    knot = Interlace(tuple(curves), found, solved.solution, tuple(inputs.crossing_s),
+                     solved.depth_overrides, solved.minimal)
     return Composition(genotype, strands, knot)
 
 
