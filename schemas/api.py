@@ -22,7 +22,7 @@ from uuid import UUID
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, StringConstraints
 
-from schemas.composition import CompositionGenotype
+from schemas.composition import Alternation, CompositionGenotype
 from schemas.design import DesignGenotype
 from schemas.form import FormGenotype
 from schemas.guide import GuideCurveGenotype
@@ -381,3 +381,17 @@ class CompositionInfo(BaseModel):
     open: int = Field(description="open strands (posed forms, open guide curves)")
     flip: bool
     strands_per_element: list[int]
+    alternation: Alternation = Field(description="the composition's alternation mode")
+    non_alternating: int = Field(
+        description="non-alternating crossings: passes whose over/under state repeats the "
+                    "one before them along their strand (a closed strand's first pass "
+                    "follows its last); 0 when every strand alternates. With alternation "
+                    "'fewest-non-alternating' a tangle has as few as the solver can find")
+    non_alternating_sites: list[tuple[float, float]] = Field(
+        description="where they are, canvas coordinates (y up, as the elements' offsets): "
+                    "one [x, y] per non-alternating pass, sorted — a crossing where both "
+                    "strands repeat their state appears twice")
+    non_alternating_minimal: bool = Field(
+        description="no states have fewer non-alternating crossings (proven; false when "
+                    "the search stopped at its limit, or depth set crossings against "
+                    "alternation)")

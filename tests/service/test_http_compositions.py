@@ -2,12 +2,23 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import httpx
 
 from tests.engine.composition_support import PLAIN_DESIGN, self_tangle
 from tests.service.conftest import create, problem
 
 PNG = b"\x89PNG\r\n\x1a\n"
+DEFECTS = Path(__file__).resolve().parents[1] / "defects"
+
+
+def _plait_with_serpent(**options: str) -> dict:
+    """Defect 24: a serpent on a golden spiral whose tail coils inside a 4 × 4 plait, so
+    every cord of the plait meets an odd number of crossings: no alternating solution."""
+    doc = json.loads((DEFECTS / "24-comp-plait-with-serpent-on-spiral.json").read_text())
+    return {**doc["genotype"], **options}
 
 
 def _serpent_id(client: httpx.Client) -> str:
@@ -81,3 +92,39 @@ def test_unknown_references_are_422(client: httpx.Client) -> None:
     answer = client.post("/v1/compositions", json={"name": "x", "genotype": comp})
     assert answer.status_code == 422
     assert answer.json()["errors"][0]["field"] == "/genotype/elements/0/design_id"
+
+
+def test_a_tangle_without_an_alternating_solution_is_refused_by_default(
+        client: httpx.Client) -> None:
+    for answer in (
+        client.post("/v1/compositions", json={"name": "d24", "genotype": _plait_with_serpent()}),
+        client.post("/v1/render", json={"kind": "compositions",
+                                        "genotype": _plait_with_serpent(alternation="strict")}),
+    ):
+        body = problem(answer, 422)
+        assert body["type"] == "/problems/compositionconflict"
+        assert {e["element"] for e in body["errors"]} == {0, 1}
+
+
+def test_asked_to_it_draws_the_tangle_with_the_fewest_non_alternating_crossings(
+        client: httpx.Client) -> None:
+    genotype = _plait_with_serpent(alternation="fewest-non-alternating")
+    made = client.post("/v1/compositions", json={"name": "d24 drawn", "genotype": genotype})
+    assert made.status_code == 201, made.text
+    url = made.headers["location"]
+    info = client.get(f"{url}/info").json()
+    assert info["alternation"] == "fewest-non-alternating"
+    # Each of the plait's four cords meets an odd number of crossings: four at least,
+    # and the solver proves four enough.
+    assert info["non_alternating"] == 4 and info["non_alternating_minimal"] is True
+    sites = info["non_alternating_sites"]
+    assert len(sites) == 4 and all(0 < x < 4 and 0 < y < 4 for x, y in sites)
+    png = client.get(f"{url}/render.png", params={"size": 300})
+    assert png.status_code == 200 and png.content.startswith(PNG)
+    # A composition that alternates reports none, whichever the mode.
+    for mode in ("strict", "fewest-non-alternating"):
+        plain = client.post("/v1/compositions", json={
+            "name": "plain", "genotype": {"elements": [PLAIN_DESIGN], "alternation": mode}})
+        info = client.get(f"{plain.headers['location']}/info").json()
+        assert (info["non_alternating"], info["non_alternating_sites"]) == (0, [])
+        assert info["non_alternating_minimal"] is True and info["alternation"] == mode

@@ -84,3 +84,14 @@ def test_a_full_job_queue_is_a_429_with_retry_after(doc: dict[str, Any]) -> None
 def test_problems_locate_fields(doc: dict[str, Any]) -> None:
     entry = doc["components"]["schemas"]["FieldProblem"]["properties"]
     assert {"field", "in", "message", "limit"} <= set(entry)
+
+
+def test_the_alternation_option_and_its_report_are_documented(doc: dict[str, Any]) -> None:
+    schemas = doc["components"]["schemas"]
+    option = schemas["CompositionGenotype"]["properties"]["alternation"]
+    assert option["enum"] == ["strict", "fewest-non-alternating"]
+    assert option["default"] == "strict"
+    assert "422" in option["description"] and "/info" in option["description"]
+    info = schemas["CompositionInfo"]["properties"]
+    for field in ("non_alternating", "non_alternating_sites", "non_alternating_minimal"):
+        assert info[field]["description"], field
