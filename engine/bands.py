@@ -147,12 +147,14 @@ class Solved(NamedTuple):
 
 def solve_with_depth(curves: Sequence[SampledCurve], found: Intersections,
                      inputs: SolverInput, *, flip: bool = False,
-                     tol: float = DEPTH_TOL, relaxed: bool = False) -> Solved:
+                     tol: float = DEPTH_TOL, relaxed: bool = False,
+                     break_near: np.ndarray | None = None) -> Solved:
     """Alternating states, with depth deciding where two depths differ by more than ``tol``.
 
     With ``relaxed``, where no alternating solution exists (even without the
     depth-decided crossings) the states break alternation at the fewest
-    crossings instead (:func:`engine.relaxed_crossings.solve_fewest_non_alternating`).
+    crossings instead (:func:`engine.relaxed_crossings.solve_fewest_non_alternating`),
+    beside the crossings ``break_near`` names where that costs no more.
 
     Returns:
         The solution, how many crossings depth set against alternation, and whether
@@ -170,7 +172,7 @@ def solve_with_depth(curves: Sequence[SampledCurve], found: Intersections,
     if not decisive.any():
         if relaxed:
             got = solve_crossings_relaxed(inputs.sequences, inputs.closed, first_above=first,
-                                          sign=found.sign)
+                                          sign=found.sign, break_near=break_near)
             return Solved(got.solution, 0, got.minimal)
         return Solved(solve_crossings(inputs.sequences, inputs.closed, first_above=first), 0,
                       True)

@@ -17,8 +17,9 @@ In the plane the face boundaries generate every cycle, so bits violating a
 set B of edges exist exactly when every face of the graph with B removed is
 even: B, seen in the dual graph (faces joined across edges), is a T-join of
 the odd faces T. The fewest violations is the smallest T-join: pair the odd
-faces by a minimum-weight perfect matching of their dual distances (breadth
-first, :func:`scipy.sparse.csgraph.shortest_path`), solved as an integer
+faces by a minimum-weight perfect matching of their dual distances (Dijkstra,
+:func:`scipy.sparse.csgraph.shortest_path`; each edge weighs one violation,
+plus an optional tie-breaking cost too small to outweigh one), solved as an integer
 program by HiGHS (:func:`scipy.optimize.milp`, within ``node_limit`` and
 ``time_limit``), and take the symmetric difference of the matched shortest
 paths. The bits then follow by propagation on a spanning forest of the rest,
@@ -30,11 +31,11 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.optimize import Bounds, LinearConstraint, milp
-from scipy.sparse import coo_matrix
+from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import connected_components, shortest_path
 
 from engine.crossings import spanning_bits
-from engine.frustration import NODE_LIMIT, TIME_LIMIT_S, Fewest, violations
+from engine.frustration import NODE_LIMIT, TIME_LIMIT_S, Fewest
 
 __all__ = ["MAX_ODD_FACES", "crossing_slots", "faces", "fewest_violations_planar"]
 
@@ -93,6 +94,7 @@ def faces(n: int, a: np.ndarray, b: np.ndarray, tail_slot: np.ndarray,
 
 def fewest_violations_planar(n: int, a: np.ndarray, b: np.ndarray, need: np.ndarray,
                              tail_slot: np.ndarray, head_slot: np.ndarray, *,
+                             cost: np.ndarray | None = None,
                              node_limit: int = NODE_LIMIT,
                              time_limit: float = TIME_LIMIT_S) -> Fewest | None:
     """Bits violating the fewest edges, proven, for a graph drawn in the plane.
@@ -101,6 +103,10 @@ def fewest_violations_planar(n: int, a: np.ndarray, b: np.ndarray, need: np.ndar
         n: number of nodes, each with four slots.
         a, b, need: (e,) the edges (loops allowed).
         tail_slot, head_slot: (e,) where each edge leaves ``a`` and reaches ``b``.
+        cost: optional (e,) small non-negative integers that break ties: of the
+            fewest violations, those of the least total cost. An edge weighs
+            K + cost with K = Σ cost + 1, so no saving in cost outweighs one more
+            violation.
         node_limit, time_limit: bounds of the matching's integer program.
 
     Returns:
@@ -125,22 +131,19 @@ def fewest_violations_planar(n: int, a: np.ndarray, b: np.ndarray, need: np.ndar
     odd = np.flatnonzero(np.bincount(face, weights=ends_need, minlength=n_faces) % 2 == 1)
     if odd.size % 2 or odd.size > MAX_ODD_FACES:
         return None
+    cost = np.zeros(e, dtype=np.int64) if cost is None else np.asarray(cost, dtype=np.int64)
+    unit = int(cost.sum()) + 1
     drop = np.zeros(e, dtype=bool)
     weight = 0
     if odd.size:
-        dual = coo_matrix((np.ones(e), (face[0::2], face[1::2])),
-                          shape=(n_faces, n_faces)).tocsr()
-        dist, pred = shortest_path(dual, directed=False, unweighted=True, indices=odd,
+        dual, across = _dual(face, unit + cost, n_faces)
+        dist, pred = shortest_path(dual, method="D", directed=False, indices=odd,
                                    return_predecessors=True)
         pairs = _matching(dist[:, odd], node_limit, time_limit)
         if pairs is None:
             return None
-        lo, hi = np.minimum(face[0::2], face[1::2]), np.maximum(face[0::2], face[1::2])
-        across: dict[tuple[int, int], int] = {}
-        for k, key in enumerate(zip(lo.tolist(), hi.tolist(), strict=True)):
-            across.setdefault(key, k)
         for i, j in pairs:
-            weight += int(dist[i, odd[j]])
+            weight += round(float(dist[i, odd[j]]))
             at = int(odd[j])
             while at != odd[i]:
                 back = int(pred[i, at])
@@ -150,8 +153,27 @@ def fewest_violations_planar(n: int, a: np.ndarray, b: np.ndarray, need: np.ndar
     degree = np.bincount(np.concatenate([a[keep], b[keep]]), minlength=n)
     y, _ = spanning_bits(n, a[keep], b[keep], need[keep], degree, np.zeros(n, dtype=bool))
     y = y.astype(np.int8)
-    count = violations(y, a, b, need)
-    return Fewest(y, count, True) if count == weight else None
+    violated = (y[a] ^ y[b]) != need
+    count = int(np.count_nonzero(violated))
+    if count * unit + int(cost[violated].sum()) != weight:
+        return None
+    return Fewest(y, count, True)
+
+
+def _dual(face: np.ndarray, weight: np.ndarray,
+          n_faces: int) -> tuple[csr_matrix, dict[tuple[int, int], int]]:
+    """The dual graph (faces joined across edges, the lightest of parallel edges, none
+    from a face to itself) and, per pair of faces, the edge that joins them."""
+    lo, hi = np.minimum(face[0::2], face[1::2]), np.maximum(face[0::2], face[1::2])
+    edge = np.flatnonzero(lo != hi)  # an edge with one face on both sides never helps
+    order = edge[np.lexsort((edge, weight[edge], hi[edge], lo[edge]))]
+    first = np.ones(order.size, dtype=bool)
+    first[1:] = (lo[order][1:] != lo[order][:-1]) | (hi[order][1:] != hi[order][:-1])
+    order = order[first]
+    dual = csr_matrix((weight[order].astype(np.float64), (lo[order], hi[order])),
+                      shape=(n_faces, n_faces))
+    return dual, dict(zip(zip(lo[order].tolist(), hi[order].tolist(), strict=True),
+                          order.tolist(), strict=True))
 
 
 def _matching(dist: np.ndarray, node_limit: int,

@@ -36,15 +36,16 @@ of a closed curve follows itself and is non-alternating whatever they are.
 curves it satisfies — every alternating design comes out byte for byte as
 :func:`~engine.crossings.solve_passes` gives it — and only the groups it cannot
 satisfy (a broken intersection, or an odd closed curve) are solved again, each
-on its own, starting from the spanning assignment. A group of more than
-``max_exact`` intersections gets the local search alone. Each solved group is
-then flipped as a whole (which changes no count) so that its first curve's
-first pass keeps its preferred state, as :func:`~engine.crossings.solve_passes`
-would give it.
+on its own, starting from the spanning assignment. All of them share one
+``time_limit``: each search gets what is left of it, and once it is spent the
+local search answers. Each solved group is then flipped as a whole (which
+changes no count) so that its first curve's first pass keeps its preferred
+state, as :func:`~engine.crossings.solve_passes` would give it.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -113,6 +114,7 @@ def solve_crossings_relaxed(
     *,
     first_above: Sequence[bool] | np.ndarray | None = None,
     sign: np.ndarray | None = None,
+    break_near: np.ndarray | None = None,
     max_exact: int = MAX_EXACT_INTERSECTIONS,
     node_limit: int = NODE_LIMIT,
     time_limit: float = TIME_LIMIT_S,
@@ -125,7 +127,8 @@ def solve_crossings_relaxed(
     pass_curve = np.repeat(np.arange(len(curves)), counts)
     return solve_fewest_non_alternating(
         pass_curve, ids, np.asarray(closed, dtype=bool), first_above=first_above, sign=sign,
-        max_exact=max_exact, node_limit=node_limit, time_limit=time_limit)
+        break_near=break_near, max_exact=max_exact, node_limit=node_limit,
+        time_limit=time_limit)
 
 
 def solve_fewest_non_alternating(
@@ -136,6 +139,7 @@ def solve_fewest_non_alternating(
     first_above: Sequence[bool] | np.ndarray | None = None,
     pairs: np.ndarray | None = None,
     sign: np.ndarray | None = None,
+    break_near: np.ndarray | None = None,
     max_exact: int = MAX_EXACT_INTERSECTIONS,
     node_limit: int = NODE_LIMIT,
     time_limit: float = TIME_LIMIT_S,
@@ -143,14 +147,18 @@ def solve_fewest_non_alternating(
     """States with the fewest non-alternating passes (see the module docstring).
 
     Takes the arguments of :func:`engine.crossings.solve_passes`, plus the
-    search's bounds (per conflicting group); the solution equals that
-    function's whenever it has one.
+    search's bounds (``node_limit`` per program, ``time_limit`` seconds for the
+    whole solve); the solution equals that function's whenever it has one.
 
     Args:
         sign: optional, by intersection id: +1 where its second pass crosses its
             first from right to left (:attr:`engine.intersect.Intersections.sign`)
             — curves in the plane, solved exactly as a plane graph
             (:mod:`engine.planar_frustration`) when the drawing is consistent.
+        break_near: optional, by intersection id: the crossings beside which
+            alternation had better break, of the solutions with equally few (a
+            composition names those between two elements, so that each element's
+            own weave stays alternating where it can); honoured by the plane path.
 
     Raises:
         ValueError: when an intersection is not met exactly twice.
@@ -187,12 +195,17 @@ def solve_fewest_non_alternating(
         crossing_sign = np.asarray(sign)[sol.pass_intersection]
         slot = np.stack([crossing_slots(second, True, crossing_sign),
                          crossing_slots(second, False, crossing_sign)], axis=1)
+    cost = None  # per soft edge: 0 beside a crossing named in break_near, else 1
+    if break_near is not None:
+        near = np.asarray(break_near, dtype=bool)[sol.pass_intersection]
+        cost = (~(near[p] | near[q])).astype(np.int64)
     above = sol.above.copy()
     y_all = above[span.p1].astype(np.int8)  # the spanning start: y = state of the first pass
     prefer = (np.ones(n_curves, dtype=bool) if first_above is None
               else np.asarray(first_above, dtype=bool))
     minimal = True
     methods: list[str] = []
+    deadline = time.monotonic() + time_limit
     for g in bad.tolist():
         rows = np.flatnonzero(inter_group == g)
         local = np.full(m, -1, dtype=np.int64)
@@ -201,15 +214,17 @@ def solve_fewest_non_alternating(
         a, b, need = local[node[p[in_g]]], local[node[q[in_g]]], edge_need[in_g]
         on_curve = sol.pass_curve[q[in_g]]
         found, method = None, "plane"
-        if slot is not None:
+        if slot is not None and time.monotonic() < deadline:
             found = fewest_violations_planar(rows.size, a, b, need, slot[p[in_g], 0],
-                                             slot[q[in_g], 1], node_limit=node_limit,
-                                             time_limit=time_limit)
-        if found is None and rows.size <= max_exact:
+                                             slot[q[in_g], 1], cost=None if cost is None
+                                             else cost[in_g], node_limit=node_limit,
+                                             time_limit=deadline - time.monotonic())
+        if found is None and rows.size <= max_exact and time.monotonic() < deadline:
             odd = [np.flatnonzero(on_curve == c) for c in span.odd_closed.tolist()
                    if group[c] == g]
             found = fewest_violations(rows.size, a, b, need, y_all[rows], cycles=odd,
-                                      node_limit=node_limit, time_limit=time_limit)
+                                      node_limit=node_limit,
+                                      time_limit=deadline - time.monotonic())
             method = "integer-program" if found.proven else "local-search"
         if found is None:
             method = "local-search"

@@ -71,7 +71,8 @@ def crossing_sequences(draw, max_intersections: int = 9,
 def plane_curves(draw, max_curves: int = 3, max_points: int = 6,
                  closed: bool | None = None) -> list[SampledCurve]:
     """A few smooth curves in the plane through random points in a 4 × 4 box, open or
-    closed (``closed`` None: either, at random)."""
+    closed (``closed`` None: either, at random). Every three points in a row turn (a
+    spline through points in a line doubles back on itself: no drawing)."""
     from engine.guides import resample_points
 
     coordinate = st.floats(0.0, 4.0, allow_nan=False).map(lambda v: round(v, 3))
@@ -81,6 +82,12 @@ def plane_curves(draw, max_curves: int = 3, max_points: int = 6,
         k = draw(st.integers(3 if shut else 2, max_points))
         points = draw(st.lists(st.tuples(coordinate, coordinate), min_size=k, max_size=k,
                                unique=True))
+        xy = np.array(points, dtype=np.float64)
+        ring = np.vstack([xy, xy[:2]]) if shut else xy
+        step = np.diff(ring, axis=0)
+        turn = step[:-1, 0] * step[1:, 1] - step[:-1, 1] * step[1:, 0]
+        if np.linalg.norm(step, axis=1).min() < 0.2 or (turn.size and np.abs(turn).min() < 0.05):
+            reject()
         try:
             out.append(resample_points(np.array(points, dtype=np.float64), closed=shut))
         except GeometryError:  # points too close to make a curve

@@ -108,8 +108,13 @@ def build_composition(genotype: Mapping[str, Any] | CompositionGenotype) -> Comp
     found = _crossings(curves)
     inputs = solver_input(found, curves)
     relaxed = genotype.alternation == "fewest-non-alternating"
+    # Of equally few breaks, those beside a crossing of two elements: each element's own
+    # weave (a plait under a serpent laid over it) then alternates where it can.
+    element_of = np.array([s.element for s in strands], dtype=np.int64)
+    between = element_of[found.curve[:, 0]] != element_of[found.curve[:, 1]]
     try:
-        solved = solve_with_depth(curves, found, inputs, flip=genotype.flip, relaxed=relaxed)
+        solved = solve_with_depth(curves, found, inputs, flip=genotype.flip, relaxed=relaxed,
+                                  break_near=between if relaxed else None)
     except CrossingConflict as exc:
         raise _conflict(exc, strands, curves, found, inputs, genotype.flip) from None
     knot = Interlace(tuple(curves), found, solved.solution, tuple(inputs.crossing_s),

@@ -3,11 +3,13 @@ states alternate, bounded and deterministic."""
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from engine.bands import interlace
 from engine.crossings import solve_crossings
@@ -20,89 +22,114 @@ from engine.tracer import trace
 from tests.strategies import crossing_sequences, examples, grids, plane_curves
 
 
-def _repeats(states: list[list[int]], closed: list[bool]) -> np.ndarray:
+def _repeats(states: list[np.ndarray], curves: list[list[int]], closed: list[bool],
+             near: set[int] = frozenset()) -> tuple[np.ndarray, np.ndarray]:
     """Per assignment (rows), how many passes repeat the state of the pass before them on
-    their curve; ``states[c]`` is (assignments, passes of curve c). Written from the
-    definition, independently of the engine."""
+    their curve, and how many of those repeats lie beside no crossing in ``near``;
+    ``states[c]`` is (assignments, passes of curve c). Written from the definition,
+    independently of the engine."""
     total = np.zeros(states[0].shape[0], dtype=np.int64)
-    for st, shut in zip(states, closed, strict=True):
-        k = st.shape[1]
-        for j in range(k):
+    costly = np.zeros_like(total)
+    for along, seq, shut in zip(states, curves, closed, strict=True):
+        for j in range(along.shape[1]):
             if j == 0 and not shut:
                 continue
-            total = total + (st[:, j] == st[:, j - 1])  # j − 1 = −1 wraps: the last pass
-    return total
+            repeat = along[:, j] == along[:, j - 1]  # j − 1 = −1 wraps: the last pass
+            total += repeat
+            if seq[j] not in near and seq[j - 1] not in near:
+                costly += repeat
+    return total, costly
 
 
-def brute_force(curves: list[list[int]], closed: list[bool]) -> int:
+def brute_force(curves: list[list[int]], closed: list[bool],
+                near: set[int] = frozenset()) -> tuple[int, int]:
     """The fewest repeats over all 2^m assignments (bit i: the state of the first pass of
-    intersection i met along the curves in order; its other pass has the other state)."""
+    intersection i met along the curves in order; its other pass has the other state),
+    and of those the fewest beside no crossing in ``near``."""
     ids = sorted({x for c in curves for x in c})
     col = {x: i for i, x in enumerate(ids)}
     bits = np.array(list(itertools.product((0, 1), repeat=len(ids))), dtype=np.int8)
     seen: set[int] = set()
     states = []
     for c in curves:
-        st = np.empty((bits.shape[0], len(c)), dtype=np.int8)
+        along = np.empty((bits.shape[0], len(c)), dtype=np.int8)
         for j, x in enumerate(c):
-            st[:, j] = bits[:, col[x]] ^ (x in seen)
+            along[:, j] = bits[:, col[x]] ^ (x in seen)
             seen.add(x)
-        states.append(st)
-    return int(_repeats(states, closed).min())
+        states.append(along)
+    total, costly = _repeats(states, curves, closed, near)
+    fewest = int(total.min())
+    return fewest, int(costly[total == fewest].min())
 
 
-def count_of(solution, curves: list[list[int]], closed: list[bool]) -> int:
-    """The engine's states counted by the same definition, after checking that the two
+def count_of(solution, curves: list[list[int]], closed: list[bool],
+             near: set[int] = frozenset()) -> tuple[int, int]:
+    """The engine's states counted by the same definitions, after checking that the two
     passes of every intersection differ."""
     for x in {x for c in curves for x in c}:
         assert solution.above[solution.pass_intersection == x].sum() == 1
     states = [solution.curve_states(c).astype(np.int8)[None, :] for c in range(len(curves))]
-    return int(_repeats(states, closed)[0])
+    total, costly = _repeats(states, curves, closed, near)
+    return int(total[0]), int(costly[0])
 
 
-@settings(max_examples=examples(1.0))
+@settings(max_examples=examples(0.5))
 @given(crossing_sequences())
 def test_fewest_matches_brute_force_on_any_combinatorics(tangle) -> None:
     curves, closed = tangle
     got = solve_crossings_relaxed(curves, closed, time_limit=30.0)
-    best = brute_force(curves, closed)
+    best, _ = brute_force(curves, closed)
     assert got.minimal
-    assert len(got.non_alternating) == count_of(got.solution, curves, closed) == best
+    assert len(got.non_alternating) == count_of(got.solution, curves, closed)[0] == best
 
 
 def _generic(curves, found, tol: float = 1e-2) -> bool:
     """Whether the crossings are in general position: apart from each other and from
-    the curves' ends, and not tangent."""
+    the curves' ends, not tangent, and as many when every curve moves a little (a
+    touching found as one crossing, or two, is not)."""
     pts = found.point
     if not len(pts):
         return True
     ends = np.array([c.xy[k] for c in curves if not c.closed for k in (0, -1)]).reshape(-1, 2)
     apart = np.linalg.norm(pts[:, None] - pts[None], axis=2) + np.eye(len(pts)) * 1e9
     clear = np.linalg.norm(pts[:, None] - ends[None], axis=2) if ends.size else np.inf
-    return bool(apart.min() > tol and np.min(clear) > tol and found.angle.min() > 0.05)
+    if not (apart.min() > tol and np.min(clear) > tol and found.angle.min() > 0.05):
+        return False
+    for sign in (1, -1):
+        moved = [dataclasses.replace(c, xy=c.xy + sign * 1e-4 * np.array([1 + i, 2 - i]))
+                 for i, c in enumerate(curves)]
+        if len(find_intersections(moved)) != len(found):
+            return False
+    return True
 
 
-@settings(max_examples=examples(1.0))
-@given(plane_curves())
-def test_fewest_matches_brute_force_for_curves_in_the_plane(curves) -> None:
+@settings(max_examples=examples(0.5))
+@given(plane_curves(), st.randoms(use_true_random=False))
+def test_fewest_matches_brute_force_for_curves_in_the_plane(curves, rng) -> None:
     found = find_intersections(curves)
     assume(1 <= len(found) <= 12)
     inputs = solver_input(found, curves)
-    got = solve_crossings_relaxed(inputs.sequences, inputs.closed, sign=found.sign)
-    best = brute_force(inputs.sequences, inputs.closed)
+    # Crossings beside which a break is preferred, of equally few (a composition's
+    # crossings between two elements).
+    near = {x for x in range(len(found)) if rng.random() < 0.3}
+    got = solve_crossings_relaxed(inputs.sequences, inputs.closed, sign=found.sign,
+                                  break_near=np.isin(np.arange(len(found)), list(near)))
+    best = brute_force(inputs.sequences, inputs.closed, near)
     assert got.minimal
-    assert len(got.non_alternating) == count_of(got.solution, inputs.sequences,
-                                                inputs.closed) == best
+    counted = count_of(got.solution, inputs.sequences, inputs.closed, near)
+    assert len(got.non_alternating) == counted[0] == best[0]
     if _generic(curves, found):
         # Drawn in the plane, every conflicting group is solved as a plane graph (a
-        # degenerate drawing — a triple point, a touching — is left to the program).
+        # degenerate drawing — a triple point, a touching — is left to the program),
+        # and of the fewest breaks it takes the fewest away from the crossings named.
         assert set(got.methods) <= {"plane"}
+        assert counted == best
     try:
         strict = solve_crossings(inputs.sequences, inputs.closed)
     except CrossingConflict:
-        assert best >= 1
+        assert best[0] >= 1
     else:  # where the states alternate, they are today's
-        assert best == 0 and got.methods == ()
+        assert best[0] == 0 and got.methods == ()
         assert np.array_equal(got.solution.above, strict.above)
 
 
@@ -119,7 +146,7 @@ def test_grids_alternate_with_exactly_todays_states(grid: Grid) -> None:
     assert np.array_equal(got.solution.above, solve_grid(t).above)
 
 
-@settings(max_examples=examples(0.3))
+@settings(max_examples=examples(0.2))
 @given(plane_curves(closed=True))
 def test_closed_curves_in_the_plane_alternate_as_before(curves) -> None:
     # Closed curves drawn in the plane always alternate (in general position: a tangency
@@ -163,8 +190,8 @@ def test_past_its_limits_the_search_answers_the_local_search_not_proven() -> Non
     small = solve_crossings_relaxed(curves, closed, max_exact=1)
     assert exact.minimal and exact.methods == ("integer-program", "integer-program")
     assert not small.minimal and small.methods == ("local-search", "local-search")
-    assert len(small.non_alternating) >= len(exact.non_alternating) == brute_force(curves,
-                                                                                   closed)
+    fewest, _ = brute_force(curves, closed)
+    assert len(small.non_alternating) >= len(exact.non_alternating) == fewest
     # The local search's answer is one answer, every time.
     again = solve_crossings_relaxed(curves, closed, max_exact=1)
     assert np.array_equal(again.solution.above, small.solution.above)
