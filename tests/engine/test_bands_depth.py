@@ -106,3 +106,25 @@ def test_interlace_svg_of_space_curves_is_deterministic():
     assert one == interlace_svg(interlace(pair(0.0, 1.0)), style)
     assert one != interlace_svg(interlace(pair(1.0, 0.0)), style)
     assert np.isfinite(len(one))
+
+
+def test_relaxed_depth_still_decides_and_the_tangle_breaks_as_little_as_it_can():
+    # A plane tangle (X Y X Y along it: no alternating solution) beside two space
+    # curves crossing at depths apart: strictly a conflict; relaxed, depth decides
+    # its crossing and the tangle repeats a state once.
+    from engine.errors import CrossingConflict
+    from tests.engine.composition_support import SELF_TANGLE
+
+    tangle = build_guide(GuideCurveGenotype.model_validate(
+        {"type": "polyline", "points": SELF_TANGLE, "smoothing": 0.0}))
+    a, b = (curve([[x + 10, y, z] for x, y, z in c])
+            for c in ([[0, 0, 0.0], [2, 0, 0.0], [4, 0, 0.0]],
+                      [[2, -2, 1.0], [2, 0, 1.0], [2, 2, 1.0]]))
+    with pytest.raises(CrossingConflict):
+        interlace([tangle, a, b])
+    knot = interlace([tangle, a, b], relaxed=True)
+    assert not knot.solution.curve_states(1)[0] and knot.solution.curve_states(2)[0]
+    repeats = knot.solution.pass_curve[knot.non_alternating()]
+    assert repeats.tolist() == [0]
+    # Depth took crossings out of the problem: the count is not claimed minimal.
+    assert not knot.minimal
