@@ -193,7 +193,7 @@ class Grid:
             ys.append(self._break_xy[:, 1])
             ks.append(self._break_kind)
         x, y, k = np.concatenate(xs), np.concatenate(ys), np.concatenate(ks).astype(np.int8)
-        order = np.lexsort((x, y))
+        order = np.argsort(y * (p2 + 1) + x)  # (Y, X); one key, unique per site
         return x[order], y[order], k[order]
 
     def crossing_mask(self) -> np.ndarray:

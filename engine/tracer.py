@@ -135,20 +135,14 @@ def _mirror_junctions(grid: Grid) -> tuple[np.ndarray, np.ndarray]:
     xs, ys, mirror = grid.mirror_sites()
     at = np.stack([xs, ys], axis=1)
     limit = np.array([2 * grid.width, 2 * grid.height])
-    candidates = []
-    for slot in (0, 1):
-        arms = np.where(
-            (mirror == MIRROR_H)[:, None],
-            np.array(_JUNCTION_ARMS[MIRROR_H][slot]),
-            np.array(_JUNCTION_ARMS[3][slot]),
-        )
-        ends = at[:, None, :] + CHAIN_VECTORS[arms]
-        inside = np.all((ends >= 0) & (ends <= limit), axis=(1, 2))
-        candidates.append((np.flatnonzero(inside) * 2 + slot, arms[inside]))
-    rank = np.concatenate([c[0] for c in candidates])
-    arms = np.concatenate([c[1] for c in candidates])
-    order = np.argsort(rank, kind="stable")
-    return at[rank[order] // 2], arms[order]
+    # (M, slot, arm) chain codes of both candidate junctions of every mirror.
+    table = np.array([_JUNCTION_ARMS[3], _JUNCTION_ARMS[MIRROR_H]])  # by is-'h'
+    arms = table[(mirror == MIRROR_H).astype(np.int64)]
+    ends = at[:, None, None, :] + CHAIN_VECTORS[arms]
+    inside = np.all((ends >= 0) & (ends <= limit), axis=(2, 3))  # (M, slot)
+    # Mirrors in order, each's slots in order: the (Y, X, slot) order, no sort.
+    keep = inside.ravel()
+    return np.repeat(at, 2, axis=0)[keep], arms.reshape(-1, 2)[keep]
 
 
 def _next_mirror(site: np.ndarray, arms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -170,7 +164,13 @@ def _next_mirror(site: np.ndarray, arms: np.ndarray) -> tuple[np.ndarray, np.nda
     # Sort arm ends by (rising, family, X, westward first): along a diagonal the
     # ends then read east-arm, (west-arm, east-arm) per inner mirror, west-arm,
     # so each eastward arm is followed by the westward arm it runs into.
-    order = np.lexsort((step[:, 0] > 0, flat_site[:, 0], family, rising))
+    # One int64 key sorts faster than a four-key lexsort (keys are unique: one arm
+    # per site and direction). Families run over [−2q, 2p + 2q], X over [0, 2p].
+    p2 = int(site[:, 0].max(initial=0)) + 1
+    q2 = int(site[:, 1].max(initial=0)) + 1
+    span_f, span_x = p2 + 2 * q2 + 1, p2 + 1
+    key = (rising.astype(np.int64) * span_f + (family + q2)) * span_x + flat_site[:, 0]
+    order = np.argsort(2 * key + (step[:, 0] > 0))
     east = step[order, 0] > 0
     # In sorted order, within one diagonal, arms alternate east (leaving X
     # upwards) then west (arriving from X below) along increasing X.
@@ -205,7 +205,8 @@ def _cycles(next_j: np.ndarray, next_slot: np.ndarray
                    shape=(n_state, n_state)), directed=True, connection="weak")
     # The lowest junction of each cycle, and whether the cycle holds its slot 0.
     lowest = np.full(label.max() + 1, n_state, dtype=np.int64)
-    np.minimum.at(lowest, label, np.arange(n_state) // 2)
+    # Assigned in reverse, the last write to each cycle is its lowest state.
+    lowest[label[::-1]] = np.arange(n_state - 1, -1, -1, dtype=np.int64) // 2
     kept = label[2 * lowest] == np.arange(lowest.size)
     state = np.flatnonzero(kept[label])
     # List ranking: the distance of every kept state from its cycle's first state.
@@ -215,17 +216,24 @@ def _cycles(next_j: np.ndarray, next_slot: np.ndarray
     nxt = index_of[succ[state]]
     nxt[succ[state] == first] = -1  # the cycle's last state points to nothing
     to_end = (nxt >= 0).astype(np.int64)
-    while np.any(nxt >= 0):
-        more = nxt >= 0
-        to_end[more] += to_end[nxt[more]]
-        nxt[more] = np.where(nxt[nxt[more]] >= 0, nxt[nxt[more]], -1)
+    more = np.flatnonzero(nxt >= 0)
+    while more.size:
+        ahead = nxt[more]
+        to_end[more] += to_end[ahead]  # read before written: one synchronous round
+        nxt[more] = nxt[ahead]  # −1 where the state ahead was the last
+        more = more[nxt[more] >= 0]
     cycle = label[state]
     size = np.bincount(cycle, minlength=lowest.size)
     position = size[cycle] - 1 - to_end
-    order = np.lexsort((position, lowest[cycle]))
-    cords = lowest[kept]
-    runs_per_cord = size[kept][np.argsort(cords, kind="stable")]
-    ordered = state[order]
+    # Cords in order of their lowest junction, each's states by position: placed
+    # by a scatter (offset of the cord + position), not a sort of all states.
+    kept_cycles = np.flatnonzero(kept)
+    by_lowest = kept_cycles[np.argsort(lowest[kept_cycles], kind="stable")]
+    runs_per_cord = size[by_lowest]
+    offset = np.zeros(lowest.size, dtype=np.int64)
+    offset[by_lowest] = np.cumsum(runs_per_cord) - runs_per_cord
+    ordered = np.empty(state.size, dtype=np.int64)
+    ordered[offset[cycle] + position] = state
     return ordered // 2, ordered % 2, runs_per_cord.astype(np.int64)
 
 
