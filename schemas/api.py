@@ -107,6 +107,11 @@ Tags = Annotated[
 ]
 
 
+#: An (x, y) point as a two-number array. Written as a list, not a tuple, so its JSON
+#: schema is ``items`` with a length, which every OpenAPI 3.1 tool reads (a tuple's
+#: ``prefixItems`` at the top of a response property broke schemathesis's check).
+CanvasPoint = Annotated[list[float], Field(min_length=2, max_length=2)]
+
 class ResourceCreate(BaseModel, Generic[G]):
     """A genotype with its label and tags, as sent by a client."""
 
@@ -387,7 +392,7 @@ class CompositionInfo(BaseModel):
                     "one before them along their strand (a closed strand's first pass "
                     "follows its last); 0 when every strand alternates. With alternation "
                     "'fewest-non-alternating' a tangle has as few as the solver can find")
-    non_alternating_sites: list[tuple[float, float]] = Field(
+    non_alternating_sites: list[CanvasPoint] = Field(
         description="where they are, canvas coordinates (y up, as the elements' offsets): "
                     "one [x, y] per non-alternating pass, sorted — a crossing where both "
                     "strands repeat their state appears twice")
