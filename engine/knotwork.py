@@ -46,6 +46,10 @@ class Knotwork:
     @cached_property
     def curves(self) -> list[CordCurve]:
         """The smooth guide curve of every cord."""
+        return self.curves_at(0.02)
+
+    def curves_at(self, spacing: float) -> list[CordCurve]:
+        """The guide curves sampled at most ``spacing`` apart (not cached)."""
         from engine.curves import cord_curves
 
         st = self.design.style
@@ -55,17 +59,19 @@ class Knotwork:
             outline_width=st.outline_width,
             gap=st.gap,
             corner=st.corner,
+            spacing=spacing,
         )
 
-    def render_inputs(self) -> list[CordInput]:
-        """Per cord: its curve, the arc lengths of its crossings and their states."""
+    def render_inputs(self, curves: list[CordCurve] | None = None) -> list[CordInput]:
+        """Per cord: its curve (``curves``, default :attr:`curves`), the arc lengths
+        of its crossings and their states."""
         from engine.elements.sleeve import sleeve_lines
         from engine.render import CordInput
 
         st = self.design.style
         sleeves = _render_style(self.design).sleeves
         out = []
-        for cord, curve in zip(self.trace.cords, self.curves, strict=True):
+        for cord, curve in zip(self.trace.cords, curves or self.curves, strict=True):
             at = np.flatnonzero(cord.crossing)
             lines: tuple[Any, ...] = ()
             if sleeves is not None:
@@ -164,15 +170,27 @@ def render_design_svg(design: DesignGenotype, knot: Knotwork | None = None) -> s
 
 def render_design_png(design: DesignGenotype, size: int, knot: Knotwork | None = None) -> bytes:
     """The phenotype as a PNG ``size`` pixels on its longer side, painted from the
-    same scene as the SVG (no SVG text is written or parsed)."""
+    same scene as the SVG (no SVG text is written or parsed) — or, for a plain
+    design at a few pixels per cell, stroked from its centre lines
+    (:mod:`engine.render.coarse`)."""
     from engine.render import scene_png
+    from engine.render.coarse import applies, coarse_png, sample_spacing
 
+    style = _render_style(design)
+    bounds = _bounds(design)
+    if applies(style, bounds, size):
+        knot = knot or build(design)
+        spacing = sample_spacing(bounds, style.margin, size)
+        return coarse_png(knot.render_inputs(knot.curves_at(spacing)), style, bounds, size)
     return scene_png(_scene(design, knot), size)
+
+
+def _bounds(design: DesignGenotype) -> tuple[float, float, float, float]:
+    return (0.0, 0.0, float(design.grid.width), float(design.grid.height))
 
 
 def _scene(design: DesignGenotype, knot: Knotwork | None) -> Scene:
     from engine.render import design_scene
 
     knot = knot or build(design)
-    bounds = (0.0, 0.0, float(design.grid.width), float(design.grid.height))
-    return design_scene(knot.render_inputs(), _render_style(design), bounds)
+    return design_scene(knot.render_inputs(), _render_style(design), _bounds(design))
