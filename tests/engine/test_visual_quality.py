@@ -1,19 +1,25 @@
-"""The automatic eye (tests/engine/visual_quality.py) on the reported defects and on
-random layouts: each picture is enclosed by its outlines, keeps its rim, width and
-gaps, and neither folds nor leaves slivers."""
+"""The automatic eye (tests/engine/visual_quality.py, and visual_sleeves.py for the
+sleeves) on the reported defects and on random layouts: each picture is enclosed by
+its outlines, keeps its rim, width and gaps, and neither folds nor leaves slivers;
+its sleeves draw continuous lines and evenly spaced, equal marks inside the fill."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
+from types import SimpleNamespace
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
+from shapely.geometry import box
 
+from engine.elements.render import straight_curve
 from schemas.design import DesignGenotype
 from schemas.style import GAP_WEIGHT, MAX_PASSING_SUM
 from tests.engine.visual_quality import picture_defects
+from tests.engine.visual_sleeves import Frame, run_defects, size_defects, sleeve_defects
 from tests.strategies import examples, internal_sites
 
 DEFECTS = Path(__file__).resolve().parents[1] / "defects"
@@ -66,17 +72,25 @@ def test_pointed_tips_beside_a_break_keep_the_gap() -> None:
     assert [d for d in picture_defects(design) if d.startswith("gap")] == []
 
 
+def _breaks(draw, p: int, q: int) -> list[tuple[int, int]]:
+    """A few breaks of a p × q grid, away from walls of consecutive breaks (issue 10,
+    item 1, not yet fixed)."""
+    sites = internal_sites(p, q)
+    if not sites:  # a single row or column of one cell has none
+        return []
+    chosen = draw(st.lists(st.sampled_from(sites), unique=True, max_size=max(1, len(sites) // 4)))
+    # No two breaks one cell apart on one mirror line (a wall).
+    return [s for s in chosen if not any(
+        (s[0] == t[0] and abs(s[1] - t[1]) == 2) or (s[1] == t[1] and abs(s[0] - t[0]) == 2)
+        for t in chosen if t != s)]
+
+
 @st.composite
 def plain_designs(draw) -> DesignGenotype:
     """Random grids with a few breaks, away from walls of consecutive breaks (item 1,
     not yet fixed), in plain styles across the schema's widths."""
     p, q = draw(st.integers(2, 5)), draw(st.integers(2, 5))
-    sites = internal_sites(p, q)
-    chosen = draw(st.lists(st.sampled_from(sites), unique=True, max_size=max(1, len(sites) // 4)))
-    # No two breaks one cell apart on one mirror line (a wall).
-    chosen = [s for s in chosen if not any(
-        (s[0] == t[0] and abs(s[1] - t[1]) == 2) or (s[1] == t[1] and abs(s[0] - t[0]) == 2)
-        for t in chosen if t != s)]
+    chosen = _breaks(draw, p, q)
     style = {
         # Pointed tips facing a break can still overlap their neighbour: see
         # test_pointed_tips_beside_a_break_keep_the_gap.
@@ -101,3 +115,47 @@ def test_random_plain_layouts_look_right(design: DesignGenotype) -> None:
     # break (the band measured across its turn reads up to 40 % wider): see issue 10.
     defects = [d for d in picture_defects(design) if not d.startswith("width")]
     assert defects == [], design.model_dump(mode="json", exclude_defaults=True)
+
+
+# ---- sleeves (issue 10, item 4) ----------------------------------------------------------
+
+@pytest.mark.xfail(strict=True, reason="issue 10 item 4: the border's double lines are "
+                   "dashes, stray dots sit on the loops, chevrons of two sizes, unevenly spaced")
+@pytest.mark.parametrize("corner", ["rounded", "pointed"])
+def test_sleeves_on_the_border_are_continuous_even_and_inside(corner: str) -> None:
+    # 06-border-2x20-chevrons: the double line showed four short dashes per straight
+    # piece instead of two lines, stray dots sat on the loops and the chevrons were of
+    # two sizes, unevenly spaced (and some of their arms lay on the outline).
+    doc = json.loads((DEFECTS / "06-border-2x20-chevrons.json").read_text())
+    doc["style"]["corner"] = corner
+    assert sleeve_defects(DesignGenotype.model_validate(doc)) == []
+
+
+def test_the_sleeve_eye_sees_what_it_should() -> None:
+    # A straight piece 1.6 long with its fill 0.32 wide, and what was reported on it.
+    curve = straight_curve(2.0)
+    run = SimpleNamespace(inner=SimpleNamespace(left=(0.2, 1.8), right=(0.2, 1.8)), loop=False)
+    frame = Frame(curve, run, np.zeros(0))
+    fill = box(0.2, -0.16, 1.8, 0.16)
+    w, cap, offsets = 0.36, 0.0125, np.array([0.3 * 0.36])
+
+    def seen(strokes):
+        defects, arms = run_defects("run", [np.array(s, float) for s in strokes], fill, frame,
+                                    w, cap, offsets, True)
+        return sorted({d.split(":")[0] for d in defects}), arms
+
+    a, b, y = 0.2 + cap, 1.8 - cap, 0.108
+    assert seen([[(a, y), (b, y)], [(a, -y), (b, -y)]]) == ([], [])
+    dashes = [[(x, s * y), (x + 0.07, s * y)] for x in (a, b - 0.07) for s in (1, -1)]
+    assert seen(dashes)[0] == ["dash", "through"]
+    assert seen([[(a, y), (0.9, y)], [(0.95, y), (b, y)]])[0] == ["broken", "through"]
+    assert seen([[(a, 0.2), (b, 0.2)]])[0] == ["inside", "offset", "through"]
+
+    def v(x: float, size: float = 0.078):
+        return [[(x - size, 0.115), (x + size, 0.0)], [(x - size, -0.115), (x + size, 0.0)]]
+
+    assert seen(v(0.5) + v(0.83) + v(1.16))[0] == []
+    assert seen(v(0.5) + v(0.75) + v(1.16))[0] == ["spacing"]
+    arms = seen(v(0.5) + v(0.83, 0.06))[1]
+    assert size_defects([("run", a) for a in arms])
+
