@@ -58,8 +58,9 @@ class Knotwork:
         )
 
     def render_inputs(self) -> list[CordInput]:
-        """Per cord: its curve, the arc lengths of its crossings and their states."""
-        from engine.elements.sleeve import sleeve_lines
+        """Per cord: its curve, the arc lengths of its crossings and their states, and
+        the plan of its sleeves (laid over its visible runs by the renderer)."""
+        from engine.elements.sleeve_layout import sleeve_plan
         from engine.render import CordInput
 
         st = self.design.style
@@ -67,17 +68,17 @@ class Knotwork:
         out = []
         for cord, curve in zip(self.trace.cords, self.curves, strict=True):
             at = np.flatnonzero(cord.crossing)
-            lines: tuple[Any, ...] = ()
+            plan = None
             if sleeves is not None:
-                fitted = sleeve_lines(*_half_segments(curve, cord), sleeves.mapping, st.cord_width)
-                lines = tuple(ln for ln in fitted if not ln.exterior)
+                plan = sleeve_plan(*_half_segments(curve, cord), sleeves.mapping, st.cord_width,
+                                   period=SLEEVE_PERIOD, joints=curve.tips.s)
             out.append(
                 CordInput(
                     curve=curve.curve,
                     crossing_s=curve.site_s[at],
                     above=self.solution.curve_states(cord.index).copy(),
                     tips=curve.tips,
-                    sleeve_lines=lines,
+                    sleeve_plan=plan,
                 )
             )
         return out
@@ -102,6 +103,14 @@ class Knotwork:
         }
 
 
+#: Length (cells) of one sleeve unit along a knotwork cord: half a step between
+#: crossings (a step is a cell's diagonal, sqrt(2)/2), the half segment next to a
+#: crossing. Each visible portion of one sleeve holds a whole number of units, so
+#: its chevrons are evenly spaced and all this long
+#: (:mod:`engine.elements.sleeve_layout`).
+SLEEVE_PERIOD = float(np.sqrt(2.0) / 4.0)
+
+
 def _half_segments(curve: CordCurve, cord: Any) -> tuple[SimpleNamespace, SimpleNamespace]:
     """The cord's cell segments halved, each half given the turn of its own site.
 
@@ -112,7 +121,7 @@ def _half_segments(curve: CordCurve, cord: Any) -> tuple[SimpleNamespace, Simple
     point opposite ways), and the halves next to a crossing (no turn) carry the
     plain cord — a chevron centred on the whole segment would fall into the gap
     cut at the crossing. Returned as the ``(cord_curve, cord)`` pair
-    :func:`engine.elements.sleeve.sleeve_lines` reads: with the turns
+    :func:`engine.elements.sleeve_layout.sleeve_plan` reads: with the turns
     interleaved with zeros, its rule ``sign(turns[k] + turns[k + 1])`` picks
     exactly these.
     """

@@ -29,8 +29,8 @@ from .sleeve import (
     fit_sleeve,
     segment_turns,
     sleeve_from_dict,
-    sleeve_lines,
 )
+from .sleeve_layout import SleevePlan, sleeve_lines, sleeve_plan
 from .svg_import import SvgImportError, form_from_svg
 
 __all__ = [
@@ -42,6 +42,7 @@ __all__ = [
     "PosedForm",
     "PosedLine",
     "Sleeve",
+    "SleevePlan",
     "SvgImportError",
     "builtin_form",
     "builtin_forms",
@@ -59,4 +60,5 @@ __all__ = [
     "segment_turns",
     "sleeve_from_dict",
     "sleeve_lines",
+    "sleeve_plan",
 ]

@@ -234,7 +234,7 @@ def render_sleeved_cord(
     Each cord's band is filled with paper, then its interior lines and its edges
     are stroked. Crossings are not cut here (compositions solve and cut them).
     """
-    from .sleeve import sleeve_lines
+    from .sleeve_layout import sleeve_lines
 
     style = style or ElementStyle()
     body: list[str] = []

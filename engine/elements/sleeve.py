@@ -5,20 +5,16 @@ symmetry and ``d`` across it in units of the cord width. :func:`fit_sleeve`
 maps a sleeve onto the portion ``[s0, s1]`` of a guide curve:
 ``c(σ) + d·w·N(σ)`` with ``σ = s0 + s·(s1 − s0)``.
 
-A knotwork cord gets one sleeve per *cell segment* — the part of the cord
-between consecutive site visits (``CordCurve.segment_bounds``) — chosen from
-the turn the cord takes there (:func:`segment_turns`) through a mapping
-``{"straight": ..., "left": ..., "right": ...}`` of sleeve names.
-:func:`sleeve_lines` fits them all and joins the lines that run through from
-segment to segment (the edges) into single polylines: the guide curve is G2
-and every sleeve's edges sit at the same ``d`` at both ends, so the joined
-edges are continuous with continuous tangents.
+:func:`segment_turns` names the turn a knotwork cord takes on each of its cell
+segments, which chooses its sleeve; :mod:`engine.elements.sleeve_layout` lays
+the sleeves along the whole cord.
 
 **Marks.** A sleeve's interior lines that do not run through the portion —
 a chevron's arms — are grouped into *marks* (lines whose arc-length ranges
 overlap) and drawn as rigid glyphs, the way an artist draws a V on a cord:
 each point ``(s, d)`` of a mark is placed in the cord's frame at the mark's
-centre ``s_c``, ``c(σ_c) + (s − s_c)·(s1 − s0)·T(σ_c) + d·w·N(σ_c)``, so a
+centre ``s_c``, ``c(σ_c) + (s − s_c)·ℓ·T(σ_c) + d·w·N(σ_c)``, ℓ the portion's
+length ``s1 − s0`` or a fixed mark length (:func:`fit_sleeve`), so a
 straight arm stays straight and a symmetric V stays symmetric on the tightest
 turn, where following the curve would fan its outer arm out and crush its
 inner one. Each fitted line of a mark carries the mark's number (unique along
@@ -28,8 +24,8 @@ a cord) so a renderer can keep or drop a mark whole.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from collections.abc import Collection, Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -49,7 +45,6 @@ __all__ = [
     "fit_sleeve",
     "segment_turns",
     "sleeve_from_dict",
-    "sleeve_lines",
 ]
 
 #: Which sleeve a cell segment gets from its turn (seed §3: cord, left or right chevron).
@@ -77,7 +72,8 @@ class FittedLine:
     ``ends`` is ``(d(0), d(1))`` for a line that runs through its whole
     segment (s from 0 to 1), else ``None``. A line of a mark (module
     docstring) has the mark's number ``mark`` and ``centre``, the σ of the
-    mark's centre; ``sigma`` of its points is then ``σ_c + (s − s_c)·span``.
+    mark's centre; ``sigma`` of its points is then ``σ_c + (s − s_c)·ℓ``, ℓ
+    the mark length (:func:`fit_sleeve`).
     """
 
     xy: np.ndarray
@@ -112,10 +108,17 @@ def fit_sleeve(
     width: float,
     *,
     spacing: float = 0.01,
+    mark_length: float | None = None,
+    only: Collection[int] | None = None,
 ) -> list[FittedLine]:
     """The lines of ``sleeve`` fitted over ``[s0, s1]`` of ``curve``, ``width`` wide.
 
     ``spacing`` is the largest step between points, in cells along the curve.
+    ``mark_length`` is how many cells along the curve one unit of ``s`` spans in
+    the marks (the rigid glyphs); by default the portion's length ``s1 − s0``, so
+    a mark stretches with its portion. A fixed length draws every mark the same
+    size whatever portion it sits on. ``only``: the indices of the lines to fit
+    (default all).
     """
     sleeve = sleeve_from_dict(sleeve)
     if not s1 > s0:
@@ -123,10 +126,15 @@ def fit_sleeve(
     if not width > 0.0:
         raise GeometryError(f"the cord width must be positive, got {width}")
     span = s1 - s0
+    scale = span if mark_length is None else float(mark_length)
+    if not scale > 0.0:
+        raise GeometryError(f"the mark length must be positive, got {mark_length}")
     marks = _marks(sleeve)
-    centres = {m: s0 + c * span for m, c in set(marks.values())}
+    centres = {m: (c, s0 + c * span) for m, c in set(marks.values())}
     out = []
     for i, line in enumerate(sleeve.lines):
+        if only is not None and i not in only:
+            continue
         # Sample in cell units: s scaled by the span, d by the width.
         step = spacing / max(span, width)
         pts = line.points(step)
@@ -134,7 +142,8 @@ def fit_sleeve(
         d = (pts[:, 1] * width)[:, None]
         if i in marks:
             m = marks[i][0]
-            at = centres[m]
+            c, at = centres[m]
+            sigma = at + (pts[:, 0] - c) * scale
             p, t, n = curve_frame(curve, np.array([at]))
             xy = p + (sigma - at)[:, None] * t + d * n
             out.append(FittedLine(xy, sigma, line.exterior, line.closed, line.name, None,
@@ -194,123 +203,3 @@ def segment_turns(cord_curve: Any, cord: Any = None, threshold_deg: float = 10.0
         else:
             out.append("left" if total > 0 else "right")
     return out
-
-
-def _join(pieces: list[list[FittedLine]], closed: bool) -> list[FittedLine]:
-    """Chain the through lines of consecutive segments (same flag, same end offset)."""
-    n = len(pieces)
-    through: list[list[int]] = []
-    singles: list[FittedLine] = []
-    for lines in pieces:
-        idx = []
-        for j, ln in enumerate(lines):
-            if ln.ends is not None:
-                idx.append(j)
-            else:
-                singles.append(ln)
-        through.append(idx)
-
-    def end_offset(k: int, j: int, at_end: bool) -> tuple[bool, float]:
-        ln = pieces[k][j]
-        assert ln.ends is not None
-        return ln.exterior, ln.ends[1 if at_end else 0]
-
-    nxt: dict[tuple[int, int], tuple[int, int]] = {}
-    taken: set[tuple[int, int]] = set()
-    for k in range(n):
-        k2 = (k + 1) % n
-        if k2 == 0 and not closed:
-            continue
-        for j in through[k]:
-            want = end_offset(k, j, True)
-            for j2 in through[k2]:
-                if (k2, j2) in taken:
-                    continue
-                got = end_offset(k2, j2, False)
-                if got[0] == want[0] and abs(got[1] - want[1]) < 1e-6:
-                    nxt[(k, j)] = (k2, j2)
-                    taken.add((k2, j2))
-                    break
-    out: list[FittedLine] = []
-    seen: set[tuple[int, int]] = set()
-    starts = [(k, j) for k in range(n) for j in through[k] if (k, j) not in taken]
-    cycles = [(k, j) for k in range(n) for j in through[k] if (k, j) in taken]
-    for head in starts + cycles:
-        if head in seen:
-            continue
-        chain = [head]
-        seen.add(head)
-        node = head
-        loop = False
-        while node in nxt:
-            node = nxt[node]
-            if node == head:
-                loop = True
-                break
-            if node in seen:
-                break
-            chain.append(node)
-            seen.add(node)
-        parts = [pieces[k][j] for k, j in chain]
-        xy = [parts[0].xy] + [p.xy[1:] for p in parts[1:]]
-        sg = [parts[0].sigma] + [p.sigma[1:] for p in parts[1:]]
-        xy_all, sg_all = np.vstack(xy), np.concatenate(sg)
-        if loop:
-            xy_all, sg_all = xy_all[:-1], sg_all[:-1]
-        out.append(FittedLine(xy_all, sg_all, parts[0].exterior, loop, parts[0].name))
-    return out + singles
-
-
-def sleeve_lines(
-    cord_curve: Any,
-    cord: Any = None,
-    mapping: Mapping[str, str] | None = None,
-    width: float = 0.36,
-    *,
-    sleeves: Mapping[str, Sleeve | Mapping[str, Any]] | None = None,
-    spacing: float = 0.01,
-) -> list[FittedLine]:
-    """Every line of the sleeves bound along a knotwork cord, joined at the boundaries.
-
-    Args:
-        cord_curve: a :class:`engine.curves.assemble.CordCurve` (``curve``,
-            ``segment_bounds``).
-        cord: the traced :class:`engine.tracer.Cord` (its turns choose the
-            sleeves); ``None`` to read the turns from the curvature.
-        mapping: turn → sleeve name, default :data:`DEFAULT_SLEEVE_MAPPING`.
-        width: the cord width in cells.
-        sleeves: name → sleeve; default the built-ins.
-
-    Returns:
-        Lines running through every segment (the cord's edges; a closed cord's
-        edges come back as closed lines) first, then the strokes of each segment.
-    """
-    if sleeves is None:
-        from .builtins import builtin_sleeves
-
-        sleeves = builtin_sleeves()
-    mapping = dict(DEFAULT_SLEEVE_MAPPING if mapping is None else mapping)
-    resolved: dict[str, Sleeve] = {}
-    for turn in ("straight", "left", "right"):
-        name = mapping.get(turn)
-        if name is None:
-            raise ElementError(f"the sleeve mapping has no entry for {turn!r} turns")
-        if name not in sleeves:
-            raise ElementError(f"sleeve {name!r} (for {turn!r} turns) is not known")
-        resolved[turn] = sleeve_from_dict(sleeves[name])
-    turns = segment_turns(cord_curve, cord)
-    bounds = np.asarray(cord_curve.segment_bounds, dtype=np.float64)
-    curve = cord_curve.curve
-    pieces: list[list[FittedLine]] = []
-    marks = 0
-    for k, turn in enumerate(turns):
-        sleeve = resolved[turn]
-        fitted = fit_sleeve(sleeve, curve, float(bounds[k]), float(bounds[k + 1]), width,
-                            spacing=spacing)
-        here = [ln.mark for ln in fitted if ln.mark is not None]
-        if here:
-            fitted = [replace(ln, mark=ln.mark + marks) if ln.mark is not None else ln
-                      for ln in fitted]
-            marks += max(here) + 1
-        pieces.append(fitted)
-    return _join(pieces, bool(curve.closed))

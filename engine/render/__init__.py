@@ -19,13 +19,14 @@ from .runs import (
     Profile,
     Run,
     RunPolygon,
+    fill_inset,
     local_clearances,
     profiles,
     run_polygons,
     visible_runs,
 )
 from .scene import Scene, design_scene
-from .sleeves import place_lines, sleeve_strokes
+from .sleeves import laid_lines, place_lines, sleeve_strokes
 from .style import (
     INSULAR_PALETTE,
     SLEEVE_TURNS,
@@ -63,7 +64,9 @@ __all__ = [
     "cut_boundary",
     "depth_cue",
     "design_scene",
+    "fill_inset",
     "inflate",
+    "laid_lines",
     "line_weight",
     "local_clearances",
     "noise_function",

@@ -66,6 +66,10 @@ class CordInput:
             with ``xy`` (k, 2), ``sigma`` (k,) arc lengths on ``curve`` and
             ``closed``, e.g. :class:`engine.elements.sleeve.FittedLine`), drawn
             when ``RenderStyle.sleeves`` is set; empty by default.
+        sleeve_plan: the sleeves to lay along the cord over its visible runs
+            (an :class:`engine.elements.sleeve_layout.SleevePlan`), fitted by
+            the renderer once the runs are known, in place of ``sleeve_lines``;
+            None by default.
 
     Raises:
         GeometryError: if the arrays disagree in shape or order.
@@ -77,6 +81,7 @@ class CordInput:
     tips: Tips = field(default_factory=Tips.none)
     noise_key: int | None = None
     sleeve_lines: tuple[Any, ...] = ()
+    sleeve_plan: Any = None
 
     def __post_init__(self) -> None:
         s = np.asarray(self.crossing_s, dtype=np.float64).reshape(-1)

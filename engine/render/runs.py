@@ -28,7 +28,7 @@ for the cuts and for the gap boundary alike, so the gap stays at least
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from itertools import pairwise
 
 import numpy as np
@@ -157,9 +157,7 @@ def profiles(cords: Sequence[CordInput], style: RenderStyle) -> list[Profile]:
             width = width + room * noise(s)
             curve = jitter_curve(curve, jitter, cord.tips.s, room)
         width = np.maximum(width, np.maximum(_MIN_WIDTH * w, outline + 0.01))
-        moved = CordInput(
-            curve, cord.crossing_s, cord.above, cord.tips, cord.noise_key, cord.sleeve_lines
-        )
+        moved = replace(cord, curve=curve)
         out.append(Profile(moved, width, outline))
     return out
 

@@ -162,7 +162,10 @@ def _sleeve_strokes(
         return None
     runs = [list({id(p.run): p.run for p in polygons if p.run is not None}.values())
             for polygons in per_cord]
-    lines = sleeve_strokes(cords, style, runs)
+    # Each run's fill: its last polygon (the band on its outline, or the one layer).
+    last = [{id(p.run): p for p in polygons} for polygons in per_cord]
+    fills = [[last_of[id(run)] for run in rs] for rs, last_of in zip(runs, last, strict=True)]
+    lines = sleeve_strokes(cords, style, runs, fills)
     return [{id(r): ln for r, ln in zip(rs, ls, strict=True)}
             for rs, ls in zip(runs, lines, strict=True)]
 

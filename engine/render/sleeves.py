@@ -1,21 +1,39 @@
 """Sleeve lines on rendered cords (issue 4, "Sleeves"; seed §3, Figure 7).
 
-A knotwork cord carries the lines of the sleeves fitted along it
-(``CordInput.sleeve_lines``, from :func:`engine.elements.sleeve.sleeve_lines`).
-Their exterior lines are the band's edges, which the band renderer already
-draws as the outline rims, so only the *interior* lines are stroked here: one
-stroke set per visible run, drawn on top of that run's fill polygon.
+A knotwork cord carries the plan of its sleeves (``CordInput.sleeve_plan``, an
+:class:`engine.elements.sleeve_layout.SleevePlan`), laid out here over what is
+visible of it (:func:`laid_lines`): the gaps between its runs' visible spans —
+where both edges of a run's fill are drawn — are hidden, so the marks (chevrons)
+of every visible piece are evenly spaced over it and all of one size, none laid
+where a gap would swallow it. (A cord may instead carry lines already fitted,
+``CordInput.sleeve_lines``.) The exterior lines are the band's edges, which the
+band renderer draws as the outline rims, so only the *interior* lines are
+stroked: one stroke set per visible run, drawn on top of that run's fill.
 
-Each line is clipped to its run by arc length: a point is kept when its
-``sigma`` lies inside the run's interval — from the start cut's crossing plus
-its clearance to the stop cut's crossing minus its clearance, the stroke's
-round cap added — and, where the over-strand of a cut is known, when it is at
-least the clearance (plus the cap) from the over-cord's centre line, the gap
-boundary the band itself ends on. So no interior line enters a gap. A line
-leaving its run is split into several polylines — except the lines of a
-*mark* (a chevron: :mod:`engine.elements.sleeve`), which are kept whole or
-dropped whole with their mark, so a gap never leaves half a V or a sliver of
-an arm.
+Each line is clipped to its run. Where a cut has a known over-strand the line
+ends on the gap boundary the fill itself ends on, moved in by the stroke's cap:
+a point is kept when it is at least the fill's clearance (the cut's, plus the
+fill's inset; no less than the fill's cut corners stand off) plus the cap from
+the over-cord's centre line — measured only for the run's points near that end
+(within a reach of the crossing along the cord), against only the over-strand's
+passage through that crossing. (Measured against the over-cord a cell and a half
+either way, as it first was, the same cord coming back beside or under the piece
+— a 2 × 20 border loops round within that — cut a double line into four dashes
+on every straight piece and left dots on the loops.) With the run's fill polygon
+known (the scene passes it) the points near a cut end also keep their cap from
+the fill's boundary there. Elsewhere (an open end, a cut without an
+over-strand) the line ends at the fill's arc length. A line leaving its run is
+split into several polylines, and a piece shorter than half the cord width (a
+dot, a dash) is not drawn — except the lines of a *mark*
+(:mod:`engine.elements.sleeve`), which are kept whole or dropped whole with
+their mark, so a gap never leaves half a V or a sliver of an arm.
+
+Lines keep inside a fill too narrow for them and their stroke (thin cords, a
+thick interior stroke): a line is drawn no farther out than the fill's
+half-width less the cap, a mark is narrowed across (every mark of a plain cord
+alike). At a pointed tip the lines follow the band's straight legs
+(:mod:`engine.render.sleeve_tips`); a mark there is drawn only if it lies inside
+the fill as drawn.
 
 With a hand-drawn style (artifacts or depth) the lines follow the varying band:
 a point at offset ``d`` from the centre line is placed at
@@ -26,7 +44,9 @@ rigidly with the frame at its centre, its offsets across the cord scaled by
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -36,28 +56,42 @@ from engine.elements.frame import curve_frame
 from .lookup import index_curves
 from .occlusion import over_strands
 from .pieces import CordInput
-from .runs import Run, local_clearances, profiles
+from .runs import Run, RunPolygon, fill_inset, local_clearances, profiles
+from .sleeve_clip import Placed, clip_lines
+from .sleeve_tips import TipZone, sharpen_lines, tip_zones
 from .style import RenderStyle
 
-__all__ = ["place_lines", "sleeve_strokes"]
+__all__ = ["laid_lines", "place_lines", "sleeve_strokes"]
 
-#: Arc-length step (cells) of the over-cord polyline the gap test measures against.
-_OVER_STEP = 0.005
-
-
-#: A placed interior line: points, their σ, closed, and its mark number (None: no mark).
-Placed = tuple[np.ndarray, np.ndarray, bool, int | None]
+#: How much closer than its fill's edge less its cap a line's centre stays where the
+#: fill is too narrow for it (cells): the edge and the line are both thinned for
+#: output, and a hand-drawn band's legs at a pointed tip take its width at the tip.
+_ROOM_MARGIN = 0.005
 
 
 def place_lines(
-    cord: CordInput, moved: CordInput | None, width: np.ndarray | None, w: float
+    cord: CordInput,
+    moved: CordInput | None,
+    width: np.ndarray | None,
+    w: float,
+    zones: Sequence[TipZone] = (),
+    room: float | np.ndarray | None = None,
 ) -> list[Placed]:
     """The cord's interior sleeve lines as ``(xy, sigma, closed, mark)``.
 
     ``moved`` and ``width``: the cord as a hand-drawn profile draws it (its
-    centre line and (N,) widths); None for the exact band, which keeps ``xy``.
+    centre line and (N,) widths); None for the exact band. ``zones``: the cord's
+    pointed tips as its band is sharpened (:func:`engine.render.sleeve_tips.tip_zones`
+    of the drawn centre line), where the lines are moved onto the tips' legs.
+    ``room``: how far from the drawn centre line a line's centre may lie (the
+    fill's half-width less the stroke's cap; one value or one per sample): a line
+    farther out is drawn at that distance, a mark is narrowed across to fit, so
+    no stroke pokes out of a narrow fill onto its outline. None: as fitted.
     """
-    out: list[Placed] = []
+    curve = cord.curve if moved is None else moved.curve
+    period = curve.length if curve.closed else None
+    hand = moved is not None and width is not None
+    placed: list[tuple[Any, np.ndarray, np.ndarray, Any]] = []
     for line in cord.sleeve_lines:
         if getattr(line, "exterior", False):
             continue
@@ -67,145 +101,147 @@ def place_lines(
             continue
         mark = getattr(line, "mark", None)
         centre = getattr(line, "centre", None)
-        if moved is not None and width is not None:
-            curve = moved.curve
-            period = curve.length if curve.closed else None
-            if mark is not None and centre is not None:
-                at = np.array([centre])
-                p, t, n = curve_frame(cord.curve, at)
-                p2, t2, n2 = curve_frame(curve, at)
-                scale = float(np.interp(centre, curve.s, width, period=period)) / w
-                rel = xy - p
-                a, b = rel @ t[0], rel @ n[0]
-                xy = p2 + a[:, None] * t2 + (b * scale)[:, None] * n2
-            else:
-                p, _, n = curve_frame(cord.curve, sigma)
-                d = np.einsum("ij,ij->i", xy - p, n)
-                scale = np.interp(sigma, curve.s, width, period=period) / w
-                p2, _, n2 = curve_frame(curve, sigma)
-                xy = p2 + (d * scale)[:, None] * n2
+        if mark is not None and centre is not None:
+            placed.append((line, sigma, *_glyph(cord, curve, xy, centre, width, w, room)))
+            continue
+        if hand or room is not None:
+            p, _, n = curve_frame(cord.curve, sigma)
+            d = np.einsum("ij,ij->i", xy - p, n)
+            if hand:
+                d = d * np.interp(sigma, curve.s, width, period=period) / w
+                p, _, n = curve_frame(curve, sigma)
+            if room is not None:
+                fit = np.interp(sigma, curve.s, room, period=period) if np.ndim(room) else room
+                d = np.sign(d) * np.minimum(np.abs(d), np.maximum(fit, 0.0))
+            xy = p + d[:, None] * n
+        placed.append((line, sigma, xy, None))
+    # One room for the whole cord: every mark narrowed alike, so all keep one size.
+    shrinks = [g[5] for _, _, _, g in placed if g is not None]
+    least = min(shrinks, default=1.0) if room is not None and not np.ndim(room) else None
+    out: list[Placed] = []
+    for line, sigma, xy, glyph in placed:
+        if glyph is not None:
+            (a, b, p, t, n), shrink = glyph[:5], glyph[5] if least is None else least
+            xy = p + a[:, None] * t + (b * shrink)[:, None] * n
+        mark = getattr(line, "mark", None)
+        if zones:
+            xy, sigma = sharpen_lines(curve, list(zones), xy, sigma,
+                                      getattr(line, "centre", None) if mark is not None else None)
         out.append((xy, sigma, bool(line.closed), mark))
     return out
 
 
-def _distance_to_polyline(pts: np.ndarray, line: np.ndarray) -> np.ndarray:
-    """(k,) distance of every point to the polyline ``line`` (n, 2)."""
-    a, d = line[:-1], np.diff(line, axis=0)
-    dd = np.einsum("ij,ij->i", d, d)
-    rel = pts[:, None, :] - a[None]
-    f = np.clip(np.einsum("kij,ij->ki", rel, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
-    foot = a[None] + f[..., None] * d[None]
-    return np.linalg.norm(pts[:, None, :] - foot, axis=-1).min(axis=1)
-
-
-def _split(xy: np.ndarray, keep: np.ndarray, closed: bool) -> list[np.ndarray]:
-    """The stretches of ``xy`` where ``keep`` holds, each of two points or more."""
-    if keep.all():
-        return [np.vstack([xy, xy[:1]]) if closed else xy]
-    if not keep.any():
-        return []
-    edges = np.diff(np.concatenate([[0], keep.astype(np.int8), [0]]))
-    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-    pieces = [xy[a:b] for a, b in zip(starts.tolist(), stops.tolist(), strict=True)]
-    if closed and keep[0] and keep[-1] and len(pieces) > 1:
-        pieces = [np.vstack([pieces[-1], pieces[0]]), *pieces[1:-1]]
-    return [p for p in pieces if len(p) >= 2]
-
-
-def _clip(
-    lines: list[Placed],
-    run: Run,
+def _glyph(
     cord: CordInput,
-    overs: list[tuple[int, float] | None],
-    clearance: np.ndarray,
-    cords: Sequence[CordInput],
-    cap: float,
-) -> list[np.ndarray]:
-    """The pieces of ``lines`` inside ``run`` and outside its gaps."""
-    if run.loop:
-        return [piece for xy, _, closed, _ in lines
-                for piece in _split(xy, np.ones(len(xy), bool), closed)]
-    curve, s = cord.curve, cord.crossing_s
+    curve: Any,
+    xy: np.ndarray,
+    centre: float,
+    width: np.ndarray | None,
+    w: float,
+    room: float | np.ndarray | None,
+) -> tuple[np.ndarray, tuple]:
+    """A mark's line as a rigid glyph on the drawn centre line: its points ``(a, b)``
+    along and across the frame at the mark's centre (across scaled by the hand-drawn
+    width there), that frame ``p, t, n``, and how much to narrow it across so that it
+    keeps to ``room`` (1: not at all). Returns the points as placed unnarrowed, and
+    ``(a, b, p, t, n, shrink)``."""
+    period = curve.length if curve.closed else None
+    at = np.array([centre])
+    p, t, n = curve_frame(cord.curve, at)
+    rel = xy - p
+    a, b = rel @ t[0], rel @ n[0]
+    if width is not None and curve is not cord.curve:
+        b = b * float(np.interp(centre, curve.s, width, period=period)) / w
+        p, t, n = curve_frame(curve, at)
+    placed = p + a[:, None] * t + b[:, None] * n
+    shrink = 1.0
+    if room is not None and b.size:
+        # How far past its room each point of the rigid V lies from the centre line
+        # (measured across the cord where the point is: a V on a bend stands off the
+        # curve's outer side), taken off its width.
+        here = centre + a
+        q, _, m = curve_frame(curve, here)
+        fit = np.interp(here, curve.s, room, period=period) if np.ndim(room) \
+            else np.full(here.shape, float(room))
+        over = float(np.max(np.abs(np.einsum("ij,ij->i", placed - q, m)) - fit))
+        widest = float(np.abs(b).max())
+        if over > 0.0 and widest > 0.0:
+            shrink = max(widest - over, 0.0) / widest
+    return placed, (a, b, p, t, n, shrink)
+
+
+def laid_lines(cord: CordInput, runs: Sequence[Run]) -> tuple[Any, ...]:
+    """The cord's interior sleeve lines: its plan (``CordInput.sleeve_plan``) fitted
+    over the visible spans of its ``runs``, or else its ``sleeve_lines``."""
+    if cord.sleeve_plan is None:
+        return tuple(cord.sleeve_lines)
+    return tuple(cord.sleeve_plan.fit(_hidden(runs, cord.curve), interior=True))
+
+
+def _hidden(runs: Sequence[Run], curve: Any) -> np.ndarray:
+    """(k, 2) arc-length intervals of a cord outside its runs' visible spans (where
+    both edges of the fill are drawn): the gaps round its below crossings."""
+    if not runs or any(r.loop for r in runs):
+        return np.zeros((0, 2))
     length = float(curve.length)
-    lo, hi = -np.inf, np.inf
-    ends = []
-    if run.start_cut is not None:
-        k = run.start_cut
-        lo = float(s[k] + clearance[k] + cap)
-        ends.append(k)
-    if run.stop_cut is not None:
-        k = run.stop_cut
-        shift = length if (curve.closed and run.start_cut is not None
-                           and s[k] <= s[run.start_cut]) else 0.0
-        hi = float(s[k] + shift - clearance[k] - cap)
-        ends.append(k)
-    # The band's own fill edges start and stop no earlier / later than these.
-    lo = max(lo, run.inner.left[0], run.inner.right[0])
-    hi = min(hi, run.inner.left[1], run.inner.right[1])
-    gaps = []
-    for k in dict.fromkeys(ends):
-        over = overs[k]
-        if over is None:
-            continue
-        j, s_o = over
-        oc = cords[j].curve
-        reach = 2 * float(clearance[k]) + 1.0
-        a, b = s_o - reach, s_o + reach
-        if not oc.closed:
-            a, b = max(a, 0.0), min(b, float(oc.length))
-        t = np.linspace(a, b, max(2, int(np.ceil((b - a) / _OVER_STEP)) + 1))
-        gaps.append((oc.point_at(t), float(clearance[k]) + cap))
-    kept = []
-    whole: dict[int, bool] = {}  # mark → every point of every line of it kept
-    for xy, sigma, _closed, mark in lines:
-        if curve.closed:
-            keep = np.zeros(len(sigma), dtype=bool)
-            for turn in (-length, 0.0, length):
-                keep |= (sigma + turn >= lo) & (sigma + turn <= hi)
-        else:
-            keep = (sigma >= lo) & (sigma <= hi)
-        for over_line, safe in gaps:
-            at = np.flatnonzero(keep)
-            if at.size:
-                keep[at] = _distance_to_polyline(xy[at], over_line) >= safe
-        if mark is not None:
-            whole[mark] = whole.get(mark, True) and bool(keep.all())
-        kept.append(keep)
-    out = []
-    for (xy, _, closed, mark), keep in zip(lines, kept, strict=True):
-        if mark is None:
-            out.extend(_split(xy, keep, closed))
-        elif whole[mark]:
-            out.append(np.vstack([xy, xy[:1]]) if closed else xy)
-    return out
+    spans = sorted((max(r.inner.left[0], r.inner.right[0]),
+                    min(r.inner.left[1], r.inner.right[1])) for r in runs)
+    if curve.closed:
+        spans = sorted((a % length, a % length + (b - a)) for a, b in spans)
+        after = [(spans[-1][1], spans[0][0] + length)]
+        before: list[tuple[float, float]] = []
+    else:
+        before, after = [(-1.0, spans[0][0])], [(spans[-1][1], length + 1.0)]
+    between = [(b, a) for (_, b), (a, _) in itertools.pairwise(spans)]
+    return np.array(before + between + after, dtype=np.float64).reshape(-1, 2)
 
 
 def sleeve_strokes(
-    cords: Sequence[CordInput], style: RenderStyle, runs: Sequence[Sequence[Run]]
+    cords: Sequence[CordInput],
+    style: RenderStyle,
+    runs: Sequence[Sequence[Run]],
+    fills: Sequence[Sequence[RunPolygon | None]] | None = None,
 ) -> list[list[list[np.ndarray]]]:
     """Per cord, per run (``runs[i]``), the interior sleeve polylines to stroke.
 
-    Empty lists when ``style.sleeves`` is None or a cord has no sleeve lines.
+    ``fills``: per cord, per run, its fill polygon as drawn (or None), which the
+    lines keep their caps inside near the cut ends. Empty lists when
+    ``style.sleeves`` is None or a cord has no sleeves.
     """
-    if style.sleeves is None or not any(c.sleeve_lines for c in cords):
+    if style.sleeves is None or not any(c.sleeve_lines or c.sleeve_plan is not None
+                                        for c in cords):
         return [[[] for _ in r] for r in runs]
     w = style.cord_width
     cap = style.sleeves.interior_width / 2
     moved: list[Any] = [None] * len(cords)
     widths: list[Any] = [None] * len(cords)
+    outlines: list[Any] = [w + style.outline_width] * len(cords)
     if style.hand_drawn:
         prof = profiles(cords, style)
         placed = [p.cord for p in prof]
         moved, widths = placed, [p.width for p in prof]
+        outlines = [p.width + p.outline for p in prof]
         overs = over_strands(placed, w, index_curves([c.curve for c in placed]))
-        clear = local_clearances(prof, overs, style)
+        inset = fill_inset(style, prof)
+        clear = [c + inset for c in local_clearances(prof, overs, style)]
+        halves: list[Any] = [np.maximum(p.width - p.outline, 0.0) / 2 for p in prof]
     else:
         placed = list(cords)
         overs = over_strands(placed, w, index_curves([c.curve for c in placed]))
-        clear = [np.full(c.crossing_s.shape, style.cut_half_length) for c in placed]
+        inset = fill_inset(style)
+        clear = [np.full(c.crossing_s.shape, style.cut_half_length + inset) for c in placed]
+        halves = [max(w - style.outline_width, 0.0) / 2] * len(cords)
     out = []
     for i, cord in enumerate(cords):
-        lines = place_lines(cord, moved[i], widths[i], w)
-        out.append([_clip(lines, run, placed[i], overs[i], clear[i], placed, cap)
-                    for run in runs[i]])
+        laid = laid_lines(cord, runs[i])
+        if not laid:
+            out.append([[] for _ in runs[i]])
+            continue
+        zones = tip_zones(placed[i].curve, placed[i].tips, outlines[i])
+        lines = place_lines(replace(cord, sleeve_lines=laid), moved[i], widths[i], w, zones,
+                            room=halves[i] - cap - _ROOM_MARGIN)
+        fill_of = [None] * len(runs[i]) if fills is None else fills[i]
+        out.append([clip_lines(lines, run, placed[i], overs[i], clear[i], placed, cap, w, halves[i],
+                          fill)
+                    for run, fill in zip(runs[i], fill_of, strict=True)])
     return out

@@ -12,8 +12,9 @@ from pydantic import ValidationError
 from scipy.spatial import cKDTree
 
 from engine.elements.frame import curve_frame
-from engine.knotwork import _render_style, build, render_design_svg
-from engine.render import over_strands, run_polygons, sleeve_strokes
+from engine.knotwork import SLEEVE_PERIOD, _render_style, build, render_design_svg
+from engine.render import laid_lines, over_strands, run_polygons, sleeve_strokes
+from engine.render.tips import TIP_REACH
 from schemas.design import DesignGenotype
 from schemas.style import Style
 
@@ -41,13 +42,22 @@ def _distance(pts: np.ndarray, line: np.ndarray) -> np.ndarray:
     return np.sqrt((rx * rx + ry * ry).min(axis=1))
 
 
+def _runs(cords, style):
+    per_cord = run_polygons(cords, style)
+    return [list({id(p.run): p.run for p in polys}.values()) for polys in per_cord]
+
+
 def _strokes(design: DesignGenotype):
     knot = build(design)
     cords = knot.render_inputs()
     style = _render_style(design)
-    per_cord = run_polygons(cords, style)
-    runs = [list({id(p.run): p.run for p in polys}.values()) for polys in per_cord]
-    return knot, cords, style, sleeve_strokes(cords, style, runs)
+    return knot, cords, style, sleeve_strokes(cords, style, _runs(cords, style))
+
+
+def _visible(runs) -> list[tuple[float, float]]:
+    """Each run's visible span: where both edges of its fill are drawn."""
+    return [(max(r.inner.left[0], r.inner.right[0]), min(r.inner.left[1], r.inner.right[1]))
+            for r in runs]
 
 
 def test_sleeves_off_is_byte_identical() -> None:
@@ -72,7 +82,13 @@ def test_interior_lines_stay_in_the_band_and_out_of_the_gaps(name: str) -> None:
         pts = np.array(pts)
         total += len(pts)
         own = cord.curve.s[cKDTree(cord.curve.xy).query(pts)[1]]
-        assert _distance(pts, centre).max() < w / 2
+        # Within w/2 of the centre line, except beside a pointed tip, where the band
+        # itself reaches farther out along its straight legs (and the lines with it:
+        # tests/engine/test_visual_quality.py holds them inside the drawn fill).
+        gap = np.abs(own[:, None] - cord.tips.s[None, :])
+        gap = np.minimum(gap, cord.curve.length - gap)
+        away = np.all(gap > TIP_REACH, axis=1)
+        assert _distance(pts[away], centre).max(initial=0.0) < w / 2
         for k, over in enumerate(overs[i]):
             if over is None:
                 continue
@@ -97,28 +113,62 @@ def _marks(lines) -> dict[int, list]:
     return out
 
 
-def test_chevrons_exactly_on_turning_segments() -> None:
-    design = _design("knot-6x4", sleeves=CHEVRONS)
+def _turning_portions(cord, curve) -> list[tuple[float, float, int]]:
+    """``(σ0, σ1, turn)`` of every stretch of a cord round consecutive sites turning
+    the same way: from the middle of the segment before the first to the middle of
+    the segment after the last (the half segments next to the turning sites)."""
+    bounds = np.asarray(curve.segment_bounds)
+    mids = (bounds[:-1] + bounds[1:]) / 2
+    turns = np.sign(np.asarray(cord.turns))
+    n, length = turns.size, curve.curve.length
+    # Sites where a stretch starts: turning, and the site before turns otherwise.
+    starts = [k for k in range(n) if turns[k] and turns[k - 1] != turns[k]]
+    out = []
+    for k in starts:
+        last = k
+        while turns[(last + 1) % n] == turns[k] and (last + 1) % n != k:
+            last += 1
+        a = mids[k - 1] - (length if k == 0 else 0.0)
+        b = mids[last % n] + (last // n) * length
+        out.append((float(a), float(b), int(turns[k])))
+    return out
+
+
+@pytest.mark.parametrize("name", ["knot-6x4", "border-2x20"])
+def test_chevrons_evenly_spaced_and_equal_on_the_visible_turns(name: str) -> None:
+    # Issue 10, item 4: chevrons were one to a half segment and as long as it, so a
+    # loop round a break and the border had big and small ones, unevenly spaced.
+    # Now each stretch of the cord turning one way, less its gaps, holds a whole
+    # number of equal units (about SLEEVE_PERIOD), one V of one size to a unit.
+    design = _design(name, sleeves=CHEVRONS)
     knot = build(design)
     cords = knot.render_inputs()
-    w = design.style.cord_width
-    for cord, curve, inp in zip(knot.trace.cords, knot.curves, cords, strict=True):
-        bounds = np.asarray(curve.segment_bounds)
-        mids = (bounds[:-1] + bounds[1:]) / 2
-        turning = int(np.count_nonzero(cord.turns))
-        lines = inp.sleeve_lines
-        # plain-cord has no interior lines: every interior line is a chevron arm,
-        # two to a V, one V on each half segment next to a turning site.
+    style = _render_style(design)
+    w, period = design.style.cord_width, SLEEVE_PERIOD
+    for cord, curve, inp, runs in zip(knot.trace.cords, knot.curves, cords,
+                                      _runs(cords, style), strict=True):
+        length = curve.curve.length
+        lines = laid_lines(inp, runs)
+        # plain-cord has no interior lines: every interior line is a chevron arm.
         marks = _marks(lines)
-        assert len(lines) == 2 * 2 * turning and len(marks) == 2 * turning
+        assert len(lines) == 2 * len(marks)
+        centres = np.array(sorted(arms[0].centre % length for arms in marks.values()))
+        expected = []
+        for a, b, _ in _turning_portions(cord, curve):
+            for v0, v1 in _visible(runs):
+                for shift in (-length, 0.0, length):
+                    lo, hi = max(a, v0 + shift), min(b, v1 + shift)
+                    if hi - lo > 1e-9:
+                        m = max(1, round((hi - lo) / period))
+                        expected += [(lo + (j + 0.5) * (hi - lo) / m) % length
+                                     for j in range(m)]
+        assert centres == pytest.approx(np.sort(expected), abs=1e-9)
         for arms in marks.values():
             assert {a.name for a in arms} == {"chevron-left-arm", "chevron-right-arm"}
             centre = arms[0].centre
-            k = int(np.searchsorted(bounds, centre, side="right")) - 1
-            # The half of segment k next to its site: k's own or k + 1's.
-            site = k if centre < mids[k] else (k + 1) % len(cord.turns)
-            turn = int(cord.turns[site])
-            assert turn != 0
+            turn = next(t for a, b, t in _turning_portions(cord, curve)
+                        if a - 1e-9 <= centre % length <= b + 1e-9
+                        or a - 1e-9 <= centre % length + length <= b + 1e-9)
             p, t, n = (v[0] for v in curve_frame(curve.curve, np.array([centre])))
             apexes = [a.xy[np.argmin(np.abs((a.xy - p) @ n))] for a in arms]
             ends = [a.xy[np.argmax(np.abs((a.xy - p) @ n))] for a in arms]
@@ -128,10 +178,10 @@ def test_chevrons_exactly_on_turning_segments() -> None:
             assert abs(float((apexes[0] - p) @ n)) < 1e-9
             along = [float((apexes[0] - e) @ t) for e in ends]
             assert all(np.sign(v) == np.sign(turn) for v in along)
-            # Symmetric about the cord, 0.64 cord widths across: proportional to w.
+            # Every V the same size: 0.64 cord widths across, 0.44 of a period along.
             across = sorted(float((e - p) @ n) for e in ends)
             assert across == pytest.approx([-0.32 * w, 0.32 * w], abs=1e-9)
-            assert along[0] == pytest.approx(along[1], abs=1e-12)
+            assert np.abs(along) == pytest.approx([0.44 * period] * 2, abs=1e-9)
             # Straight arms (a rigid glyph), however tight the turn.
             for a in arms:
                 u = (a.xy[-1] - a.xy[0]) / np.linalg.norm(a.xy[-1] - a.xy[0])
@@ -143,17 +193,18 @@ def test_chevrons_exactly_on_turning_segments() -> None:
     ("knot-6x4", 0.04, 0.3), ("border-2x20", 0.0, 0.36), ("pointed-4x4", 0.08, 0.3)])
 def test_chevrons_near_gaps_are_dropped_whole_never_cut(name: str, gap: float,
                                                         width: float) -> None:
-    # A chevron on every half segment: the ones next to crossings reach into the gaps
-    # (cut line by line, each of these designs left slivers of arms in them).
+    # Chevrons on the straights too, next to the crossings: laid out over the visible
+    # spans, but a V beside a gap on a bend can still reach in (cut line by line,
+    # each of these designs left slivers of arms in the gaps).
     every = {"straight": "chevron-left", "left": "chevron-left", "right": "chevron-right"}
     design = _design(name, sleeves={**every, "interior_width": 0.02}, gap=gap,
                      cord_width=width)
-    _, cords, _, strokes = _strokes(design)
+    _, cords, style, strokes = _strokes(design)
     drawn = placed = 0
-    for i, cord in enumerate(cords):
-        arms = {float(np.round(np.hypot(*np.diff(a.xy, axis=0).T).sum(), 9))
-                for a in cord.sleeve_lines}
-        placed += len(cord.sleeve_lines)
+    for i, (cord, runs) in enumerate(zip(cords, _runs(cords, style), strict=True)):
+        laid = laid_lines(cord, runs)
+        arms = {float(np.round(np.hypot(*np.diff(a.xy, axis=0).T).sum(), 9)) for a in laid}
+        placed += len(laid)
         for run in strokes[i]:
             for line in run:
                 length = float(np.hypot(*np.diff(np.asarray(line), axis=0).T).sum())
@@ -161,7 +212,9 @@ def test_chevrons_near_gaps_are_dropped_whole_never_cut(name: str, gap: float,
                 assert min(abs(length - a) for a in arms) < 1e-6
                 drawn += 1
     assert drawn % 2 == 0  # both arms of a V or neither
-    assert 0 < drawn < placed  # some V's fell in gaps and went whole
+    # Laid out over the visible spans, nearly every V is drawn; the few beside a
+    # gap on a bend, where the gap reaches in farther, went whole.
+    assert 0.8 * placed < drawn <= placed
 
 
 def test_sleeve_paths_follow_their_runs_in_the_groups() -> None:

@@ -119,8 +119,21 @@ def test_random_plain_layouts_look_right(design: DesignGenotype) -> None:
 
 # ---- sleeves (issue 10, item 4) ----------------------------------------------------------
 
-@pytest.mark.xfail(strict=True, reason="issue 10 item 4: the border's double lines are "
-                   "dashes, stray dots sit on the loops, chevrons of two sizes, unevenly spaced")
+SLEEVE_NAMES = ["plain-cord", "double-line", "chevron-left", "chevron-right"]
+#: Every sleeve kind in every role at least once, and the usual mappings.
+MAPPINGS = [
+    {"straight": "plain-cord", "left": "chevron-left", "right": "chevron-right"},
+    {"straight": "double-line", "left": "chevron-left", "right": "chevron-right"},
+    {"straight": "double-line", "left": "double-line", "right": "double-line"},
+    {"straight": "chevron-left", "left": "double-line", "right": "plain-cord"},
+    {"straight": "chevron-right", "left": "plain-cord", "right": "double-line"},
+]
+GRIDS = [
+    {"width": 2, "height": 3},  # no breaks
+    {"width": 4, "height": 3, "breaks": [{"at": [4, 3]}, {"at": [1, 2]}]},
+]
+
+
 @pytest.mark.parametrize("corner", ["rounded", "pointed"])
 def test_sleeves_on_the_border_are_continuous_even_and_inside(corner: str) -> None:
     # 06-border-2x20-chevrons: the double line showed four short dashes per straight
@@ -129,6 +142,23 @@ def test_sleeves_on_the_border_are_continuous_even_and_inside(corner: str) -> No
     doc = json.loads((DEFECTS / "06-border-2x20-chevrons.json").read_text())
     doc["style"]["corner"] = corner
     assert sleeve_defects(DesignGenotype.model_validate(doc)) == []
+
+
+@pytest.mark.parametrize("corner", ["rounded", "pointed"])
+@pytest.mark.parametrize("grid", GRIDS, ids=["plain", "breaks"])
+@pytest.mark.parametrize("mapping", MAPPINGS, ids=lambda m: "-".join(m.values()))
+def test_every_sleeve_kind_looks_right(mapping: dict, grid: dict, corner: str) -> None:
+    design = DesignGenotype.model_validate(
+        {"grid": grid, "style": {"corner": corner, "sleeves": mapping}})
+    assert sleeve_defects(design) == []
+
+
+def test_hand_drawn_sleeves_stay_inside_their_fill() -> None:
+    # The hand-drawn edges wander: near a cut end a line kept its clearance from the
+    # over-cord yet touched the edge beside it.
+    design = DesignGenotype.model_validate({"grid": GRIDS[1], "style": {
+        "sleeves": MAPPINGS[2], "artifacts": {"seed": 3}, "depth": {}}})
+    assert sleeve_defects(design) == []
 
 
 def test_the_sleeve_eye_sees_what_it_should() -> None:
@@ -159,3 +189,28 @@ def test_the_sleeve_eye_sees_what_it_should() -> None:
     arms = seen(v(0.5) + v(0.83, 0.06))[1]
     assert size_defects([("run", a) for a in arms])
 
+
+@st.composite
+def sleeved_designs(draw) -> DesignGenotype:
+    """Small random grids with a few breaks (no walls), either corner style, any sleeve
+    in each role, now and then hand-drawn."""
+    p, q = draw(st.integers(1, 4)), draw(st.integers(1, 3))
+    chosen = _breaks(draw, p, q)
+    style = {
+        "corner": draw(st.sampled_from(["rounded", "pointed"])),
+        "cord_width": draw(st.sampled_from([0.3, 0.36])),
+        "sleeves": {turn: draw(st.sampled_from(SLEEVE_NAMES))
+                    for turn in ("straight", "left", "right")},
+    }
+    if draw(st.integers(0, 3)) == 0:
+        style["artifacts"] = {"seed": draw(st.integers(0, 99))}
+    return DesignGenotype.model_validate(
+        {"grid": {"width": p, "height": q, "breaks": [{"at": list(s)} for s in chosen]},
+         "style": style})
+
+
+@settings(max_examples=examples(0.1), deadline=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(sleeved_designs())
+def test_random_sleeved_layouts_look_right(design: DesignGenotype) -> None:
+    assert sleeve_defects(design) == [], design.model_dump(mode="json", exclude_defaults=True)
