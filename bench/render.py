@@ -9,7 +9,8 @@ PNG size:
 
 * ``cairosvg``: rasterising our own SVG document with cairosvg, the old path;
 * ``paint``: painting the scene straight onto cairo (``engine.render.raster``);
-* ``png``: what a design's PNG costs after geometry, scene + paint;
+* ``png``: what a design's PNG costs after geometry (``render_design_png`` on a
+  built knot): scene + paint, or at ≤ 8 pixels per cell the coarse painter;
 * the ratios ``paint / cairosvg`` and ``png / cairosvg`` (goal: ≤ 0.5).
 
 The timings of one design are interleaved (each repeat runs every path once),
@@ -28,7 +29,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from engine.knotwork import _render_style, build, render_design_svg
+from engine.knotwork import _render_style, build, render_design_png, render_design_svg
 from engine.render import design_scene, render_png, scene_png, scene_svg
 from schemas.design import DesignGenotype
 
@@ -73,7 +74,9 @@ def run(title: str, design: DesignGenotype, repeat: int, sizes: tuple[int, ...])
         p = interleaved(repeat, {
             "cairosvg": lambda s=size: render_png(svg, s),
             "paint": lambda s=size: scene_png(scene, s),
-            "png": lambda s=size: scene_png(design_scene(inputs, style, bounds), s),
+            # What the service pays after geometry: the scene painted, or at a few
+            # pixels per cell the coarse painter (engine/render/coarse.py).
+            "png": lambda s=size: render_design_png(design, s, knot),
         })
         print(f"  {size:>6} {1000 * p['cairosvg']:8.1f}ms {1000 * p['paint']:6.1f}ms "
               f"{1000 * p['png']:6.1f}ms {p['paint'] / p['cairosvg']:15.2f} "
