@@ -15,6 +15,7 @@ __all__ = [
     "CelticError",
     "CompositionConflict",
     "CrossingConflict",
+    "FormFoldError",
     "GeometryError",
     "GridError",
 ]
@@ -45,6 +46,29 @@ class GridError(CelticError):
 
 class GeometryError(CelticError):
     """A curve that cannot be built within its constraints (e.g. cord too wide)."""
+
+
+class FormFoldError(GeometryError):
+    """A form posed on a guide that turns tighter than the form is wide, past what
+    narrowing it can take (:mod:`engine.elements.narrowing`): drawn, it would fold.
+
+    Attributes:
+        spans: ``(a, b)`` arc lengths of the guide where the form is too wide, each run.
+        radius: the guide's radius of curvature at the worst place (the ``limit``).
+        half_width: the form's half-width on the inside of the turn there.
+        fraction: the share of its width the form would keep, narrowed to fit.
+        element: the composition element it belongs to, once known.
+    """
+
+    def __init__(self, message: str, *, spans: Sequence[tuple[float, float]], radius: float,
+                 half_width: float, fraction: float, element: int | None = None,
+                 limit: int | float | str | None = None):
+        super().__init__(message, limit=limit)
+        self.spans = tuple((float(a), float(b)) for a, b in spans)
+        self.radius = float(radius)
+        self.half_width = float(half_width)
+        self.fraction = float(fraction)
+        self.element = element
 
 
 class CrossingConflict(CelticError):

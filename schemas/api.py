@@ -183,6 +183,15 @@ class FieldProblem(BaseModel):
     sites: list[tuple[float, float]] | None = Field(
         default=None, description="a composition's conflict: the (x, y) of the element's "
         "crossings that cannot alternate")
+    arc_length: list[tuple[float, float]] | None = Field(
+        default=None, description="a form too wide for its guide: the arc lengths of the "
+        "guide (from its start) where it turns tighter than the form is wide")
+    radius: float | None = Field(
+        default=None, ge=0.0, description="a form too wide for its guide: the guide's "
+        "radius of curvature at the tightest place (also the `limit`)")
+    half_width: float | None = Field(
+        default=None, ge=0.0, description="a form too wide for its guide: the form's "
+        "half-width there, which must not exceed the radius")
 
 
 class Problem(BaseModel):

@@ -13,7 +13,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from engine.errors import CelticError, CompositionConflict, CrossingConflict
+from engine.errors import CelticError, CompositionConflict, CrossingConflict, FormFoldError
 from schemas.errors import json_pointer
 from service.problem_documents import field_problem, problem_detail, validation_problems
 
@@ -41,9 +41,26 @@ def _conflict_problems(exc: CompositionConflict) -> list[dict[str, Any]]:
     return out
 
 
+def _fold_problems(exc: FormFoldError, field: str) -> list[dict[str, Any]]:
+    """The form too wide for its guide: the element, the guide's arc lengths where it is,
+    the radius of curvature there (the limit) against the form's half-width."""
+    if exc.element is not None:
+        field = json_pointer(["genotype", "elements", exc.element])
+    entry = field_problem(field, str(exc).removeprefix(f"elements[{exc.element}]: "),
+                          limit=exc.limit)
+    if exc.element is not None:
+        entry["element"] = exc.element
+    entry["arc_length"] = [[round(a, 6), round(b, 6)] for a, b in exc.spans]
+    entry["radius"] = round(exc.radius, 6)
+    entry["half_width"] = round(exc.half_width, 6)
+    return [entry]
+
+
 def _engine_errors(exc: CelticError, field: str) -> list[dict[str, Any]] | None:
     if isinstance(exc, CompositionConflict):
         return _conflict_problems(exc)
+    if isinstance(exc, FormFoldError):
+        return _fold_problems(exc, field)
     if isinstance(exc, CrossingConflict):
         return [field_problem(field, f"intersections {list(exc.intersections)} "
                               f"on curves {list(exc.curves)}")]

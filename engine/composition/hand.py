@@ -29,6 +29,7 @@ import numpy as np
 
 from engine.curves.tips import Tips
 from engine.elements.frame import curve_frame
+from engine.elements.narrowing import ROOM, need
 from engine.render.depth import depth_cue, smootherstep
 from engine.render.noise import CLIP, cord_noise, jitter_curve
 from engine.render.pieces import CordInput
@@ -106,7 +107,12 @@ def _form(i: int, strand: Strand, cs: np.ndarray, above: np.ndarray,
     for ln in posed.lines:
         # Re-posed on the moved curve's own normals, so the σ cuts stay exact.
         base, _, normal = curve_frame(moved, ln.sigma)
-        xy = base + (factor(ln.sigma) * ln.d)[:, None] * normal
+        d = factor(ln.sigma) * ln.d
+        # A swell or a wobble never pushes a line past the centre of curvature of a
+        # tight turn the pose narrowed the form for (engine.elements.narrowing).
+        n = need(moved, ln.sigma, d)
+        d = np.where(n > ROOM, d * ROOM / np.where(n > ROOM, n, 1.0), d)
+        xy = base + d[:, None] * normal
         lines.append(replace(ln, xy=xy))
     return replace(strand, curve=moved, posed=replace(posed, curve=moved, lines=tuple(lines)),
                    hand_drawn=True)

@@ -15,8 +15,9 @@ import numpy as np
 from engine.curves.sampled import SampledCurve
 from engine.elements.form import form_from_dict
 from engine.elements.frame import curve_frame
+from engine.elements.narrowing import fold_error
 from engine.elements.pose import PosedForm, pose
-from engine.errors import CelticError, GeometryError
+from engine.errors import CelticError, FormFoldError, GeometryError
 from engine.guides.build import build_guide
 from engine.knotwork import build as build_design
 from schemas.composition import (
@@ -166,7 +167,15 @@ def _element_strands(i: int, el: object, style: CompositionStyle,
         if end is None:
             end = el.start + guide.length if guide.closed else guide.length
         portion = curve_portion(guide, el.start, end)
-        posed = pose(form_from_dict(el.form), portion, 0.0, portion.length, scale=el.scale)
+        try:
+            posed = pose(form_from_dict(el.form), portion, 0.0, portion.length, scale=el.scale)
+        except FormFoldError as exc:
+            # Restated on the element's guide: the arc lengths a designer sets start/end by.
+            spans = [(el.start + a, el.start + b) for a, b in exc.spans]
+            if guide.closed:
+                spans = [(a % guide.length, b % guide.length) for a, b in spans]
+            raise fold_error(el.form.name, spans, exc.radius, exc.half_width, exc.fraction,
+                             f"of its guide (length {guide.length:.4g})", element=i) from None
         colour = style.paper if style.form_fill == "paper" else palette[i % len(palette)]
         return [Strand(i, 0, "form", portion, 0.0, posed, colour)]
     raise CelticError(f"elements[{i}]: unknown element {type(el).__name__}")

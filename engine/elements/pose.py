@@ -28,6 +28,13 @@ width changes is best segmented so that its taper is rigid and only its
 even part stretches, as the built-in serpent is.
 Motif lines are named after the nominal line they copy, ``".k"`` added for
 the k-th motif of the posed row.
+
+**Tight turns.** Where the guide's radius of curvature is smaller than the
+form's half-width, the line points on the inside of the turn would lie past
+its centre of curvature and the lines fold over themselves. The distances are
+then narrowed there, easing in and out (:mod:`engine.elements.narrowing`); a
+form that would lose more than half its width is refused instead
+(:class:`engine.errors.FormFoldError`). On gentle guides nothing changes.
 """
 
 from __future__ import annotations
@@ -44,6 +51,7 @@ from engine.errors import GeometryError
 from .form import Form, OrnamentRow, form_from_dict, ornament_rows
 from .frame import curve_frame
 from .lines import Line
+from .narrowing import narrowing
 
 __all__ = ["PosedForm", "PosedLine", "outline_loops", "pose", "row_centres"]
 
@@ -136,9 +144,14 @@ def pose(
         scale: form units to cells (multiplies rigid lengths and distances).
         spacing: sampling of the lines in form units.
 
+    Where the curve turns tighter than the form is wide, the form narrows there
+    (:mod:`.narrowing`), so no line folds over itself.
+
     Raises:
         GeometryError: if the portion is empty or out of range, or shorter than
             the rigid segments need (with no stretch segment: than the form).
+        FormFoldError: where the curve turns so tightly that the form would have
+            to narrow below half its width (the arc lengths, radius and half-width).
     """
     form = form_from_dict(form)
     if not (scale > 0.0 and np.isfinite(scale)):
@@ -184,19 +197,36 @@ def pose(
     step = spacing / max(1.0, factor)
     rows = {row.lines[0]: row for row in ornament_rows(form)}
     in_rows = {i for row in rows.values() for i in row.lines}
-    lines: list[PosedLine] = []
+    placed: list[_Placed] = []
     for i, line in enumerate(form.lines):
         if i in rows:
-            lines.extend(_posed_row(form, rows[i], curve, knots_s, knots_sigma, scale, spacing))
+            placed.extend(_posed_row(form, rows[i], knots_s, knots_sigma, scale, spacing))
         if i in in_rows:
             continue
         pts = line.points(step)
         sig = np.interp(pts[:, 0], knots_s, knots_sigma)
-        p, _, n = curve_frame(curve, sig)
-        d = scale * pts[:, 1]
-        lines.append(PosedLine(p + d[:, None] * n, pts[:, 0], sig, d, line.exterior,
-                               line.closed, line.name))
+        placed.append(_Placed(pts[:, 0], sig, scale * pts[:, 1], line.exterior, line.closed,
+                              line.name))
+    factor = narrowing(curve, [(q.sigma, q.d) for q in placed], s0, s1, form.name)
+    lines = []
+    for q in placed:
+        d = q.d if factor is None else q.d * factor(q.sigma)
+        p, _, n = curve_frame(curve, q.sigma)
+        lines.append(PosedLine(p + d[:, None] * n, q.s, q.sigma, d, q.exterior, q.closed,
+                               q.name))
     return PosedForm(form, curve, s0, s1, scale, knots_s, knots_sigma, tuple(lines))
+
+
+@dataclass(frozen=True, eq=False)
+class _Placed:
+    """A line placed on the guide's arc length, before its points are: s, σ, d (scaled)."""
+
+    s: np.ndarray
+    sigma: np.ndarray
+    d: np.ndarray
+    exterior: bool
+    closed: bool
+    name: str | None
 
 
 def row_centres(form: Form, row: OrnamentRow, knots_sigma: np.ndarray, scale: float,
@@ -221,8 +251,8 @@ def row_centres(form: Form, row: OrnamentRow, knots_sigma: np.ndarray, scale: fl
     return g0 + a + span * np.arange(intervals + 1) / intervals
 
 
-def _posed_row(form: Form, row: OrnamentRow, curve: SampledCurve, knots_s: np.ndarray,
-               knots_sigma: np.ndarray, scale: float, spacing: float) -> list[PosedLine]:
+def _posed_row(form: Form, row: OrnamentRow, knots_s: np.ndarray, knots_sigma: np.ndarray,
+               scale: float, spacing: float) -> list[_Placed]:
     """The row's motifs repeated at its period along the posed segment (module docstring)."""
     centres = np.array([m.centre for m in row.motifs])
     out = []
@@ -239,9 +269,7 @@ def _posed_row(form: Form, row: OrnamentRow, curve: SampledCurve, knots_s: np.nd
                          corners=u.corners)  # alike motifs have the same corners
             pts = motif.points(spacing)
             sig = at + scale * pts[:, 0]
-            p, _, n = curve_frame(curve, sig)
-            d = scale * pts[:, 1]
             s = np.interp(sig, knots_sigma, knots_s)
             name = f"{u.name}.{k}" if u.name else None
-            out.append(PosedLine(p + d[:, None] * n, s, sig, d, u.exterior, u.closed, name))
+            out.append(_Placed(s, sig, scale * pts[:, 1], u.exterior, u.closed, name))
     return out

@@ -128,3 +128,27 @@ def test_asked_to_it_draws_the_tangle_with_the_fewest_non_alternating_crossings(
         info = client.get(f"{plain.headers['location']}/info").json()
         assert (info["non_alternating"], info["non_alternating_sites"]) == (0, [])
         assert info["non_alternating_minimal"] is True and info["alternation"] == mode
+
+
+def test_a_form_wider_than_its_guide_turns_is_refused_naming_the_arc_length(
+        client: httpx.Client) -> None:
+    # tests/defects/14-comp-bird-on-triskele-lines: the built-in bird round the whole
+    # triskele drew its lines folded in the whorls' eyes while reporting 0 crossings.
+    doc = json.loads((DEFECTS / "14-comp-bird-on-triskele-lines.json").read_text())
+    stored = client.post("/v1/compositions", json={"name": "bird", "genotype": doc["genotype"]})
+    rendered = client.post("/v1/render", json=doc)
+    for answer in (stored, rendered):
+        body = problem(answer, 422)
+        assert body["type"] == "/problems/formfolderror"
+        [entry] = body["errors"]
+        assert entry["field"] == "/genotype/elements/0" and entry["element"] == 0
+        assert entry["limit"] == entry["radius"] < entry["half_width"]
+        assert any(a < 43.5 < b for a, b in entry["arc_length"])
+        assert entry["message"].startswith("form 'bird' is wider than its guide turns")
+        assert body["detail"].startswith("elements[0]: form 'bird'")
+    doc["genotype"]["elements"][0]["scale"] = 0.2  # small enough to narrow into the eyes
+    made = client.post("/v1/compositions",
+                       json={"name": "small bird", "genotype": doc["genotype"]})
+    assert made.status_code == 201, made.text
+    info = client.get(f"{made.headers['location']}/info").json()
+    assert info["crossings"] == 0 and info["strands"] == 1
