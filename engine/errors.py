@@ -18,6 +18,7 @@ __all__ = [
     "FormFoldError",
     "GeometryError",
     "GridError",
+    "OverlapConflict",
 ]
 
 
@@ -117,3 +118,20 @@ class CompositionConflict(CrossingConflict):
         self.points = tuple((float(x), float(y)) for x, y in points)
         self.sites = {int(e): tuple((float(x), float(y)) for x, y in at)
                       for e, at in (sites or {}).items()}
+
+
+class OverlapConflict(CelticError):
+    """Outlines of a composition that overlap where no rule can draw them: a head on
+    another head, or a form lying on itself within one piece (no crossing to order it).
+
+    Attributes:
+        elements: indices of the elements involved (one for a form on itself).
+        sites: per element, the (x, y) of the overlaps.
+    """
+
+    def __init__(self, message: str, elements: Sequence[int],
+                 sites: Mapping[int, Sequence[tuple[float, float]]]):
+        super().__init__(message)
+        self.elements = tuple(int(e) for e in elements)
+        self.sites = {int(e): tuple((float(x), float(y)) for x, y in at)
+                      for e, at in sites.items()}

@@ -182,7 +182,8 @@ class FieldProblem(BaseModel):
         default=None, ge=0, description="a composition's conflict: the element's index")
     sites: list[tuple[float, float]] | None = Field(
         default=None, description="a composition's conflict: the (x, y) of the element's "
-        "crossings that cannot alternate")
+        "crossings that cannot alternate; an overlap nothing can draw (a head on a head, "
+        "a form on itself): where it is")
     arc_length: list[tuple[float, float]] | None = Field(
         default=None, description="a form too wide for its guide: the arc lengths of the "
         "guide (from its start) where it turns tighter than the form is wide")

@@ -13,7 +13,13 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from engine.errors import CelticError, CompositionConflict, CrossingConflict, FormFoldError
+from engine.errors import (
+    CelticError,
+    CompositionConflict,
+    CrossingConflict,
+    FormFoldError,
+    OverlapConflict,
+)
 from schemas.errors import json_pointer
 from service.problem_documents import field_problem, problem_detail, validation_problems
 
@@ -56,11 +62,27 @@ def _fold_problems(exc: FormFoldError, field: str) -> list[dict[str, Any]]:
     return [entry]
 
 
+def _overlap_problems(exc: OverlapConflict) -> list[dict[str, Any]]:
+    """One entry per element of an overlap nothing can draw, with where it overlaps."""
+    out = []
+    for e in exc.elements:
+        others = [o for o in exc.elements if o != e]
+        message = (f"its head overlaps the head of element {others[0]}" if others
+                   else "the form lies on itself within one piece")
+        entry = field_problem(json_pointer(["genotype", "elements", e]), message)
+        entry["element"] = e
+        entry["sites"] = [[round(x, 6), round(y, 6)] for x, y in exc.sites.get(e, ())]
+        out.append(entry)
+    return out
+
+
 def _engine_errors(exc: CelticError, field: str) -> list[dict[str, Any]] | None:
     if isinstance(exc, CompositionConflict):
         return _conflict_problems(exc)
     if isinstance(exc, FormFoldError):
         return _fold_problems(exc, field)
+    if isinstance(exc, OverlapConflict):
+        return _overlap_problems(exc)
     if isinstance(exc, CrossingConflict):
         return [field_problem(field, f"intersections {list(exc.intersections)} "
                               f"on curves {list(exc.curves)}")]

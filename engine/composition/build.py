@@ -6,7 +6,9 @@ along every strand (:mod:`engine.intersect`, :func:`engine.bands.solve_with_dept
 as :func:`engine.bands.interlace` does, less the touching of an open strand's
 ends). Where two space curves (guides with depth z, forms posed on them)
 cross at depths more than a tolerance apart the nearer goes over and
-alternation decides the rest. Where no alternating solution exists (the seed's tangle case)
+alternation decides the rest. A posed form's end that stops inside another form is no
+crossing (:func:`.ends.without_tips`); overlaps no order can draw are refused
+(:mod:`.clashes`). Where no alternating solution exists (the seed's tangle case)
 :class:`engine.errors.CompositionConflict`
 names the elements and intersections in conflict — unless the genotype's
 ``alternation`` is ``"fewest-non-alternating"``: then the tangle is drawn with
@@ -30,6 +32,8 @@ from engine.errors import CelticError, CompositionConflict, CrossingConflict
 from engine.intersect import Intersections, SolverInput, find_intersections, solver_input
 from schemas.composition import CompositionGenotype
 
+from .clashes import check_overlaps
+from .ends import without_tips
 from .strands import Strand, gather_strands
 
 __all__ = ["Composition", "build_composition", "composition_from_dict"]
@@ -100,12 +104,15 @@ def build_composition(genotype: Mapping[str, Any] | CompositionGenotype) -> Comp
     Raises:
         CompositionConflict: when no alternating solution exists and the genotype's
             ``alternation`` is ``"strict"``.
+        OverlapConflict: when outlines overlap where nothing can order them (a head on
+            a head, a form on itself within one piece: :mod:`.clashes`).
         CelticError: when an element cannot be built (named) or a reference is unresolved.
     """
     genotype = composition_from_dict(genotype)
     strands = tuple(gather_strands(genotype))
     curves = [s.curve for s in strands]
-    found = _crossings(curves)
+    found = without_tips(_crossings(curves), strands,
+                         lambda fewer: _solvable(curves, fewer, genotype.flip))
     inputs = solver_input(found, curves)
     relaxed = genotype.alternation == "fewest-non-alternating"
     # Of equally few breaks, those beside a crossing of two elements: each element's own
@@ -119,7 +126,17 @@ def build_composition(genotype: Mapping[str, Any] | CompositionGenotype) -> Comp
         raise _conflict(exc, strands, curves, found, inputs, genotype.flip) from None
     knot = Interlace(tuple(curves), found, solved.solution, tuple(inputs.crossing_s),
                      solved.depth_overrides, solved.minimal)
+    check_overlaps(strands, knot.crossing_s, genotype.style.gap)
     return Composition(genotype, strands, knot)
+
+
+def _solvable(curves: Sequence[SampledCurve], found: Intersections, flip: bool) -> bool:
+    """Whether ``found`` has an alternating solution (depth deciding where it does)."""
+    try:
+        solve_with_depth(curves, found, solver_input(found, curves), flip=flip)
+    except CrossingConflict:
+        return False
+    return True
 
 
 def _crossings(curves: Sequence[SampledCurve], tol: float = 1e-6) -> Intersections:

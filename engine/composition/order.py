@@ -9,7 +9,9 @@ halo. This module finds every such overlap and orders it.
 
 **Interaction.** Two pieces interact where the halo of one meets the outline
 of the other (an STRtree over the halos proposes the pairs; shapely measures
-the region). Neighbouring pieces of one strand never interact (they join);
+the region). Neighbouring pieces of one band never interact (they join);
+neighbouring pieces of a form only away from their join (a head come round
+onto its own body, the head being a piece of its own: :mod:`.pieces`);
 the two pieces of a crossing are ordered by the crossing.
 
 **Zones.** Interacting pairs of the same two strands whose regions touch form
@@ -30,19 +32,30 @@ pieces overlap, the higher cord is over:
 2. where both strands are space curves whose depths z (DESIGN.md §2: +z
    towards the viewer) differ by more than ``depth_tol`` on average over the
    zone, the nearer is over;
-3. otherwise the strand with the greater area-weighted mean height over the
+3. otherwise, where the overlap lies in the head of one form (its head segment:
+   more than half of the zone's area-weighted overlap) and not in the head of the
+   other, the head is over — a beast's head lies on the interlace, never under a
+   tail or body that does not cross it (gallery 04: a head between two tails was
+   cut by both; two heads overlapping are refused, :mod:`.clashes`);
+4. otherwise, where one form's tail ends inside the other piece (its point within
+   the other's outline) and not the other's, the tail is under: tucked, as an artist
+   ends a tail under the body it reaches (:mod:`.ends`: a form's end inside another
+   form is no crossing);
+5. otherwise the strand with the greater area-weighted mean height over the
    zone is over — a cord rising to an over-crossing lies over one sinking
    into an under-crossing, so the overlap continues the local alternation of
    both (above over below; of two above pieces the one nearer its crossing;
    of two below pieces the one farther from its);
-4. ties (|Δh| < 0.05): a form over a band (a creature lies on the ribbon),
+6. ties (|Δh| < 0.05): a form over a band (a creature lies on the ribbon),
    then the later element over the earlier, then the higher strand index;
    within one strand the part farther along it (a form's head end) is over.
 
 **Painter's order.** The orders are edges "over → under" between pieces;
 crossing edges never form a cycle (an above piece only ever covers below
 pieces). Zone edges are added strongest first (|Δ| × area), each skipped if it
-would close a cycle (counted as ``dropped``). A topological sort that always
+would close a cycle (counted as ``dropped``); a head's or a tail's edge that would
+is turned round instead (the weave already puts the other piece over: it is drawn so,
+with its halo, like a tie). A topological sort that always
 takes the smallest (pass, strand, piece) available keeps the old two-pass
 order wherever no overlap edge says otherwise, so compositions without such
 overlaps draw byte for byte as before.
@@ -60,7 +73,8 @@ from scipy.spatial import cKDTree
 from shapely.geometry.base import BaseGeometry
 
 from .build import Composition
-from .pieces import PieceGeometry
+from .ends import head_span, tail_end, tip
+from .pieces import PieceGeometry, half_width, normal_slab
 
 __all__ = ["Edge", "PaintOrder", "over_pieces", "paint_order", "strand_height"]
 
@@ -72,6 +86,12 @@ HEIGHT_TIE = 0.05
 SPACING = 0.05
 #: Default tolerance of a depth difference (cells) before depth decides.
 DEPTH_TOL = 0.05
+#: σ reach (cells) either side of the join of two neighbouring pieces of a form that
+#: is their join, not an overlap; and the least area of an overlap elsewhere.
+JOINT_REACH = 0.1
+JOINT_AREA = 1e-3
+#: How near (cells) a tail's point must be to another piece to end inside it.
+TIP_REACH = 0.02
 
 PieceId = tuple[int, int]
 
@@ -81,7 +101,8 @@ class Edge:
     """``over`` is drawn over ``under`` (both (strand, piece index)).
 
     ``reason``: ``"crossing"``, ``"zone"`` (a zone holding a crossing), ``"depth"``,
-    ``"height"`` or ``"tie"``; ``strength`` orders the zone edges (|Δ| × area).
+    ``"head"``, ``"tail"``, ``"height"`` or ``"tie"``; ``strength`` orders the zone edges
+    (|Δ| × area).
     """
 
     over: PieceId
@@ -199,6 +220,8 @@ class _Pair:
     sp_all: np.ndarray  # σ on p's strand nearest points of the region
     sq_all: np.ndarray
     crossing: PieceId | None = None  # the over piece, for a crossing pair
+    #: whether p's (q's) tail ends in p's (q's) piece, inside the other piece's outline
+    tucked: tuple[bool, bool] = (False, False)
 
     @property
     def sp(self) -> float:
@@ -227,17 +250,48 @@ def _pairs(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]],
         seen.add(key)
         a, b = ids[key[0]], ids[key[1]]
         over = crossing_over.get(frozenset((a, b)))
-        if over is None and _adjacent(comp, a, b, counts):
-            continue
         pa, pb = flat[key[0]], flat[key[1]]
+        joint = over is None and _adjacent(comp, a, b, counts)
+        if joint and comp.strands[a[0]].kind != "form":
+            continue
         region = shapely.union(pa.halo.intersection(pb.outline), pb.halo.intersection(pa.outline))
+        if joint:
+            # Neighbours of one form overlap where they join; anywhere else the form lies on
+            # itself (a head come round onto its own body) and that is ordered too.
+            region = _away_from_joint(comp, pa, pb, region)
+            if region.area < JOINT_AREA:
+                continue
         area = float(region.area)
         if area < AREA_EPS and over is None:
             continue
         pts = _region_points(region, pa.outline.intersection(pb.outline))
         out.append(_Pair(a, b, region, area, _sigmas_near(comp, pa, pts),
-                         _sigmas_near(comp, pb, pts), over))
+                         _sigmas_near(comp, pb, pts), over,
+                         (_tail_inside(comp, pa, pb), _tail_inside(comp, pb, pa))))
     return out
+
+
+def _tail_inside(comp: Composition, piece: PieceGeometry, other: PieceGeometry) -> bool:
+    """Whether ``piece`` holds its form's tail end and the tail's point lies inside
+    ``other``'s outline: the tail stops there."""
+    strand = comp.strands[piece.strand]
+    end = tail_end(strand)
+    if end is None or not piece.a <= end <= piece.b:
+        return False
+    at = tip(strand, "tail")
+    return bool(shapely.dwithin(other.outline, shapely.Point(at), TIP_REACH))
+
+
+def _away_from_joint(comp: Composition, pa: PieceGeometry, pb: PieceGeometry,
+                     region: BaseGeometry) -> BaseGeometry:
+    """``region`` less the join of two neighbouring pieces of one form (a slab across
+    the centre line where one ends and the next begins)."""
+    first, second = (pa, pb) if pa.a <= pb.a else (pb, pa)
+    at = 0.5 * (first.b + second.a)
+    strand = comp.strands[pa.strand]
+    slab = normal_slab(strand.curve, at - JOINT_REACH, at + JOINT_REACH,
+                       half_width(strand) + JOINT_REACH + 0.1)
+    return region.difference(slab)
 
 
 def _zones(pairs: Sequence[_Pair]) -> list[list[int]]:
@@ -278,13 +332,21 @@ def _sigma_distance(pr: _Pair, cp: _Pair) -> float:
 
 
 def _tie_over_p(comp: Composition, pr: _Pair) -> bool:
-    """Rule 4: whether p is over q in a tie."""
+    """Rule 6: whether p is over q in a tie."""
     a, b = comp.strands[pr.p[0]], comp.strands[pr.q[0]]
     if a.kind != b.kind:
         return a.kind == "form"
     if pr.p[0] != pr.q[0]:
         return (a.element, pr.p[0]) > (b.element, pr.q[0])
     return pr.sp > pr.sq
+
+
+def _in_head(comp: Composition, strand: int, sigma: np.ndarray) -> float:
+    """The share of the arc lengths ``sigma`` of ``strand`` that lie in its form's head."""
+    span = head_span(comp.strands[strand])
+    if span is None:
+        return 0.0
+    return float(np.mean((sigma >= span[0]) & (sigma <= span[1])))
 
 
 def _decide(comp: Composition, pairs: Sequence[_Pair], zone: Sequence[int],
@@ -327,6 +389,18 @@ def _decide(comp: Composition, pairs: Sequence[_Pair], zone: Sequence[int],
         dz = float(np.dot(weight, np.array(zp, dtype=float) - np.array(zq, dtype=float)))
         if abs(dz) > depth_tol:
             reason, diff = "depth", dz
+    if reason == "tie":
+        hp = float(np.dot(weight, [_in_head(comp, pairs[i].p[0], pairs[i].sp_all)
+                                   for i in rest]))
+        hq = float(np.dot(weight, [_in_head(comp, pairs[i].q[0], pairs[i].sq_all)
+                                   for i in rest]))
+        if (hp > 0.5) != (hq > 0.5):
+            reason, diff = "head", hp - hq
+    if reason == "tie":
+        tp = any(pairs[i].tucked[0] for i in rest)
+        tq = any(pairs[i].tucked[1] for i in rest)
+        if tp != tq:
+            reason, diff = "tail", -1.0 if tp else 1.0
     if reason == "tie":
         hp = np.array([strand_height(comp, pairs[i].p[0], pairs[i].sp_all).mean() for i in rest])
         hq = np.array([strand_height(comp, pairs[i].q[0], pairs[i].sq_all).mean() for i in rest])
@@ -378,7 +452,12 @@ def paint_order(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]], *,
     for e in edges:
         if e.reason != "crossing" and _reaches(succ, e.over, e.under):
             dropped.append(e)
-            continue
+            if e.reason in ("head", "tail"):
+                # The order already puts the other piece over (the weave around it
+                # says so): drawn that way, with its halo, as a tie would have been.
+                e = Edge(e.under, e.over, "tie", 0.0)
+            else:
+                continue
         succ.setdefault(e.under, set()).add(e.over)
         kept.append(e)
     indeg: dict[PieceId, int] = {}

@@ -14,6 +14,11 @@ piece holds one crossing and takes its state. A piece's geometry:
 * **lines** — its line art: a band's two edges, a form's lines, clipped to
   ``[a, b]``.
 
+A posed form's head (:func:`.ends.head_piece`) that holds no crossing is a piece of its
+own, ``free``, after the last crossing's piece (the last piece: pieces of a strand stay
+in order, and piece k < its crossings still holds crossing k), so the head can lie over
+what it overlaps while the body it comes from is under it.
+
 Adjacent pieces overlap by ``overlap`` in σ (no seams between their fills).
 A piece's halo is cut at the interval *without* that overlap, so the
 anti-aliased end of a halo always lies under its own piece's fill; a band's
@@ -28,6 +33,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
@@ -39,8 +45,11 @@ from engine.elements.frame import curve_frame
 from engine.elements.pose import outline_loops
 from engine.render.inflate import Band, inflate
 
-from .build import Composition
+from .ends import head_piece
 from .strands import Strand
+
+if TYPE_CHECKING:  # the composition is built before its pieces (build checks outlines too)
+    from .build import Composition
 
 __all__ = [
     "PIECE_OVERLAP",
@@ -49,6 +58,7 @@ __all__ = [
     "clip_polyline",
     "clip_ring",
     "half_width",
+    "normal_slab",
     "piece_intervals",
     "strand_halo",
     "strand_halos",
@@ -81,7 +91,8 @@ class PieceGeometry:
 
     Attributes:
         a, b: σ interval (unrolled on a closed strand).
-        state: ``"above"``, ``"below"`` or ``"free"`` (a strand that crosses nothing).
+        state: ``"above"``, ``"below"`` or ``"free"`` (a strand that crosses nothing, or
+            a head that holds no crossing).
         outline: the covered region (shapely polygon, possibly empty).
         fill: for a band, the inner fill region (the outline minus the rim); the
             outline itself for a form.
@@ -295,7 +306,7 @@ def _form_halo(curve: SampledCurve, rings: _Rings, ha: float, hb: float,
     # across the neighbouring piece's fill: a pale seam.
     wide = shapely.union_all([_polygon(clip_ring(xy, sg, ha - reach, hb + reach))
                               for xy, sg in rings.loops]).buffer(grow, quad_segs=8)
-    slab = _normal_slab(curve, ha, hb, rings.half + grow + 0.05)
+    slab = normal_slab(curve, ha, hb, rings.half + grow + 0.05)
     return _areal(wide.intersection(slab))
 
 
@@ -318,7 +329,7 @@ def _form_pieces(si: int, strand: Strand, intervals, states, crossings,
     return out
 
 
-def _normal_slab(curve: SampledCurve, a: float, b: float, r: float) -> BaseGeometry:
+def normal_slab(curve: SampledCurve, a: float, b: float, r: float) -> BaseGeometry:
     """The points within ``r`` of the centre line on its normals at σ ∈ [a, b].
 
     The union of the quadrilaterals between consecutive normals, on the inside of
@@ -416,5 +427,13 @@ def strand_pieces(comp: Composition, *, outline_width: float, gap: float,
         if strand.kind == "band":
             out.append(_band_pieces(si, strand, intervals, states, crossings, w, cores, fills))
         else:
+            h = head_piece(strand, cs)
+            if h is not None:
+                # The head is a piece of its own, crossing nothing: its order is its own
+                # where it overlaps what it does not cross (.order).
+                intervals = [*intervals[:-1], (intervals[-1][0], h + overlap), (h - overlap,
+                                                                               intervals[-1][1])]
+                cores = [*cores[:-1], (cores[-1][0], h), (h, cores[-1][1])]
+                states, crossings = [*states, "free"], [*crossings, -1]
             out.append(_form_pieces(si, strand, intervals, states, crossings, w, cores))
     return out

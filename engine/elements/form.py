@@ -111,6 +111,17 @@ class Form:
         """(k + 1,) arc lengths of the segment boundaries, 0 … L."""
         return np.array([self.segments[0].start, *(g.end for g in self.segments)])
 
+    @property
+    def head(self) -> int | None:
+        """Index of the head segment: the one named ``head``, else the last segment when
+        it is rigid and not the only one (the built-ins run from tail to head); None for
+        a form without one (a single stretch, a plant)."""
+        for k, g in enumerate(self.segments):
+            if (g.name or "").lower() == "head":
+                return k
+        last = len(self.segments) - 1
+        return last if last > 0 and self.segments[last].kind == "rigid" else None
+
     def segment(self, name: str) -> FormSegment:
         """The segment called ``name``."""
         for g in self.segments:

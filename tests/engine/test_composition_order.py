@@ -69,14 +69,17 @@ def test_the_strand_rising_to_an_over_crossing_lies_over_the_level_one():
 
 
 def test_two_forms_overlapping_without_crossing_later_over_and_cut_in_lines():
-    doc = {"elements": [snake([[0, 0], [9, 0]]), snake([[0, 0.3], [9, 0.3]])]}
+    # Side by side, the second 2.5 cells behind so that the heads stay apart (a head on
+    # a head is refused: test_composition_heads). Each head is a piece of its own.
+    doc = {"elements": [snake([[0, 0], [9, 0]]), snake([[-2.5, 0.3], [6.5, 0.3]])]}
     comp, pieces, order = _order(doc)
     assert len(comp.knot.intersections) == 0
-    (e,) = order.overlaps()
-    assert e.reason == "tie" and e.over == (1, 0) and e.under == (0, 0)
+    edges = order.overlaps()
+    assert {(e.reason, e.over, e.under) for e in edges} == {
+        ("tie", (1, 0), (0, 0)), ("tie", (1, 1), (0, 0))}
     svg = render_composition_svg(doc)
-    # The over form has a halo and comes after the under form.
-    assert svg.count('class="halo"') == 1
+    # The over form has a halo (one per piece) and comes after the under form.
+    assert svg.count('class="halo"') == 2
     first = svg.index('data-strand="0"')
     halo = svg.index('class="halo"')
     assert first < halo < svg.index('data-strand="1"')
@@ -85,8 +88,8 @@ def test_two_forms_overlapping_without_crossing_later_over_and_cut_in_lines():
     lines_doc = {**doc, "style": {"output": "lines"}}
     comp, pieces, order = _order(lines_doc)
     kept = cut_lines(comp, pieces, outline_width=0.04, gap=0.08, order=order)
-    over_outline = pieces[1][0].outline.buffer(-1e-4)
-    over_halo = pieces[1][0].halo.buffer(-1e-4)
+    over_outline = shapely.union_all([p.outline for p in pieces[1]]).buffer(-1e-4)
+    over_halo = shapely.union_all([p.halo for p in pieces[1]]).buffer(-1e-4)
     under_lines = [g for _, _, g in kept[0]]
     visible = shapely.union_all(under_lines)
     pts = shapely.get_coordinates(shapely.segmentize(visible, 0.01))

@@ -30,8 +30,8 @@ DEFECTS = Path(__file__).resolve().parents[1] / "defects"
 #: The built-in forms' ids (uuid5 of "forms/<name>", service/kinds.py) in the defect files.
 BUILTIN_IDS = {"0a4f7021-27b2-551c-ae2a-e1db54691554": "bird",
                "97315621-f628-54b5-ab90-eb81081d31e7": "serpent"}
-#: Lattice walks whose serpents turned tighter than their body is wide (d·κ 1.07–1.5).
-TIGHT_SEEDS = [3, 5, 9, 10, 11]
+#: Lattice walks whose serpents turned tighter than their body is wide (d·κ 1.07–1.3).
+TIGHT_SEEDS = [3, 9, 10, 11, 16]
 
 
 def _defect(name: str) -> dict:

@@ -152,3 +152,20 @@ def test_a_form_wider_than_its_guide_turns_is_refused_naming_the_arc_length(
     assert made.status_code == 201, made.text
     info = client.get(f"{made.headers['location']}/info").json()
     assert info["crossings"] == 0 and info["strands"] == 1
+
+
+def test_two_heads_that_overlap_are_refused_naming_both_elements(
+        client: httpx.Client) -> None:
+    # tests/defects/17-docs-04-tangle (the README's gallery 04 as it was): one serpent's
+    # snout lay on another's head, behind its eye.
+    doc = json.loads((DEFECTS / "17-docs-04-tangle.json").read_text())
+    body = problem(client.post("/v1/render", json=doc), 422)
+    assert body["type"] == "/problems/overlapconflict"
+    assert body["detail"].startswith("the heads of elements 1 and 3 overlap at (4.39, 2.28)")
+    by_element = {e["element"]: e for e in body["errors"]}
+    assert set(by_element) == {1, 3}
+    for e, entry in by_element.items():
+        assert entry["field"] == f"/genotype/elements/{e}"
+        assert entry["message"] == f"its head overlaps the head of element {4 - e}"
+        [(x, y)] = entry["sites"]
+        assert abs(x - 4.39) < 0.01 and abs(y - 2.28) < 0.01
