@@ -23,6 +23,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import shapely
+from scipy.spatial import cKDTree
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
@@ -38,6 +39,8 @@ __all__ = ["AREA", "WINDOW", "check_overlaps"]
 AREA = 1e-4
 #: σ length of the windows a form's outline is cut into to find it lying on itself.
 WINDOW = 0.25
+#: Every how many outline points (0.01 cells apart along the form) a window keeps.
+_DECIMATE = 3
 
 
 def _clipped(xy: np.ndarray, sig: np.ndarray, a: float, b: float) -> BaseGeometry:
@@ -99,20 +102,41 @@ def _piece_index(strand: Strand, crossing_s: np.ndarray, sigma: np.ndarray) -> n
 
 
 def _on_itself(strand: Strand, crossing_s: np.ndarray) -> tuple[float, float] | None:
-    """Where the posed form of ``strand`` lies on itself within one piece; None if nowhere."""
-    length = strand.curve.length
-    cuts = np.arange(0.0, length, WINDOW)
-    windows = [_outline(strand, a, a + WINDOW) for a in cuts]
-    tree = shapely.STRtree(windows)
-    left, right = tree.query(windows, predicate="intersects")
-    far = right - left >= 3  # neighbours along the form touch by construction
-    if not far.any():
+    """Where the posed form of ``strand`` lies on itself within one piece; None if nowhere.
+
+    Candidates first, from the centre line: samples closer than twice the form's
+    half-width, apart along it by three windows or more, in one piece. Only their
+    windows are cut from the outline and measured.
+    """
+    assert strand.posed is not None
+    curve = strand.curve
+    # Samples 0.05 apart: an overlap's centres are within twice the half-width, plus that.
+    reach = 2.0 * max(float(np.abs(ln.d).max()) for ln in strand.posed.lines) + 0.05
+    step = max(1, round(0.05 / max(float(np.median(np.diff(curve.s))), 1e-6)))
+    sig, xy = curve.s[::step], curve.xy[::step]
+    near = cKDTree(xy).query_pairs(reach, output_type="ndarray")
+    if not len(near):
         return None
-    pieces = _piece_index(strand, crossing_s, cuts + WINDOW / 2)
-    for u, v in zip(left[far].tolist(), right[far].tolist(), strict=True):
-        if pieces[u] != pieces[v]:
-            continue  # ordered like any overlap of two pieces
-        region = windows[u].intersection(windows[v])
+    wa, wb = (np.floor(sig[near[:, k]] / WINDOW).astype(np.int64) for k in (0, 1))
+    pieces = _piece_index(strand, crossing_s, sig)
+    keep = (np.abs(wa - wb) >= 3) & (pieces[near[:, 0]] == pieces[near[:, 1]])
+    candidates = sorted({(min(a, b), max(a, b))
+                         for a, b in zip(wa[keep].tolist(), wb[keep].tolist(), strict=True)})
+    if not candidates:
+        return None
+    # The loops chained once, every few points kept (a chord of 0.03 cells strays
+    # 0.001 from a bend of radius 0.1): a window clips a ring of hundreds of points.
+    loops = [(xy_[::_DECIMATE], sg[::_DECIMATE]) for xy_, sg in outline_loops(strand.posed.lines)]
+    made: dict[int, BaseGeometry] = {}
+
+    def window(k: int) -> BaseGeometry:
+        if k not in made:
+            a = k * WINDOW
+            made[k] = shapely.union_all([_clipped(x, g, a, a + WINDOW) for x, g in loops])
+        return made[k]
+
+    for u, v in candidates:
+        region = window(u).intersection(window(v))
         if region.area > AREA:
             return _point(region)
     return None
