@@ -13,7 +13,13 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from engine.errors import CelticError, CompositionConflict, CrossingConflict
+from engine.errors import (
+    CelticError,
+    CompositionConflict,
+    CrossingConflict,
+    FormFoldError,
+    OverlapConflict,
+)
 from schemas.errors import json_pointer
 from service.problem_documents import field_problem, problem_detail, validation_problems
 
@@ -41,9 +47,42 @@ def _conflict_problems(exc: CompositionConflict) -> list[dict[str, Any]]:
     return out
 
 
+def _fold_problems(exc: FormFoldError, field: str) -> list[dict[str, Any]]:
+    """The form too wide for its guide: the element, the guide's arc lengths where it is,
+    the radius of curvature there (the limit) against the form's half-width."""
+    if exc.element is not None:
+        field = json_pointer(["genotype", "elements", exc.element])
+    entry = field_problem(field, str(exc).removeprefix(f"elements[{exc.element}]: "),
+                          limit=exc.limit)
+    if exc.element is not None:
+        entry["element"] = exc.element
+    entry["arc_length"] = [[round(a, 6), round(b, 6)] for a, b in exc.spans]
+    entry["radius"] = round(exc.radius, 6)
+    entry["half_width"] = round(exc.half_width, 6)
+    return [entry]
+
+
+def _overlap_problems(exc: OverlapConflict) -> list[dict[str, Any]]:
+    """One entry per element of an overlap nothing can draw, with where it overlaps."""
+    out = []
+    for e in exc.elements:
+        others = [o for o in exc.elements if o != e]
+        message = (f"its head overlaps the head of element {others[0]}" if others
+                   else "the form lies on itself within one piece")
+        entry = field_problem(json_pointer(["genotype", "elements", e]), message)
+        entry["element"] = e
+        entry["sites"] = [[round(x, 6), round(y, 6)] for x, y in exc.sites.get(e, ())]
+        out.append(entry)
+    return out
+
+
 def _engine_errors(exc: CelticError, field: str) -> list[dict[str, Any]] | None:
     if isinstance(exc, CompositionConflict):
         return _conflict_problems(exc)
+    if isinstance(exc, FormFoldError):
+        return _fold_problems(exc, field)
+    if isinstance(exc, OverlapConflict):
+        return _overlap_problems(exc)
     if isinstance(exc, CrossingConflict):
         return [field_problem(field, f"intersections {list(exc.intersections)} "
                               f"on curves {list(exc.curves)}")]
