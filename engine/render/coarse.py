@@ -39,7 +39,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .pieces import CordInput
-from .png import pixel_size
+from .png import MAX_PNG_SIDE, pixel_size
 from .raster import _append, _path_data, _path_data_of, _rgb
 from .scene import PX_PER_CELL
 from .style import RenderStyle
@@ -61,7 +61,10 @@ def px_per_cell(bounds: tuple[float, float, float, float], margin: float, size: 
 
 def applies(style: RenderStyle, bounds: tuple[float, float, float, float], size: int) -> bool:
     """Whether :func:`coarse_png` paints this picture: a plain, rounded style at
-    most :data:`MAX_PX_PER_CELL` pixels per cell."""
+    most :data:`MAX_PX_PER_CELL` pixels per cell, at a size the PNG allows (others
+    go to the scene's painter, which refuses them naming the limit)."""
+    if not (isinstance(size, int) and not isinstance(size, bool) and 1 <= size <= MAX_PNG_SIDE):
+        return False
     plain = style.artifacts is None and style.depth is None and style.sleeves is None
     return (plain and style.corner == "rounded"
             and px_per_cell(bounds, style.margin, size) <= MAX_PX_PER_CELL)

@@ -14,8 +14,8 @@ from hypothesis import strategies as st
 from PIL import Image
 
 from engine.errors import CelticError
-from engine.knotwork import render_design_png, render_design_svg
-from engine.render import MAX_PNG_SIDE, pixel_size, render_png
+from engine.knotwork import _scene, render_design_png, render_design_svg
+from engine.render import MAX_PNG_SIDE, pixel_size, render_png, scene_png
 from schemas.design import DesignGenotype
 from service.worker_tasks import MAX_PNG_SIZE
 
@@ -44,8 +44,10 @@ def _pixels(png: bytes) -> np.ndarray:
 @pytest.mark.parametrize("name", sorted(DESIGNS))
 @pytest.mark.parametrize("size", [97, 256])
 def test_the_direct_png_is_the_rasterised_svg(name: str, size: int) -> None:
+    # The scene painted (the panel at 97 px, 7.5 px per cell, is a case where the
+    # service strokes the coarse picture instead: tests/engine/test_coarse.py).
     design = DesignGenotype.model_validate(DESIGNS[name])
-    direct = _pixels(render_design_png(design, size))
+    direct = _pixels(scene_png(_scene(design, None), size))
     via_svg = _pixels(render_png(render_design_svg(design), size))
     assert direct.shape == via_svg.shape
     difference = np.abs(direct - via_svg)
