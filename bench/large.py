@@ -2,11 +2,12 @@
 
 Plain n × n grids (2n² − 2n crossings) rendered with ``render_design_png`` at 1024
 px for n = 50, 100, 200 — the service's own maximum is 200 × 200. At 1024 px a
-200 × 200 grid has 5 pixels per cell, and the PNG is stroked from the centre
-lines (engine/render/coarse.py); up to 100 × 100 (10 pixels per cell) it is
-painted from the run polygons. Printed: best wall time of ``--repeat`` runs,
-peak memory of the render (tracemalloc, in a separate run), and the exponent of
-time against crossings from 50² to 200² (goal ≤ 1.05; a 200² design < 3 s).
+200 × 200 grid has 5 pixels per cell and a 100 × 100 one 10: their PNGs are
+stroked from the centre lines (engine/render/coarse.py, up to 12 pixels per
+cell); a 50 × 50 one (20) is painted from the run polygons. Printed: best wall
+time of ``--repeat`` runs, peak memory of the render (tracemalloc, in a separate
+run), and the exponent of time against crossings from 50² to 200² (goal ≤ 1.05;
+a 200² design < 3 s).
 
 Then the coarse painter alone at a fixed 5 pixels per cell (sizes 255, 505,
 1005), whose cost exponent is its own scaling.

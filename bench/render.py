@@ -10,7 +10,7 @@ PNG size:
 * ``cairosvg``: rasterising our own SVG document with cairosvg, the old path;
 * ``paint``: painting the scene straight onto cairo (``engine.render.raster``);
 * ``png``: what a design's PNG costs after geometry (``render_design_png`` on a
-  built knot): scene + paint, or at ≤ 8 pixels per cell the coarse painter;
+  built knot): scene + paint, or at ≤ 12 pixels per cell the coarse painter;
 * the ratios ``paint / cairosvg`` and ``png / cairosvg`` (goal: ≤ 0.5).
 
 The timings of one design are interleaved (each repeat runs every path once),

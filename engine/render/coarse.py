@@ -47,8 +47,10 @@ from .style import RenderStyle
 __all__ = ["MAX_PX_PER_CELL", "applies", "coarse_png", "px_per_cell", "sample_spacing"]
 
 #: Largest pixels per cell at which a plain design's PNG is stroked, not built
-#: from run polygons: an outline of the default 0.04 cell is a third of a pixel.
-MAX_PX_PER_CELL = 8.0
+#: from run polygons: an outline of the default 0.04 cell is half a pixel, and the
+#: two pictures differ by antialiasing (tests/engine/test_coarse.py) — a 100 × 100
+#: design at 1024 px (10 px per cell) is stroked.
+MAX_PX_PER_CELL = 12.0
 #: Samples of each crossing's over-stretch (its curve may bend near a mirror).
 _STRETCH_SAMPLES = 7
 

@@ -16,9 +16,11 @@ from engine.render.coarse import MAX_PX_PER_CELL, applies, coarse_png, px_per_ce
 from schemas.design import DesignGenotype
 
 #: Largest RMS difference (of 255) between the two pictures blurred by a pixel:
-#: what the eye sees at this scale. The two differ by 4–7; the polygon picture
-#: shifted by one pixel differs from itself by 17–21.
+#: what the eye sees at this scale. The two differ by 2–7; the polygon picture
+#: shifted by one pixel differs from itself by 17–22.
 BLURRED_RMS = 8.0
+#: Largest difference (of 255) of any pixel of the two pictures blurred by a pixel.
+LOCAL = 40.0
 
 
 def _design(n: int, **style) -> DesignGenotype:
@@ -35,12 +37,13 @@ def _pixels(png: bytes, blur: float = 0.0) -> np.ndarray:
     return np.asarray(image).astype(np.float64)
 
 
+@pytest.mark.parametrize("px_per_cell", [8, MAX_PX_PER_CELL])
 @pytest.mark.parametrize("style", [{}, {"cord_width": 0.3, "outline_width": 0.0},
                                    {"gap": 0.02, "outline_width": 0.06},
                                    {"cord_width": 0.2, "gap": 0.1}])
-def test_the_coarse_picture_is_the_polygon_picture_at_its_scale(style) -> None:
+def test_the_coarse_picture_is_the_polygon_picture_at_its_scale(style, px_per_cell) -> None:
     design = _design(24, **style)
-    size = 200  # 25 cells with the margin: 8 pixels per cell
+    size = int(25 * px_per_cell)  # 25 cells with the margin
     knot = build(design)
     assert applies(_render_style(design), _bounds(design), size)
     coarse = render_design_png(design, size, knot)
@@ -50,6 +53,24 @@ def test_the_coarse_picture_is_the_polygon_picture_at_its_scale(style) -> None:
     assert np.sqrt(np.mean((a - b) ** 2)) < BLURRED_RMS
     shifted = np.roll(b, 1, axis=1)
     assert np.sqrt(np.mean((shifted - b) ** 2)) > 2 * BLURRED_RMS  # the measure can fail
+
+
+@pytest.mark.parametrize("share", [0.1, 0.3])
+def test_nowhere_does_the_coarse_picture_differ_more_than_antialiasing(share: float) -> None:
+    # Random breaks (seeded): tight loops beside crossings, where the straight halo
+    # is the coarsest approximation. Blurred by a pixel, no pixel differs by more
+    # than LOCAL (measured: up to 23).
+    rng = np.random.default_rng(5)
+    n = 16
+    sites = [(x, y) for x in range(1, 2 * n) for y in range(1, 2 * n) if (x + y) % 2]
+    chosen = rng.choice(len(sites), int(share * len(sites)), replace=False)
+    design = DesignGenotype.model_validate({"grid": {"width": n, "height": n, "breaks": [
+        {"at": list(sites[i])} for i in chosen.tolist()]}})
+    knot = build(design)
+    size = int(17 * MAX_PX_PER_CELL)
+    a = _pixels(render_design_png(design, size, knot), 1.0)
+    b = _pixels(scene_png(_scene(design, knot), size), 1.0)
+    assert np.abs(a - b).max() < LOCAL
 
 
 def test_every_crossing_shows_its_over_cord() -> None:
