@@ -224,8 +224,14 @@ def _without_loops(xy: np.ndarray) -> np.ndarray:
 
     Each crossing found (the one reaching farthest along, for the earliest
     segment) replaces the stretch between the two segments by the crossing
-    point; repeated until the polyline is simple.
+    point; repeated until the polyline is simple. Most arcs have no loop:
+    GEOS's simplicity test (shapely) says so for a fraction of the all-pairs
+    search's cost, and leaves the arc exactly as the search would.
     """
+    import shapely  # here: compositions' line art loads it anyway, grids need it only here
+
+    if len(xy) < 4 or shapely.is_simple(shapely.linestrings(xy)):
+        return xy
     while len(xy) >= 4:
         a, d = xy[:-1], np.diff(xy, axis=0)
         p, r = a[:, None], d[:, None]
