@@ -63,20 +63,25 @@ def breaks_against_plain(repeat: int, n: int = 300, share: float = 0.1) -> None:
     sites = [(x, y) for x in range(1, 2 * n) for y in range(1, 2 * n) if (x + y) % 2 == 1]
     chosen = rng.choice(len(sites), int(share * len(sites)), replace=False)
     breaks = [sites[i] for i in chosen.tolist()]
-    best = {"plain": float("inf"), "breaks": float("inf")}
-    for _ in range(max(repeat, 3)):  # interleaved: both see the same machine
-        t0 = time.perf_counter()
-        trace(Grid(n, n))
-        best["plain"] = min(best["plain"], time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        trace(Grid.with_breaks(n, n, breaks))
-        best["breaks"] = min(best["breaks"], time.perf_counter() - t0)
-    grid = Grid.with_breaks(n, n, breaks)
+    as_array = np.array(breaks, dtype=np.int64)
+    builds = {
+        "plain": lambda: Grid(n, n),
+        "breaks (array)": lambda: Grid.from_arrays(n, n, as_array),
+        "breaks (tuples)": lambda: Grid.with_breaks(n, n, breaks),
+    }
+    best = dict.fromkeys(builds, float("inf"))
+    for _ in range(max(repeat, 5)):  # interleaved: all see the same machine
+        for name, build in builds.items():
+            t0 = time.perf_counter()
+            trace(build())
+            best[name] = min(best[name], time.perf_counter() - t0)
+    grid = Grid.from_arrays(n, n, as_array)
     t_naive = best_of(1, lambda: trace_naive(grid))
-    t_trace = best_of(repeat, lambda: trace(grid))
-    print(f"{n} × {n}, {share:.0%} breaks ({len(breaks)}): grid + trace {best['breaks']:.3f} s, "
-          f"plain {best['plain']:.3f} s: {best['breaks'] / best['plain']:.2f}× (goal ≤ 1.5); "
-          f"naive walk / trace {t_naive / t_trace:.0f}× (goal ≥ 50)")
+    t_trace = best_of(max(repeat, 5), lambda: trace(grid))
+    print(f"{n} × {n}, {share:.0%} breaks ({len(breaks)}), grid + trace, best of interleaved runs:")
+    for name, t in best.items():
+        print(f"  {name:16} {t * 1000:7.1f} ms  {t / best['plain']:5.2f}× plain")
+    print(f"  goal: breaks ≤ 1.5× plain; naive walk / trace {t_naive / t_trace:.0f}× (goal ≥ 50)")
 
 
 if __name__ == "__main__":

@@ -107,9 +107,10 @@ class Grid:
         if bad.any():
             n = int(np.argmax(bad))
             self.check_internal_site(int(x[n]), int(y[n]))  # raises, naming the rule broken
-        order = np.lexsort((y, x))
+        key = x * (q2 + 1) + y  # (X, Y) order in one key: a single sort, not a lexsort
+        order = np.argsort(key)
         xy, code = xy[order], code[order]
-        same = np.all(xy[1:] == xy[:-1], axis=1)
+        same = key[order[1:]] == key[order[:-1]]
         if same.any():
             n = int(np.argmax(same))
             raise GridError(f"duplicate break at ({xy[n, 0]}, {xy[n, 1]})")

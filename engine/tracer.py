@@ -26,8 +26,8 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import depth_first_order
 
 from engine.chain import CHAIN_VECTORS, turn_between
 from engine.grid import MIRROR_H, Grid
@@ -122,119 +122,139 @@ class Trace:
 # The two junctions a mirror can hold, as pairs of arm chain codes (lower first):
 # 'h' pairs (sx, sy) ↔ (−sx, sy): the arms above (NE 1, NW 3) and below (SW 5, SE 7);
 # 'v' pairs (sx, sy) ↔ (sx, −sy): the arms right (NE 1, SE 7) and left (NW 3, SW 5).
-_JUNCTION_ARMS = {MIRROR_H: ((1, 3), (5, 7)), 3: ((1, 7), (3, 5))}
+# Indexed [is 'h', slot, arm].
+_JUNCTION_ARMS = np.array([((1, 7), (3, 5)), ((1, 3), (5, 7))], dtype=np.int8)
 
 
-def _mirror_junctions(grid: Grid) -> tuple[np.ndarray, np.ndarray]:
-    """Every junction of every mirror, sorted by (Y, X) and then by arm pair.
+def _mirror_junctions(grid: Grid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every junction of every mirror, sorted by (Y, X) and then by slot.
+
+    A break holds both its junctions; a border mirror only the one whose arms
+    point into the grid (slot 0 is the upper or right one).
 
     Returns:
-        site: (J, 2) the junction's mirror site.
-        arms: (J, 2) the chain codes of its two arms, lower first.
+        x, y: (J,) int32 the junction's mirror site.
+        arms: (J, 2) int8 the chain codes of its two arms, lower first.
     """
     xs, ys, mirror = grid.mirror_sites()
-    at = np.stack([xs, ys], axis=1)
-    limit = np.array([2 * grid.width, 2 * grid.height])
-    # (M, slot, arm) chain codes of both candidate junctions of every mirror.
-    table = np.array([_JUNCTION_ARMS[3], _JUNCTION_ARMS[MIRROR_H]])  # by is-'h'
-    arms = table[(mirror == MIRROR_H).astype(np.int64)]
-    ends = at[:, None, None, :] + CHAIN_VECTORS[arms]
-    inside = np.all((ends >= 0) & (ends <= limit), axis=(2, 3))  # (M, slot)
+    is_h = mirror == MIRROR_H
+    inside = np.empty((xs.shape[0], 2), dtype=bool)
+    inside[:, 0] = np.where(is_h, ys != 2 * grid.height, xs != 2 * grid.width)
+    inside[:, 1] = np.where(is_h, ys != 0, xs != 0)
     # Mirrors in order, each's slots in order: the (Y, X, slot) order, no sort.
-    keep = inside.ravel()
-    return np.repeat(at, 2, axis=0)[keep], arms.reshape(-1, 2)[keep]
+    kept = np.flatnonzero(inside.ravel())
+    m, slot = kept >> 1, kept & 1
+    arms = _JUNCTION_ARMS[is_h[m].view(np.int8), slot]
+    return xs[m].astype(np.int32), ys[m].astype(np.int32), arms
 
 
-def _next_mirror(site: np.ndarray, arms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+# The order in which a break's four arms are read along the diagonals: the
+# south-west arm before the north-east one, the south-east before the north-west.
+_ARM_RANK = np.array([0, 2, 0, 3, 0, 0, 0, 1], dtype=np.int64)
+
+
+def _next_mirror(x: np.ndarray, y: np.ndarray, arms: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """For each junction arm, the junction and arm slot reached along its diagonal.
 
+    Each arm is a (site, direction) end of a run; the run's other end is the arm
+    on the same diagonal, next in the arm's direction, pointing back. Arm ends
+    are grouped by diagonal with a stable radix sort on a 16-bit diagonal key
+    (rising or falling, and X − Y or X + Y), which keeps the junctions' (Y, X)
+    order: X increasing along a rising diagonal, decreasing along a falling one.
+    A break's four arms are first put in :data:`_ARM_RANK` order, so that every
+    diagonal then reads its run ends in pairs: (east arm, west arm of the next
+    mirror) rising, (west arm, east arm of the next mirror down) falling.
+
     Returns:
-        (J, 2) next junction and (J, 2) the slot by which the run arrives there,
-        plus the run lengths as a third (J, 2) array.
+        (J, 2) next junction, (J, 2) the slot by which the run arrives there, and
+        (J, 2) the run lengths in steps.
     """
-    n_j = site.shape[0]
-    flat_site = np.repeat(site, 2, axis=0)
+    n_j = x.shape[0]
+    flat_x, flat_y = np.repeat(x, 2), np.repeat(y, 2)
     flat_arm = arms.ravel()
-    step = CHAIN_VECTORS[flat_arm]
-    # Diagonal key: X − Y is constant along NE/SW runs, X + Y along NW/SE runs.
-    rising = step[:, 0] == step[:, 1]
-    family = np.where(rising, flat_site[:, 0] - flat_site[:, 1], flat_site[:, 0] + flat_site[:, 1])
-    # Each arm is a (site, direction) end of a run; the run's other end is the
-    # arm on the same diagonal, next in the arm's direction, pointing back.
-    # Sort arm ends by (rising, family, X, westward first): along a diagonal the
-    # ends then read east-arm, (west-arm, east-arm) per inner mirror, west-arm,
-    # so each eastward arm is followed by the westward arm it runs into.
-    # One int64 key sorts faster than a four-key lexsort (keys are unique: one arm
-    # per site and direction). Families run over [−2q, 2p + 2q], X over [0, 2p].
-    p2 = int(site[:, 0].max(initial=0)) + 1
-    q2 = int(site[:, 1].max(initial=0)) + 1
-    span_f, span_x = p2 + 2 * q2 + 1, p2 + 1
-    key = (rising.astype(np.int64) * span_f + (family + q2)) * span_x + flat_site[:, 0]
-    order = np.argsort(2 * key + (step[:, 0] > 0))
-    east = step[order, 0] > 0
-    # In sorted order, within one diagonal, arms alternate east (leaving X
-    # upwards) then west (arriving from X below) along increasing X.
+    # Codes 1 and 5 (NE, SW) run along rising diagonals (X − Y constant), 3 and 7
+    # along falling ones (X + Y constant); 1 and 7 leave eastwards.
+    rising = (flat_arm == 1) | (flat_arm == 5)
+    east = (flat_arm == 1) | (flat_arm == 7)
+    # A break's two junctions are consecutive and share a site.
+    pair = np.zeros(n_j, dtype=bool)
+    pair[:-1] = (x[1:] == x[:-1]) & (y[1:] == y[:-1])
+    in_break = np.repeat(pair | np.roll(pair, 1), 2)
+    block = np.repeat(np.arange(n_j) - np.roll(pair, 1), 2) * 2  # first arm of the site
+    read = np.arange(2 * n_j)
+    read[np.where(in_break, block + _ARM_RANK[flat_arm], read)] = np.arange(2 * n_j)
+    # Rising keys X − Y + 2q in [0, 2p + 2q], falling ones X + Y past them: below
+    # 2¹⁶ (numpy's radix sort) up to 2000 × 2000.
+    q2, span = int(y.max(initial=0)), int(x.max(initial=0)) + int(y.max(initial=0)) + 1
+    family = np.where(rising, flat_x - flat_y + q2, flat_x + flat_y + span)
+    key_type = np.uint16 if 2 * span < 1 << 16 else np.uint32
+    order = read[np.argsort(family.astype(key_type)[read], kind="stable")]
     a, b = order[0::2], order[1::2]
-    if not (np.all(east[0::2]) and not np.any(east[1::2])):  # pragma: no cover - invariant
+    if not (np.all(east[a] == rising[a]) and np.all(east[b] != east[a])
+            and np.all(rising[a] == rising[b])):  # pragma: no cover - invariant
         raise AssertionError("unmatched run ends")
     other = np.empty(2 * n_j, dtype=np.int64)
     other[a], other[b] = b, a
-    length = np.abs(flat_site[other, 0] - flat_site[:, 0])
-    return (other // 2).reshape(n_j, 2), (other % 2).reshape(n_j, 2), length.reshape(n_j, 2)
+    length = np.abs(flat_x[other] - flat_x)
+    return (other >> 1).reshape(n_j, 2), (other & 1).reshape(n_j, 2), length.reshape(n_j, 2)
 
 
 def _cycles(next_j: np.ndarray, next_slot: np.ndarray
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The cords as cycles of junctions, with array operations only.
+    """The cords as cycles of junctions, followed in compiled code.
 
     Leaving junction j by slot e, the particle arrives at ``next_j[j, e]`` by slot
-    ``next_slot[j, e]`` and leaves it by the other slot: a permutation of the 2J
-    states (j, e). Each cord is one of its cycles, walked once each way; the cord
-    is the cycle through (j0, 0) for j0 the lowest junction on it, and cords come
-    in order of j0 (the literal walk's order: from each junction not yet seen).
-    The position of a state along its cycle is found by list ranking (pointer
-    jumping: log₂ of the longest cord rounds over all states), not by a loop.
+    ``next_slot[j, e]`` and leaves it by the other slot, so every junction has
+    two neighbours and the cords are the cycles of that graph. The cord through
+    j0, the lowest junction on it, leaves j0 by slot 0, and cords come in order
+    of j0 (the literal walk's order: from each junction not yet seen).
+
+    One depth-first search (scipy.sparse.csgraph) walks exactly those. It starts
+    on a chain of roots, root i joined to junction i and then to root i + 1, so
+    it enters each cord at its lowest junction and goes round it — from any
+    other junction of the cord the only unseen neighbour is the next one —
+    before the chain moves on (a single root joined to every junction would be
+    rescanned after every cord). It takes the neighbours in the order listed,
+    slot 0 first; a cord walked the other way anyway (the search's order is not
+    promised) is reversed behind j0. The slot by which each junction is left is
+    then the one not leading back to the junction before.
 
     Returns:
         ``(junction, slot, runs per cord)``: the runs of every cord in order.
     """
-    n_state = 2 * next_j.shape[0]
-    succ = (2 * next_j + (1 - next_slot)).ravel()
-    _, label = connected_components(
-        coo_matrix((np.ones(n_state, dtype=np.int8), (np.arange(n_state), succ)),
-                   shape=(n_state, n_state)), directed=True, connection="weak")
-    # The lowest junction of each cycle, and whether the cycle holds its slot 0.
-    lowest = np.full(label.max() + 1, n_state, dtype=np.int64)
-    # Assigned in reverse, the last write to each cycle is its lowest state.
-    lowest[label[::-1]] = np.arange(n_state - 1, -1, -1, dtype=np.int64) // 2
-    kept = label[2 * lowest] == np.arange(lowest.size)
-    state = np.flatnonzero(kept[label])
-    # List ranking: the distance of every kept state from its cycle's first state.
-    first = 2 * lowest[label[state]]
-    index_of = np.full(n_state, -1, dtype=np.int64)
-    index_of[state] = np.arange(state.size)
-    nxt = index_of[succ[state]]
-    nxt[succ[state] == first] = -1  # the cycle's last state points to nothing
-    to_end = (nxt >= 0).astype(np.int64)
-    more = np.flatnonzero(nxt >= 0)
-    while more.size:
-        ahead = nxt[more]
-        to_end[more] += to_end[ahead]  # read before written: one synchronous round
-        nxt[more] = nxt[ahead]  # −1 where the state ahead was the last
-        more = more[nxt[more] >= 0]
-    cycle = label[state]
-    size = np.bincount(cycle, minlength=lowest.size)
-    position = size[cycle] - 1 - to_end
-    # Cords in order of their lowest junction, each's states by position: placed
-    # by a scatter (offset of the cord + position), not a sort of all states.
-    kept_cycles = np.flatnonzero(kept)
-    by_lowest = kept_cycles[np.argsort(lowest[kept_cycles], kind="stable")]
-    runs_per_cord = size[by_lowest]
-    offset = np.zeros(lowest.size, dtype=np.int64)
-    offset[by_lowest] = np.cumsum(runs_per_cord) - runs_per_cord
-    ordered = np.empty(state.size, dtype=np.int64)
-    ordered[offset[cycle] + position] = state
-    return ordered // 2, ordered % 2, runs_per_cord.astype(np.int64)
+    n_j = next_j.shape[0]
+    chain = np.arange(n_j)
+    roots = np.stack([chain, chain + n_j + 1], axis=1).ravel()[:-1]  # the last has no next
+    indices = np.concatenate([next_j.ravel(), roots]).astype(np.int32)
+    indptr = np.concatenate([np.arange(0, 4 * n_j, 2), [4 * n_j - 1]]).astype(np.int32)
+    graph = csr_matrix((np.ones(indices.shape[0]), indices, indptr), shape=(2 * n_j, 2 * n_j))
+    order, before = depth_first_order(graph, n_j, directed=True, return_predecessors=True)
+    junction = order[order < n_j].astype(np.int64)
+    first = np.flatnonzero(before[junction] >= n_j)
+    runs_per_cord = np.diff(np.append(first, n_j))
+    # A cord of three or more junctions walked away from slot 0 is reversed
+    # behind its start: position o + i goes to o + L − i.
+    lowest = junction[first]
+    wrong = (runs_per_cord > 2) & (junction[np.minimum(first + 1, n_j - 1)] != next_j[lowest, 0])
+    if wrong.any():
+        cord = np.repeat(np.arange(first.shape[0]), runs_per_cord)
+        offset = np.arange(n_j) - first[cord]
+        flip = wrong[cord] & (offset > 0)
+        place = np.arange(n_j)
+        place[flip] = (first[cord] + runs_per_cord[cord] - offset)[flip]
+        walked = np.empty_like(junction)
+        walked[place] = junction
+        junction = walked
+    start = np.zeros(n_j, dtype=bool)
+    start[first] = True
+    came_from = np.roll(junction, 1)
+    # Arrival slot: the one leading back to the junction before; where both do
+    # (a cord of two junctions), the run from its start arrives by next_slot.
+    back = next_j[junction]
+    arrival = np.where(back[:, 0] == back[:, 1], next_slot[came_from, 0], back[:, 1] == came_from)
+    slot = np.where(start, 0, 1 - arrival)
+    return junction, slot, runs_per_cord.astype(np.int64)
 
 
 def trace(grid: Grid) -> Trace:
@@ -244,50 +264,71 @@ def trace(grid: Grid) -> Trace:
         A :class:`Trace`: cords with their sites, chain codes and turns, and the
         two passes of every crossing.
     """
-    site, arms = _mirror_junctions(grid)
-    next_j, next_slot, run_len = _next_mirror(site, arms)
+    jx, jy, arms = _mirror_junctions(grid)
+    next_j, next_slot, run_len = _next_mirror(jx, jy, arms)
 
     rj, re, runs_per_cord = _cycles(next_j, next_slot)
 
     # Runs: where they start, which way they go, how many steps they take.
     run_steps = run_len[rj, re].astype(np.int32)
     run_code = arms[rj, re].astype(np.uint8)
-    run_x, run_y = site[rj, 0].astype(np.int32), site[rj, 1].astype(np.int32)
+    run_x, run_y = jx[rj], jy[rj]
     first_run = np.cumsum(runs_per_cord) - runs_per_cord
     # The turn at a run's start is from the previous run of its cord (cyclic).
     prev_run = np.arange(rj.shape[0]) - 1
     prev_run[first_run] = first_run + runs_per_cord - 1
     run_turn = turn_between(run_code[prev_run], run_code)
 
-    # Expand runs into steps (1-D int32 arrays: this is the O(4pq) part).
+    # Expand runs into steps (this is the O(4pq) part) with per-run values
+    # repeated over their steps, no per-step gathers: along a run starting at
+    # step s0, a coordinate is (start − s0·d) + k·d at step k. Both coordinates
+    # are computed at once as one int64 per step, X + 2³²·Y, which *is* the
+    # (X, Y) int32 pair in little-endian memory: the arithmetic is exact modulo
+    # 2⁶⁴ and every final X lies in [0, 2³¹).
+    n_runs = rj.shape[0]
     n_steps = int(run_steps.sum())
-    run_of_step = np.repeat(np.arange(rj.shape[0], dtype=np.int32), run_steps)
-    step_of_run = (np.cumsum(run_steps) - run_steps).astype(np.int32)
-    offset = np.arange(n_steps, dtype=np.int32) - step_of_run[run_of_step]
-    codes = run_code[run_of_step]
-    dx, dy = CHAIN_VECTORS[:, 0].astype(np.int32), CHAIN_VECTORS[:, 1].astype(np.int32)
-    sites = np.empty((n_steps, 2), dtype=np.int32)
-    xs, ys = sites[:, 0], sites[:, 1]
-    np.add(run_x[run_of_step], offset * dx[codes], out=xs)
-    np.add(run_y[run_of_step], offset * dy[codes], out=ys)
+    step_of_run = np.cumsum(run_steps) - run_steps
+    codes = np.repeat(run_code, run_steps)
+    vec = CHAIN_VECTORS[run_code]
+    packed_d = vec[:, 0] + (vec[:, 1] << 32)
+    packed_start = run_x.astype(np.int64) + (run_y.astype(np.int64) << 32)
+    packed = np.repeat(packed_start - step_of_run * packed_d, run_steps)
+    packed += np.arange(n_steps, dtype=np.int64) * np.repeat(packed_d, run_steps)
+    if np.little_endian:
+        sites = packed.view(np.int32).reshape(n_steps, 2)
+    else:  # pragma: no cover - no big-endian machine runs this
+        sites = np.stack([packed & 0xFFFFFFFF, packed >> 32], axis=1).astype(np.int32)
     turns = np.zeros(n_steps, dtype=np.int8)
     turns[step_of_run] = run_turn
-    is_crossing = offset > 0  # inside a run, between its two mirrors
+    is_crossing = np.ones(n_steps, dtype=bool)  # inside a run, between its two mirrors
+    is_crossing[step_of_run] = False
 
     steps_per_cord = np.add.reduceat(run_steps.astype(np.int64), first_run)
     cord_start = np.cumsum(steps_per_cord) - steps_per_cord
-    cord_of_step = np.repeat(np.arange(runs_per_cord.shape[0], dtype=np.int32), steps_per_cord)
-    pos = np.arange(n_steps, dtype=np.int32) - cord_start.astype(np.int32)[cord_of_step]
 
-    # Passes: the crossing visits in cord order; crossings numbered in (X, Y) order.
+    # Passes: the crossing visits in cord order, L − 1 per run of L steps (its
+    # inner sites); pass t of run r is step t + r + 1. Crossings are numbered in
+    # (X, Y) order of their sites, looked up by the site's flat index.
+    inner = run_steps - 1
+    n_pass = int(inner.sum())
+    t = np.arange(n_pass, dtype=np.int32)
+    cross_steps = t + np.repeat(np.arange(1, n_runs + 1, dtype=np.int32), inner)
+    run_cord = np.repeat(np.arange(runs_per_cord.shape[0], dtype=np.int32), runs_per_cord)
+    pass_cord = np.repeat(run_cord, inner)
+    pass_position = cross_steps - np.repeat(cord_start.astype(np.int32)[run_cord], inner)
     mask = grid.crossing_mask()
-    crossing_id = (np.cumsum(mask.ravel(), dtype=np.int32) - 1).reshape(mask.shape)
-    cross_steps = np.flatnonzero(is_crossing)
-    pass_crossing = crossing_id[xs[cross_steps], ys[cross_steps]]
-    code_at = codes[cross_steps]
-    pass_strand = ((code_at != 1) & (code_at != 5)).astype(np.int8)
-    crossing_pass = np.empty(pass_crossing.shape[0], dtype=np.int32)
-    crossing_pass[2 * pass_crossing + pass_strand] = np.arange(cross_steps.shape[0], dtype=np.int32)
+    column = mask.shape[1]
+    flat_d = (vec[:, 0] * column + vec[:, 1]).astype(np.int32)
+    flat_start = run_x * np.int32(column) + run_y
+    first_inner = np.arange(1, n_runs + 1, dtype=np.int32) - step_of_run.astype(np.int32)
+    flat = np.repeat(flat_start + first_inner * flat_d, inner)
+    flat += t * np.repeat(flat_d, inner)
+    crossing_id = np.cumsum(mask.ravel(), dtype=np.int32) - 1
+    pass_crossing = crossing_id[flat]
+    rising = (run_code == 1) | (run_code == 5)
+    pass_strand = np.repeat((~rising).view(np.int8), inner)
+    crossing_pass = np.empty(n_pass, dtype=np.int32)
+    crossing_pass[2 * pass_crossing + pass_strand] = np.arange(n_pass, dtype=np.int32)
 
     cords = tuple(
         Cord(
@@ -303,8 +344,8 @@ def trace(grid: Grid) -> Trace:
     return Trace(
         grid=grid,
         cords=cords,
-        pass_cord=cord_of_step[cross_steps],
-        pass_position=pos[cross_steps],
+        pass_cord=pass_cord,
+        pass_position=pass_position,
         pass_crossing=pass_crossing,
         pass_strand=pass_strand,
         crossing_pass=crossing_pass.reshape(-1, 2),
