@@ -551,29 +551,45 @@ def visible_runs(cord: CordInput, outer_cuts: np.ndarray, inner_cuts: np.ndarray
     else:
         ends: list[int | None] = [None, *below, None]
         bounds = [(a, b, 0.0) for a, b in pairwise(ends)]
-    runs = []
+    # Plain floats: one run costs a few additions, not numpy scalar arithmetic.
+    at = s.tolist()
+    edges = (outer_cuts.tolist(), inner_cuts.tolist())
+    kept: list[tuple[Span, Span, int | None, int | None]] = []
     for start, stop, shift in bounds:
         spans = []
-        for cuts in (outer_cuts, inner_cuts):
+        for cuts in edges:
             side_spans = []
             for side in (0, 1):
-                a = 0.0 if start is None else s[start] + cuts[start, side, 1]
-                b = length if stop is None else s[stop] + shift - cuts[stop, side, 0]
-                side_spans.append((float(a), float(b)))
+                a = 0.0 if start is None else at[start] + cuts[start][side][1]
+                b = length if stop is None else at[stop] + shift - cuts[stop][side][0]
+                side_spans.append((a, b))
             spans.append(Span(*side_spans))
         if any(b - a <= _MIN_SPAN for sp in spans for a, b in (sp.left, sp.right)):
             continue
-        middle = (spans[0].left[0] + spans[0].left[1]) / 2
-        runs.append(Run(spans[0], spans[1], _state_at(cord, middle), start, stop))
-    return runs
+        kept.append((spans[0], spans[1], start, stop))
+    middles = np.array([(outer.left[0] + outer.left[1]) / 2 for outer, _, _, _ in kept])
+    states = _states_at(cord, middles)
+    return [Run(outer, inner, state, start, stop)
+            for (outer, inner, start, stop), state in zip(kept, states, strict=True)]
 
 
-def _state_at(cord: CordInput, u: float) -> bool:
-    """The crossing state of the piece holding arc length ``u`` (its nearest crossing)."""
-    s, length = cord.crossing_s, cord.curve.length
-    if cord.curve.closed:
-        gap = np.abs(s - u % length)
-        gap = np.minimum(gap, length - gap)
+def _states_at(cord: CordInput, u: np.ndarray) -> list[bool]:
+    """The crossing state of the piece holding each arc length ``u`` (its nearest
+    crossing, the lower-numbered one on a tie): the two crossings either side of
+    ``u``, found by bisection (crossing arc lengths strictly increase)."""
+    s, length, m = cord.crossing_s, cord.curve.length, cord.crossing_s.size
+    if u.size == 0:
+        return []
+    closed = cord.curve.closed
+    uu = u % length if closed else u
+    right = np.searchsorted(s, uu)
+    if closed:
+        pair = np.stack([(right - 1) % m, right % m], axis=1)
     else:
-        gap = np.abs(s - u)
-    return bool(cord.above[int(np.argmin(gap))])
+        pair = np.stack([np.clip(right - 1, 0, m - 1), np.clip(right, 0, m - 1)], axis=1)
+    pair.sort(axis=1)  # lower index first: it wins a tie, as argmin's first minimum
+    gap = np.abs(s[pair] - uu[:, None])
+    if closed:
+        gap = np.minimum(gap, length - gap)
+    nearest = np.where(gap[:, 1] < gap[:, 0], pair[:, 1], pair[:, 0])
+    return cord.above[nearest].tolist()

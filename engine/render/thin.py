@@ -22,6 +22,15 @@ SIMPLIFY_TOLERANCE = 2.5e-4
 _SHARP = 0.3  # radians: a vertex turning more than this is a corner, always kept
 
 
+def _turns(seg: np.ndarray) -> np.ndarray:
+    """The unsigned turn (radians, 0..π) between consecutive segments: one arctan2 of
+    the cross and dot products, a third of the cost of differencing headings."""
+    a, b = seg[:-1], seg[1:]
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    dot = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
+    return np.arctan2(np.abs(cross), dot)
+
+
 def simplify(xy: np.ndarray, tol: float = SIMPLIFY_TOLERANCE) -> np.ndarray:
     """Drop vertices while keeping the polyline within about ``tol`` of the original.
 
@@ -34,11 +43,10 @@ def simplify(xy: np.ndarray, tol: float = SIMPLIFY_TOLERANCE) -> np.ndarray:
         return xy
     xy = xy[np.concatenate([[True], np.any(xy[1:] != xy[:-1], axis=1)])]  # no zero-length segments
     seg = np.diff(xy, axis=0)
-    length = np.linalg.norm(seg, axis=1)
+    length = np.hypot(seg[:, 0], seg[:, 1])
     if len(xy) <= 2:
         return xy
-    heading = np.arctan2(seg[:, 1], seg[:, 0])
-    turn = np.abs(np.angle(np.exp(1j * np.diff(heading))))  # at vertices 1..n-2
+    turn = _turns(seg)  # at vertices 1..n-2
     measure = np.cumsum(np.sqrt(turn * (length[:-1] + length[1:]) / 2))
     bucket = np.floor(measure / np.sqrt(8 * tol))
     keep = np.ones(len(xy), dtype=bool)
@@ -66,20 +74,21 @@ def simplify_many(
     first[starts[lengths > 0]] = True
     # Zero-length segments dropped (in polylines of more than two points).
     same = np.zeros(len(xy), dtype=bool)
-    same[1:] = ~np.any(xy[1:] != xy[:-1], axis=1)
-    kept = ~(same & ~first & (lengths > 2)[owner])
-    xy, owner = xy[kept], owner[kept]
-    lengths = np.bincount(owner, minlength=lengths.size)
-    starts = np.cumsum(lengths) - lengths
+    same[1:] = (xy[1:, 0] == xy[:-1, 0]) & (xy[1:, 1] == xy[:-1, 1])
+    dropped = same & ~first & (lengths > 2)[owner]
+    if dropped.any():  # rare: copy only then
+        xy, owner = xy[~dropped], owner[~dropped]
+        lengths = np.bincount(owner, minlength=lengths.size)
+        starts = np.cumsum(lengths) - lengths
     keep = np.ones(len(xy), dtype=bool)
     thin = np.flatnonzero(lengths > 2)
     if thin.size:
-        sel = ranges(starts[thin], lengths[thin])
+        every = thin.size == lengths.size
+        sel = slice(None) if every else ranges(starts[thin], lengths[thin])
         sub = xy[sel]
         seg = np.diff(sub, axis=0)  # segments across polylines are never used
-        length = np.linalg.norm(seg, axis=1)
-        heading = np.arctan2(seg[:, 1], seg[:, 0])
-        turn = np.abs(np.angle(np.exp(1j * np.diff(heading))))  # turn[g - 1]: at vertex g
+        length = np.hypot(seg[:, 0], seg[:, 1])
+        turn = _turns(seg)  # turn[g - 1]: at vertex g
         inc = np.sqrt(turn * (length[:-1] + length[1:]) / 2)
         step = np.sqrt(8 * tol)
         sub_starts = np.cumsum(lengths[thin]) - lengths[thin]
@@ -93,5 +102,6 @@ def simplify_many(
             grows = np.diff(np.concatenate([np.zeros((len(rows), 1)), bucket], axis=1), axis=1) > 0
             vertex_keep[at] = grows | (turn[at - 1] > _SHARP)
         keep[sel] = vertex_keep
-    offsets = np.concatenate([[0], np.cumsum(np.bincount(owner[keep], minlength=lengths.size))])
+    kept_before = np.concatenate([[0], np.cumsum(keep)])  # vertices kept before each index
+    offsets = kept_before[np.append(starts, len(xy))]
     return xy[keep], offsets

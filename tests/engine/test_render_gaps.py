@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
 from engine.curves.sampled import SampledCurve
@@ -19,7 +21,7 @@ from engine.render import (
     run_polygons,
     split_pieces,
 )
-from engine.render.runs import fill_inset
+from engine.render.runs import _states_at, fill_inset
 from tests.engine.render_support import (
     CROSSING_SCENES,
     NONE,
@@ -33,6 +35,30 @@ from tests.engine.render_support import (
 from tests.golden.scenes import circle, crossing_lines_scene, two_circles_scene
 
 # --- pieces and gaps -----------------------------------------------------------------------
+
+
+@settings(max_examples=60)
+@given(st.lists(st.floats(0.0, 1.0), min_size=1, max_size=12, unique=True),
+       st.lists(st.floats(-0.5, 1.5), min_size=1, max_size=8), st.booleans(), st.data())
+def test_the_state_of_a_run_is_its_nearest_crossings(fractions, where, closed, data):
+    # Against the literal rule: the state of the crossing at the least (circular)
+    # distance, the first such on a tie.
+    curve = circle((0.0, 0.0), 1.0)
+    if not closed:  # the same arc, open: its length ends at the last sample
+        curve = SampledCurve(curve.s, curve.xy, curve.tangent, curve.kappa, False,
+                             float(curve.s[-1]))
+    length = curve.length
+    s = np.unique(np.round(np.array(fractions) * length, 6))
+    above = np.array(data.draw(st.lists(st.booleans(), min_size=s.size, max_size=s.size)))
+    cord = CordInput(curve, s, above)
+    u = np.array(where) * length
+    got = _states_at(cord, u)
+    for value, state in zip(u.tolist(), got, strict=True):
+        uu = value % length if closed else value
+        gap = np.abs(s - uu)
+        if closed:
+            gap = np.minimum(gap, length - gap)
+        assert state == bool(above[int(np.argmin(gap))])
 
 
 def test_pieces_split_halfway_and_overlap():
