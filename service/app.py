@@ -16,22 +16,22 @@ import anyio.to_thread
 from fastapi import FastAPI
 
 from schemas.api import MAX_NAME_LENGTH, MAX_TAG_LENGTH, MAX_TAGS, Health
-from service import migrations
-from service.db import Database
-from service.docs_pages import serve_docs_offline
-from service.gallery_page import gallery_page_router
-from service.imports import import_router
-from service.job_runner import JobRunner
-from service.job_store import JobStore
-from service.jobs_api import jobs_router
+from service.api.docs_pages import serve_docs_offline
+from service.api.gallery_page import gallery_page_router
+from service.api.imports import import_router
+from service.api.jobs import jobs_router
+from service.api.methods import AllowedMethods
+from service.api.openapi import problem_openapi
+from service.api.problems import BodyLimit, install_handlers
+from service.api.resources import problems, render_router, resource_router
+from service.jobs.runner import JobRunner
+from service.jobs.store import JobStore
 from service.kinds import KINDS
-from service.methods import AllowedMethods
-from service.openapi import problem_openapi
-from service.problems import BodyLimit, install_handlers
-from service.rendering import make_cache, make_pool
-from service.resources import problems, render_router, resource_router
+from service.rendering.render import make_cache, make_pool
 from service.settings import MIN_RENDER_PX, Settings, get_settings
-from service.store import Store
+from service.storage import migrations
+from service.storage.db import Database
+from service.storage.store import Store
 
 __all__ = ["create_app"]
 

@@ -2,7 +2,7 @@
 
 A :class:`Kind` bundles a genotype schema, its API payload models and the
 engine calls that turn a genotype into a phenotype. The router factory in
-``service.resources``, the store and the renderer are generic over it; adding
+``service.api.resources``, the store and the renderer are generic over it; adding
 a kind (guide curves, sleeves, forms, compositions) is one entry here plus its
 models in ``schemas.api``.
 
@@ -155,7 +155,7 @@ BUILTIN_NAMESPACE = uuid.UUID("6f1c3a52-3c0e-4b55-9d8e-2f1d7c4e9a10")
 def _builtins(kind: str) -> Callable[[], list[Any]]:
     def load() -> list[Any]:
         from engine.elements.builtins import builtin_documents
-        from service.store import Document
+        from service.storage.store import Document
 
         now = datetime.now(UTC)
         out = []

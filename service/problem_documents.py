@@ -2,8 +2,8 @@
 
 :class:`ProblemException` and the ``errors`` entries of RFC 9457 problem documents
 (:func:`field_problem`, :func:`validation_problems`, :func:`problem_detail`), as
-described in :mod:`service.problems`, which turns them into HTTP answers. Kept apart
-so that worker processes (:mod:`service.worker_main`) start without importing
+described in :mod:`service.api.problems`, which turns them into HTTP answers. Kept apart
+so that worker processes (:mod:`service.rendering.worker_main`) start without importing
 FastAPI, Starlette or SQLAlchemy: each worker start is that much cheaper.
 """
 

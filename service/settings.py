@@ -15,7 +15,7 @@ from pydantic_settings import BaseSettings, SettingsConfigDict
 
 from schemas.grid import MAX_GRID_SIZE
 from service.grid_limit import DEFAULT_MAX_GRID_SIZE
-from service.worker_tasks import MAX_PNG_SIZE
+from service.rendering.tasks import MAX_PNG_SIZE
 
 __all__ = ["MIN_RENDER_PX", "Settings", "get_settings", "sqlite_url"]
 

@@ -17,7 +17,7 @@ from engine.errors import CelticError
 from engine.knotwork import _scene, render_design_png, render_design_svg
 from engine.render import MAX_PNG_SIDE, pixel_size, render_png, scene_png
 from schemas.design import DesignGenotype
-from service.worker_tasks import MAX_PNG_SIZE
+from service.rendering.tasks import MAX_PNG_SIZE
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -462,7 +462,7 @@ def _cubic(p: list[list[float]], n: int = 400) -> np.ndarray:
 
 def _as_the_service_stores_it(doc: dict) -> FormGenotype:
     """An import as the service keeps it: the worker's genotype as JSON, stored, read back
-    (service.worker_tasks.import_svg, then the store), ready for the kind's render."""
+    (service.rendering.tasks.import_svg, then the store), ready for the kind's render."""
     stored = json.dumps(FormGenotype.model_validate(doc).model_dump(mode="json"))
     return FormGenotype.model_validate_json(stored)
 

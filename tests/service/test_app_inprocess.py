@@ -9,11 +9,11 @@ import anyio
 import httpx
 import pytest
 
+from service.api.resources import merge_patch
 from service.app import create_app
-from service.cli import _parser
-from service.resources import merge_patch
+from service.cli.main import _parser
 from service.settings import Settings
-from service.store import InvalidCursor, decode_cursor, encode_cursor
+from service.storage.store import InvalidCursor, decode_cursor, encode_cursor
 
 
 def test_settings_from_environment_and_defaults(monkeypatch: pytest.MonkeyPatch,
@@ -96,7 +96,7 @@ def test_a_bug_is_a_logged_500_problem(tmp_path: Path, caplog: pytest.LogCapture
 def test_a_workers_validation_errors_point_into_the_genotype() -> None:
     # The worker validates the genotype on its own; the problem it answers points at
     # the errors from the request document.
-    from service.worker_pool import WorkerPool, WorkRefused
+    from service.rendering.pool import WorkerPool, WorkRefused
 
     bad = {"grid": {"width": 0, "height": 2}, "style": {"cord_width": 0.42, "gap": 0.1},
            "a/b": 1}

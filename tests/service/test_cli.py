@@ -13,7 +13,7 @@ import pytest
 from engine.knotwork import build
 from engine.pd import pd_array
 from schemas.design import DesignGenotype
-from service.cli import main
+from service.cli.main import main
 from tests.service.conftest import celtic
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"

@@ -7,8 +7,8 @@ from pathlib import Path
 
 from sqlalchemy import text
 
-from service.db import Database
 from service.settings import sqlite_url
+from service.storage.db import Database
 
 
 def test_pragmas(tmp_path: Path) -> None:

@@ -16,7 +16,7 @@ import httpx
 import pytest
 
 from engine.intersect import MAX_CROSSINGS
-from service.worker_pool import WorkerPool
+from service.rendering.pool import WorkerPool
 from tests.service.conftest import Server, problem
 
 #: The issue's request, byte for byte: 4,095 steps of a walk on 2 × 2 cells.

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from service.cli import main
+from service.cli.main import main
 from tests.service.conftest import celtic
 from tests.service.jobs_support import canonical, engine_result
 

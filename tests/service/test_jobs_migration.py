@@ -10,12 +10,12 @@ from alembic.migration import MigrationContext
 from sqlalchemy import inspect, text
 
 from schemas.api import DesignPublic
-from service.db import Database
-from service.job_store import JobStore
-from service.migrations import upgrade
-from service.models import Base
+from service.jobs.store import JobStore
 from service.settings import sqlite_url
-from service.store import Store
+from service.storage.db import Database
+from service.storage.migrations import upgrade
+from service.storage.models import Base
+from service.storage.store import Store
 
 GENOTYPE = {"grid": {"width": 2, "height": 2, "breaks": []}}
 ID = "00000000-0000-4000-8000-000000000003"

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 from sqlalchemy import text
 
-from service.db import Database
 from service.settings import sqlite_url
+from service.storage.db import Database
 from tests.service.jobs_support import (
     ISSUE_SPEC,
     assert_same_result,

@@ -11,10 +11,10 @@ from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
 from sqlalchemy import text
 
-from service.db import Database
-from service.migrations import upgrade
-from service.models import Base
 from service.settings import sqlite_url
+from service.storage.db import Database
+from service.storage.migrations import upgrade
+from service.storage.models import Base
 from tests.service.conftest import Server
 
 GENOTYPE = {"grid": {"width": 2, "height": 2, "breaks": []}}

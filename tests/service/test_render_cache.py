@@ -7,8 +7,8 @@ import threading
 
 import pytest
 
-from service import render_cache
-from service.render_cache import ENGINE_VERSION, RenderCache
+from service.rendering.cache import ENGINE_VERSION, RenderCache
+from service.rendering import cache as render_cache
 
 GENOTYPE = '{"grid": {"width": 4, "height": 3, "breaks": [{"at": [1, 2]}]}, "flip": false}'
 REORDERED = '{"flip":false,"grid":{"breaks":[{"at":[1,2]}],"height":3,"width":4}}'

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from service import migrations
-from service.db import Database
 from service.settings import sqlite_url
-from service.store import Document, ReadOnly, Store
+from service.storage import migrations
+from service.storage.db import Database
+from service.storage.store import Document, ReadOnly, Store
 
 ID = "00000000-0000-5000-8000-000000000001"
 

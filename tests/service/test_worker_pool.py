@@ -1,6 +1,6 @@
 """The worker pool: real worker processes, their bounds (time, memory, waiting), isolation.
 
-Every test runs real ``service.worker_main`` processes; none depends on how fast the
+Every test runs real ``service.rendering.worker_main`` processes; none depends on how fast the
 machine is: limits are generous where work must finish, and where a limit must trip
 the work is a sleep far past it.
 """
@@ -18,7 +18,7 @@ import pytest
 
 from engine.knotwork import render_design_png, render_design_svg
 from schemas.design import DesignGenotype
-from service.worker_pool import (
+from service.rendering.pool import (
     WorkerLost,
     WorkerPool,
     WorkersBusy,

@@ -15,9 +15,9 @@ from typing import Any, Literal
 
 from sqlalchemy import and_, func, or_, select
 
-from service.job_store import population_ids
-from service.models import GenotypeRow, JobRow
-from service.store import Store, aware, pack_cursor, stored_time, unpack_cursor
+from service.jobs.store import population_ids
+from service.storage.models import GenotypeRow, JobRow
+from service.storage.store import Store, aware, pack_cursor, stored_time, unpack_cursor
 
 __all__ = ["MAX_GALLERY_PAGE", "gallery_item", "gallery_query"]
 
@@ -60,7 +60,7 @@ def gallery_query(store: Store, *, kind: str | None = None,
     designer may pick parents from. ``count`` counts every genotype the filters
     match, not only this page's (as a listing of documents does).
 
-    Raises :class:`~service.store.InvalidCursor` for a cursor of another sort or
+    Raises :class:`~service.storage.store.InvalidCursor` for a cursor of another sort or
     not ours (the API answers 422 naming ``cursor``).
     """
     limit = max(1, min(int(limit), MAX_GALLERY_PAGE))

@@ -6,7 +6,7 @@ replays), ``GET /v1/jobs[/{id}]`` reports status, progress and result,
 (resumable with ``Last-Event-ID``), ``POST …/cancel`` stops a job within a
 generation and ``POST …/choice`` steers an interactive one. ``GET /v1/gallery``
 lists the individuals jobs kept. The jobs themselves run in worker processes
-(:mod:`service.job_runner`); nothing here computes more than a layout.
+(:mod:`service.jobs.runner`); nothing here computes more than a layout.
 """
 
 from collections.abc import AsyncIterator
@@ -22,9 +22,10 @@ from fastapi.sse import EventSourceResponse, ServerSentEvent
 from schemas.errors import json_pointer
 from schemas.evolution import JobSpec
 from schemas.jobs import Choice, GalleryPage, JobEvent, JobPublic, JobsPublic
-from service.gallery import MAX_GALLERY_PAGE, gallery_query
-from service.job_admission import resolve_initial
-from service.job_store import (
+from service.api.problems import ProblemException, field_problem, invalid
+from service.api.resources import StoreDep, WorkersDep, problems, require_json
+from service.jobs.admission import resolve_initial
+from service.jobs.store import (
     FINISHED,
     IdempotencyConflict,
     JobStore,
@@ -32,10 +33,9 @@ from service.job_store import (
     TooManyJobs,
     population_ids,
 )
-from service.problems import ProblemException, field_problem, invalid
-from service.resources import StoreDep, WorkersDep, problems, require_json
 from service.settings import Settings
-from service.store import aware
+from service.storage.gallery import MAX_GALLERY_PAGE, gallery_query
+from service.storage.store import aware
 
 __all__ = ["job_public", "jobs_router"]
 
@@ -105,7 +105,7 @@ def jobs_router(settings: Settings) -> APIRouter:
             max_length=255, description="a retry with the same key returns the same job")] = None,
     ) -> JSONResponse:
         # The stored documents are read here; the layout, which walks them, is built in a
-        # worker process (service.worker_tasks.job_layout), bounded like any computation.
+        # worker process (service.rendering.tasks.job_layout), bounded like any computation.
         docs = await run_in_threadpool(resolve_initial, spec, store)
         await workers.run("job_layout", {"spec": spec.model_dump(mode="json"), "docs": docs})
         try:

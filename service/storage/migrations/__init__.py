@@ -7,7 +7,7 @@ from pathlib import Path
 from alembic import command
 from alembic.config import Config
 
-from service.db import Database
+from service.storage.db import Database
 
 __all__ = ["alembic_config", "upgrade"]
 

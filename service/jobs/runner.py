@@ -1,7 +1,7 @@
 """The job supervisor: a thread in the app's lifespan that runs queued jobs.
 
 It claims queued jobs (oldest first) up to ``CELTIC_MAX_JOBS`` at a time and
-runs each in its own spawned worker process (:mod:`service.job_worker`), never
+runs each in its own spawned worker process (:mod:`service.jobs.worker`), never
 on the event loop. At start-up, and then every few seconds, it queues again the
 jobs that were running under a server that is gone (this host, dead pid) or
 whose lease lapsed, so they resume from their last checkpoint. A worker that
@@ -22,9 +22,9 @@ import uuid
 from dataclasses import dataclass
 from typing import Any
 
-from service.db import Database
-from service.job_store import JobStore
+from service.jobs.store import JobStore
 from service.settings import Settings
+from service.storage.db import Database
 
 __all__ = ["JobRunner", "pid_alive"]
 
@@ -143,7 +143,7 @@ class JobRunner:
                   "dask_scheduler": s.dask_scheduler, "lease_s": LEASE_S,
                   "heartbeat_s": HEARTBEAT_S, "watch_s": 0.1,
                   "memory_mb": s.worker_memory_mb or None}
-        from service.job_worker import main
+        from service.jobs.worker import main
 
         process = self._ctx.Process(target=main, args=(json.dumps(config),),
                                     name=f"celtic-job-{job_id[:8]}")

@@ -21,9 +21,9 @@ from typing import Any, TypeVar
 from sqlalchemy import delete, func, insert, select, update
 from sqlalchemy.orm import Session
 
-from service.db import Database
-from service.models import GenotypeRow, TagRow
-from service.store_errors import InvalidCursor, NotFound, ReadOnly, VersionMismatch
+from service.storage.db import Database
+from service.storage.errors import InvalidCursor, NotFound, ReadOnly, VersionMismatch
+from service.storage.models import GenotypeRow, TagRow
 
 __all__ = [
     "Document",

@@ -1,6 +1,6 @@
 """Refusals of the engine and of validation as problem documents: one mapping, used twice.
 
-Engine work runs in worker processes (:mod:`service.worker_main`); an error
+Engine work runs in worker processes (:mod:`service.rendering.worker_main`); an error
 there cannot travel back as a Python object (nothing is pickled), so the
 worker turns it into the problem it stands for with :func:`problem_for` and
 sends that as JSON. The server's exception handlers use the same function for
@@ -98,7 +98,7 @@ def problem_for(exc: Exception, prefix: tuple[Any, ...] = (), document: Any = No
     ``prefix`` is where the validated document sat in the request (a worker
     validates the bare genotype, which the request carried under ``genotype``),
     and ``document`` that request document, so the pointers leave out the tags
-    of tagged unions (:func:`service.problems.validation_problems`). An engine
+    of tagged unions (:func:`service.api.problems.validation_problems`). An engine
     error is located at ``field``: the genotype, or ``""`` (the whole body) for
     an SVG import.
     """

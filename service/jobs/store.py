@@ -22,9 +22,9 @@ from typing import Any
 from sqlalchemy import func, insert, select, update
 from sqlalchemy.exc import IntegrityError
 
-from service.db import Database
-from service.models import GenotypeRow, JobRow, TagRow
-from service.store import NotFound, decode_cursor, encode_cursor, now
+from service.storage.db import Database
+from service.storage.models import GenotypeRow, JobRow, TagRow
+from service.storage.store import NotFound, decode_cursor, encode_cursor, now
 
 __all__ = [
     "ACTIVE",
@@ -170,7 +170,7 @@ class JobStore:
             return _as_dict(row)
 
     def get(self, id_: str) -> dict[str, Any]:
-        """The job, or :class:`~service.store.NotFound`."""
+        """The job, or :class:`~service.storage.store.NotFound`."""
         with self.db.read() as s:
             row = s.get(JobRow, id_)
             if row is None:

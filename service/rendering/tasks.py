@@ -3,7 +3,7 @@
 Every computation on a client's behalf that can grow with its input — render,
 ``/info``, the check before a document is stored, SVG import, a job's layout —
 is one of these operations, run in a worker process where it can be killed
-(:mod:`service.worker_pool`). Each takes the task's JSON ``args`` and raw
+(:mod:`service.rendering.pool`). Each takes the task's JSON ``args`` and raw
 ``payload`` and answers ``(result, payload)``: a JSON value and bytes.
 
 Inputs arrive as JSON text and are validated here, in the worker, so nothing
@@ -107,7 +107,7 @@ def import_svg(args: dict[str, Any], payload: bytes) -> tuple[dict[str, Any], by
 def job_layout(args: dict[str, Any], payload: bytes) -> tuple[dict[str, int], bytes]:
     """``{spec, docs}`` → the size of the job's genome, once the spec is admissible."""
     from schemas.evolution import JobSpec
-    from service.job_admission import fit_layout
+    from service.jobs.admission import fit_layout
 
     spec = JobSpec.model_validate(args["spec"])
     _within_grid_limit(spec, "")  # the spec is the request's body
@@ -152,7 +152,7 @@ def warm_up() -> None:
     import importlib
 
     for module in ("engine.bands", "engine.composition", "engine.elements.svg_import",
-                   "engine.guides", "service.job_admission"):
+                   "engine.guides", "service.jobs.admission"):
         importlib.import_module(module)
     render({"kind": "designs", "genotype": '{"grid": {"width": 2, "height": 2}}',
             "format": "png", "size": 16}, b"")

@@ -20,7 +20,7 @@ from typing import Any
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 
-from service.problems import PROBLEM_JSON
+from service.api.problems import PROBLEM_JSON
 
 __all__ = ["problem_openapi"]
 

@@ -23,12 +23,12 @@ from pydantic import BaseModel, Field, ValidationError
 
 from schemas.api import MAX_NAME_LENGTH, MAX_PAGE_SIZE, MAX_TAG_LENGTH, MAX_TAGS, Problem, Tag
 from schemas.style import STORED
+from service.api.problems import ProblemException, field_problem, invalid, validation_problems
 from service.kinds import Kind
-from service.problems import ProblemException, field_problem, invalid, validation_problems
-from service.rendering import Format, canonical_json, render_bytes
+from service.rendering.pool import WorkerPool
+from service.rendering.render import Format, canonical_json, render_bytes
 from service.settings import MIN_RENDER_PX, Settings
-from service.store import Document, NotFound, Store, VersionMismatch
-from service.worker_pool import WorkerPool
+from service.storage.store import Document, NotFound, Store, VersionMismatch
 
 __all__ = ["StoreDep", "WorkersDep", "merge_patch", "render_router", "resource_router"]
 

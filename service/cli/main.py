@@ -21,8 +21,8 @@ from pydantic import ValidationError
 from engine.errors import CelticError
 from schemas.design import DesignGenotype
 from schemas.errors import error_line
-from service.evolve_cli import add_evolve_parser, evolve
-from service.worker_tasks import MAX_PNG_SIZE
+from service.cli.evolve import add_evolve_parser, evolve
+from service.rendering.tasks import MAX_PNG_SIZE
 
 __all__ = ["main"]
 

@@ -1,6 +1,6 @@
 """``GET /gallery``: the gallery as a server-rendered HTML page (issue 5).
 
-A grid of thumbnail cards from :func:`service.gallery.gallery_query` — fitness,
+A grid of thumbnail cards from :func:`service.storage.gallery.gallery_query` — fitness,
 generation and operator on each, linked to the full-size phenotype — with a
 filters form (kind, job, sort) and keyset paging (a "next" cursor and a "first
 page" link). For a job, a small inline script reads ``GET /v1/jobs/{id}``; when
@@ -33,10 +33,15 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from schemas.api import MAX_PAGE_SIZE
 from schemas.evolution import MAX_GENERATIONS
-from service.gallery import gallery_query
+from service.api.problems import (
+    field_problem,
+    problem_detail,
+    problem_response,
+    validation_problems,
+)
 from service.kinds import KINDS
-from service.problems import field_problem, problem_detail, problem_response, validation_problems
-from service.store import InvalidCursor
+from service.storage.gallery import gallery_query
+from service.storage.store import InvalidCursor
 
 __all__ = ["GalleryQuery", "gallery_page_router"]
 
@@ -44,7 +49,7 @@ __all__ = ["GalleryQuery", "gallery_page_router"]
 DEFAULT_LIMIT = 24
 
 _env = Environment(
-    loader=PackageLoader("service", "templates"),
+    loader=PackageLoader("service.api", "templates"),
     autoescape=select_autoescape(["html"]),
     undefined=StrictUndefined,
     trim_blocks=True,

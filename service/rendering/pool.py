@@ -1,9 +1,9 @@
 """Worker processes that do the server's heavy work, each killable, awaited from asyncio.
 
 :class:`WorkerPool` keeps ``workers + spares`` processes of
-:mod:`service.worker_main` running, warmed up and waiting, and runs at most
+:mod:`service.rendering.worker_main` running, warmed up and waiting, and runs at most
 ``workers`` tasks at once. Only framed JSON and bytes cross the pipes
-(:mod:`service.worker_protocol`), never pickle. Why not a library pool
+(:mod:`service.rendering.protocol`), never pickle. Why not a library pool
 (``concurrent.futures``, pebble): both pickle tasks and results, neither
 keeps warm spares ready before a replacement is needed, and neither awaits
 from asyncio without a helper thread per task.
@@ -51,7 +51,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from service.lifeline import SINGLE_THREADED
-from service.worker_protocol import ProtocolError, encode, read_message_async
+from service.rendering.protocol import ProtocolError, encode, read_message_async
 
 __all__ = [
     "WorkError",
@@ -349,7 +349,7 @@ class WorkerPool:
                 await asyncio.sleep(min(30.0, 0.5 * 2 ** min(self._failed_starts, 6)))
             try:
                 process = await asyncio.create_subprocess_exec(
-                    sys.executable, "-m", "service.worker_main",
+                    sys.executable, "-m", "service.rendering.worker_main",
                     stdin=asyncio.subprocess.PIPE, stdout=asyncio.subprocess.PIPE,
                     env=self._env, limit=2**16,
                 )

@@ -17,7 +17,7 @@ from starlette.responses import Response
 from starlette.routing import BaseRoute, Match
 from starlette.types import ASGIApp, Receive, Scope, Send
 
-from service.problems import problem_response
+from service.api.problems import problem_response
 
 __all__ = ["CANDIDATES", "AllowedMethods", "allowed_methods"]
 

@@ -6,9 +6,9 @@ so the hash is both the cache key and the ETag.
 
 Renders, like every other computation done for a client (``/info``, the check
 before a document is stored, SVG import, a job's layout), run on the app's
-:class:`service.worker_pool.WorkerPool` (``app.state.workers``, built by
+:class:`service.rendering.pool.WorkerPool` (``app.state.workers``, built by
 :func:`make_pool`), where each can be killed at its time limit; the cache is a
-bounded :class:`service.render_cache.RenderCache` (``app.state.render_cache``,
+bounded :class:`service.rendering.cache.RenderCache` (``app.state.render_cache``,
 :func:`make_cache`).
 """
 
@@ -22,9 +22,9 @@ import anyio.to_thread
 from pydantic import BaseModel
 
 from service.grid_limit import ENV as GRID_LIMIT_ENV
-from service.render_cache import RenderCache
+from service.rendering.cache import RenderCache
+from service.rendering.pool import WorkerPool
 from service.settings import Settings
-from service.worker_pool import WorkerPool
 
 __all__ = ["Format", "canonical_json", "make_cache", "make_pool", "render_bytes"]
 

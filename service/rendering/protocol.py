@@ -9,7 +9,7 @@ that big is a bug, and reading it would be unbounded.
 The worker writes ``{"ready": true, "pid": …}`` once it has warmed up; then
 for each task ``{"op": …, "args": {…}}`` it answers one reply, either
 ``{"ok": true, "result": …}`` or ``{"ok": false, "error": {…}}`` (see
-:mod:`service.worker_main`).
+:mod:`service.rendering.worker_main`).
 """
 
 from __future__ import annotations

@@ -42,10 +42,10 @@ def evolve(args: argparse.Namespace, read_text: Any, usage_error: type[Exception
     from engine.evolution.maps import make_map
     from schemas.errors import error_line
     from schemas.evolution import JobSpec
-    from service.job_admission import admit
-    from service.job_worker import batches_for, run_context
+    from service.api.problems import ProblemException
+    from service.jobs.admission import admit
+    from service.jobs.worker import batches_for, run_context
     from service.kinds import KINDS
-    from service.problems import ProblemException
 
     try:
         spec = JobSpec.model_validate(json.loads(read_text(args.spec)))
@@ -57,9 +57,9 @@ def evolve(args: argparse.Namespace, read_text: Any, usage_error: type[Exception
         raise usage_error(f"--processes must be between 1 and 256, got {args.processes}")
     store = None
     if args.db:
-        from service.db import Database
         from service.settings import sqlite_url
-        from service.store import Store
+        from service.storage.db import Database
+        from service.storage.store import Store
 
         store = Store(Database(args.db if "://" in args.db else sqlite_url(args.db)))
     try:

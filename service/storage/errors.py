@@ -1,6 +1,6 @@
 """The store's errors, apart from the store: what callers catch without SQLAlchemy.
 
-:mod:`service.store` raises them; a worker process (which never opens the
+:mod:`service.storage.store` raises them; a worker process (which never opens the
 database) and the job admission catch :class:`NotFound` without importing the
 ORM.
 """

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from alembic import context
 
-from service.models import Base
+from service.storage.models import Base
 
 config = context.config
 target_metadata = Base.metadata
@@ -31,8 +31,8 @@ def run_online() -> None:
     if connection is not None:
         _run(connection)
         return
-    from service.db import Database
     from service.settings import get_settings
+    from service.storage.db import Database
 
     url = config.get_main_option("sqlalchemy.url") or get_settings().database_url
     database = Database(url)

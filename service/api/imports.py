@@ -15,9 +15,9 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
 
 from schemas.api import MAX_TAGS, Name, Tag
+from service.api.problems import ProblemException, field_problem
+from service.api.resources import StoreDep, WorkersDep, problems
 from service.kinds import FORMS
-from service.problems import ProblemException, field_problem
-from service.resources import StoreDep, WorkersDep, problems
 from service.settings import Settings
 
 __all__ = ["SVG_MEDIA_TYPES", "import_router"]

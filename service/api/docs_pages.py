@@ -22,7 +22,7 @@ from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html
 from fastapi.responses import HTMLResponse, Response
 from starlette.routing import Route
 
-from service.problems import problem_response
+from service.api.problems import problem_response
 
 __all__ = ["ASSETS", "assets_url", "serve_docs_offline"]
 

@@ -1,6 +1,6 @@
 """The worker process of one evolution job: resume, step, store, repeat.
 
-The supervisor (:mod:`service.job_runner`) spawns :func:`main` with a JSON
+The supervisor (:mod:`service.jobs.runner`) spawns :func:`main` with a JSON
 config — nothing pickled crosses the boundary. The worker opens its own
 database connection and loops: load the checkpoint (or start generation 0),
 breed one generation, store it in one transaction, look for a cancel request,
@@ -135,9 +135,9 @@ def main(config_text: str) -> None:
     from engine.evolution import loop
     from engine.evolution.layouts import layout_for
     from engine.evolution.maps import make_map
-    from service.db import Database
-    from service.job_store import Abandoned, JobStore
+    from service.jobs.store import Abandoned, JobStore
     from service.kinds import KINDS
+    from service.storage.db import Database
 
     db = Database(cfg["database_url"])
     jobs = JobStore(db)

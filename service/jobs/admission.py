@@ -20,10 +20,10 @@ from schemas.errors import error_message, json_pointer
 from schemas.evolution import MAX_WORK, JobSpec
 from service.kinds import KINDS
 from service.problem_documents import ProblemException, field_problem, invalid, validation_problems
-from service.store_errors import NotFound
+from service.storage.errors import NotFound
 
 if TYPE_CHECKING:  # the store (SQLAlchemy) is the server's; workers never open it
-    from service.store import Store
+    from service.storage.store import Store
 
 __all__ = ["admit", "fit_layout", "resolve_initial", "work_of"]
 

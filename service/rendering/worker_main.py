@@ -1,7 +1,8 @@
-"""A worker process: ``python -m service.worker_main``, started by :mod:`service.worker_pool`.
+"""A worker process: ``python -m service.rendering.worker_main``, started by
+:mod:`service.rendering.pool`.
 
 It reads tasks from standard input and writes replies to the standard output
-it was given (:mod:`service.worker_protocol`: framed JSON, never pickle); the
+it was given (:mod:`service.rendering.protocol`: framed JSON, never pickle); the
 engine's own prints go to standard error, so they cannot corrupt a reply.
 
 On start it confines itself (:func:`service.lifeline.confine`: killed with its
@@ -26,7 +27,7 @@ import traceback
 from typing import Any, BinaryIO
 
 from service.lifeline import confine, limit_memory
-from service.worker_protocol import encode, read_message
+from service.rendering.protocol import encode, read_message
 
 __all__ = ["main"]
 
@@ -45,9 +46,9 @@ def _out_of_memory_in_cairo(exc: Exception) -> bool:
 
 
 def _error(exc: Exception, memory_mb: int | None, args: dict[str, Any]) -> dict[str, Any]:
-    from service.engine_problems import problem_for
     from service.problem_documents import ProblemException, field_problem, problem_detail
-    from service.worker_tasks import TaskRefused
+    from service.rendering.engine_problems import problem_for
+    from service.rendering.tasks import TaskRefused
 
     if isinstance(exc, MemoryError) or _out_of_memory_in_cairo(exc):
         return {"kind": "memory", "limit_mb": memory_mb}
@@ -71,7 +72,7 @@ def _error(exc: Exception, memory_mb: int | None, args: dict[str, Any]) -> dict[
 
 def serve(tasks: BinaryIO, replies: BinaryIO, memory_mb: int | None) -> None:
     """Answer tasks until the server closes our input."""
-    from service.worker_tasks import operations
+    from service.rendering.tasks import operations
 
     ops = operations()
     while True:
@@ -105,7 +106,7 @@ def main() -> None:
     os.dup2(2, 1)
     sys.stdout = sys.stderr
     tasks = os.fdopen(os.dup(0), "rb", buffering=0)
-    from service.worker_tasks import warm_up
+    from service.rendering.tasks import warm_up
 
     warm_up()
     limit_memory(memory_mb)

@@ -51,8 +51,7 @@ from service.problem_documents import (
     problem_detail,
     validation_problems,
 )
-from service.store import InvalidCursor, NotFound, ReadOnly, VersionMismatch
-from service.worker_pool import (
+from service.rendering.pool import (
     WorkerBug,
     WorkerLost,
     WorkersBusy,
@@ -60,6 +59,7 @@ from service.worker_pool import (
     WorkRefused,
     WorkTimeout,
 )
+from service.storage.store import InvalidCursor, NotFound, ReadOnly, VersionMismatch
 
 __all__ = [
     "PROBLEM_JSON",
@@ -186,7 +186,7 @@ def install_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(CelticError)
     async def _engine(request: Request, exc: CelticError) -> Response:
-        from service.engine_problems import problem_for
+        from service.rendering.engine_problems import problem_for
 
         problem = problem_for(exc)
         assert problem is not None
