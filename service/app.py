@@ -16,6 +16,7 @@ import anyio.to_thread
 from fastapi import FastAPI
 
 from schemas.api import MAX_NAME_LENGTH, MAX_TAG_LENGTH, MAX_TAGS, Health
+from service.api.dependencies import problems
 from service.api.docs_pages import serve_docs_offline
 from service.api.gallery_page import gallery_page_router
 from service.api.imports import import_router
@@ -23,7 +24,7 @@ from service.api.jobs import jobs_router
 from service.api.methods import AllowedMethods
 from service.api.openapi import problem_openapi
 from service.api.problems import BodyLimit, install_handlers
-from service.api.resources import problems, render_router, resource_router
+from service.api.resources import render_router, resource_router
 from service.jobs.runner import JobRunner
 from service.jobs.store import JobStore
 from service.kinds import KINDS

@@ -1,10 +1,13 @@
-"""Problem documents without a web framework: what a worker process needs to refuse.
+"""Refusals without a web framework: the domain's one error for bad input, and its entries.
 
-:class:`ProblemException` and the ``errors`` entries of RFC 9457 problem documents
-(:func:`field_problem`, :func:`validation_problems`, :func:`problem_detail`), as
-described in :mod:`service.api.problems`, which turns them into HTTP answers. Kept apart
-so that worker processes (:mod:`service.rendering.worker_main`) start without importing
-FastAPI, Starlette or SQLAlchemy: each worker start is that much cheaper.
+:class:`Refused` is what every room below the API raises when input is refused
+before any work (a job spec, a render task, a stored reference): it carries the
+``errors`` entries of RFC 9457 problem documents (:func:`field_problem`,
+:func:`validation_problems`), each naming a field and the limit it broke.
+:mod:`service.api.problems` turns it into the HTTP answer (a 422) and the command
+line into one line on standard error. Kept apart so that worker processes
+(:mod:`service.rendering.worker_main`) start without importing FastAPI, Starlette
+or SQLAlchemy: each worker start is that much cheaper.
 """
 
 from __future__ import annotations
@@ -14,27 +17,27 @@ from typing import Any
 
 from schemas.errors import document_path, error_message, json_pointer
 
-__all__ = ["ProblemException", "field_problem", "invalid", "problem_detail",
-           "validation_problems"]
+__all__ = ["Refused", "field_problem", "problem_detail", "refused", "validation_problems"]
 
 _LIMIT_KEYS = ("le", "ge", "lt", "gt", "max_length", "min_length", "pattern", "expected")
 
 
-class ProblemException(Exception):
-    """Raise anywhere in a request to answer with a problem document."""
+class Refused(Exception):
+    """Input refused before any work: one or more ``errors`` entries (at least one).
 
-    def __init__(
-        self,
-        status: int,
-        detail: str,
-        *,
-        slug: str | None = None,
-        errors: Sequence[dict[str, Any]] | None = None,
-        headers: dict[str, str] | None = None,
-    ) -> None:
-        super().__init__(detail)
-        self.status, self.detail, self.slug = status, detail, slug
-        self.errors, self.headers = errors, headers
+    ``detail`` is the first entry as ``"<field>: <message>"`` and how many more.
+    """
+
+    def __init__(self, errors: Sequence[dict[str, Any]]) -> None:
+        self.errors = list(errors)
+        self.detail = problem_detail(self.errors)
+        super().__init__(self.detail)
+
+
+def refused(field: str, message: str, *, limit: Any = None,
+            where: str | None = None) -> Refused:
+    """The refusal of one field (raise it)."""
+    return Refused([field_problem(field, message, limit=limit, where=where)])
 
 
 #: Where FastAPI says a request error is, as OpenAPI names the parameter locations.
@@ -95,8 +98,3 @@ def problem_detail(errors: Sequence[dict[str, Any]]) -> str:
     first = errors[0]
     more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
     return f"{first['field'] or 'the body'}: {first['message']}{more}"
-
-
-def invalid(errors: list[dict[str, Any]]) -> ProblemException:
-    """The 422 for these entries (raise it)."""
-    return ProblemException(422, problem_detail(errors), slug="validation", errors=errors)

@@ -15,8 +15,8 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
 
 from schemas.api import MAX_TAGS, Name, Tag
+from service.api.dependencies import StoreDep, WorkersDep, problems
 from service.api.problems import ProblemException, field_problem
-from service.api.resources import StoreDep, WorkersDep, problems
 from service.kinds import FORMS
 from service.settings import Settings
 

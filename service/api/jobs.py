@@ -22,8 +22,8 @@ from fastapi.sse import EventSourceResponse, ServerSentEvent
 from schemas.errors import json_pointer
 from schemas.evolution import JobSpec
 from schemas.jobs import Choice, GalleryPage, JobEvent, JobPublic, JobsPublic
+from service.api.dependencies import StoreDep, WorkersDep, problems, require_json
 from service.api.problems import ProblemException, field_problem, invalid
-from service.api.resources import StoreDep, WorkersDep, problems, require_json
 from service.jobs.admission import resolve_initial
 from service.jobs.store import (
     FINISHED,

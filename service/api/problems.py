@@ -19,8 +19,10 @@ An entry carries the ``limit`` it broke (``200``) when there is one. Messages
 are the validators' own (pydantic's ``"Value error, "`` left off, see
 :mod:`schemas.errors`); ``detail`` is the first entry as ``"<field>: <message>"``.
 
-The documents themselves (:class:`ProblemException`, the ``errors`` entries) are
-built in :mod:`service.problem_documents`, which workers import without FastAPI.
+The ``errors`` entries are built in :mod:`service.problem_documents`, which workers
+import without FastAPI; the rooms below the API raise its :class:`Refused` (a 422
+here) and their own domain errors, each mapped once in :func:`install_handlers`.
+:class:`ProblemException` is for the routes themselves.
 
 Also here: :class:`BodyLimit`, the middleware that refuses bodies over the limit
 (413) from ``Content-Length`` before reading, and while reading for chunked
@@ -45,9 +47,8 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from engine.errors import CelticError
 from service.problem_documents import (
-    ProblemException,
+    Refused,
     field_problem,
-    invalid,
     problem_detail,
     validation_problems,
 )
@@ -76,6 +77,29 @@ __all__ = [
 
 PROBLEM_JSON = "application/problem+json"
 log = logging.getLogger("service")
+
+
+class ProblemException(Exception):
+    """Raise in a route to answer with a problem document (the rooms below raise
+    :class:`~service.problem_documents.Refused` or their own errors instead)."""
+
+    def __init__(
+        self,
+        status: int,
+        detail: str,
+        *,
+        slug: str | None = None,
+        errors: Sequence[dict[str, Any]] | None = None,
+        headers: dict[str, str] | None = None,
+    ) -> None:
+        super().__init__(detail)
+        self.status, self.detail, self.slug = status, detail, slug
+        self.errors, self.headers = errors, headers
+
+
+def invalid(errors: list[dict[str, Any]]) -> ProblemException:
+    """The 422 for these entries (raise it)."""
+    return ProblemException(422, problem_detail(errors), slug="validation", errors=errors)
 
 def _clean(text: str) -> str:
     # A lone surrogate in a client's JSON would make the response unencodable.
@@ -148,6 +172,10 @@ def install_handlers(app: FastAPI) -> None:
     async def _problem(request: Request, exc: ProblemException) -> Response:
         return problem_response(exc.status, exc.detail, slug=exc.slug, errors=exc.errors,
                                 headers=exc.headers)
+
+    @app.exception_handler(Refused)
+    async def _refused_input(request: Request, exc: Refused) -> Response:
+        return problem_response(422, exc.detail, slug="validation", errors=exc.errors)
 
     @app.exception_handler(HTTPException)
     async def _http(request: Request, exc: HTTPException) -> Response:

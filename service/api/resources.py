@@ -21,8 +21,9 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel, Field, ValidationError
 
-from schemas.api import MAX_NAME_LENGTH, MAX_PAGE_SIZE, MAX_TAG_LENGTH, MAX_TAGS, Problem, Tag
+from schemas.api import MAX_NAME_LENGTH, MAX_PAGE_SIZE, MAX_TAG_LENGTH, MAX_TAGS, Tag
 from schemas.style import STORED
+from service.api.dependencies import StoreDep, WorkersDep, problems, require_json
 from service.api.problems import ProblemException, field_problem, invalid, validation_problems
 from service.kinds import Kind
 from service.rendering.pool import WorkerPool
@@ -30,46 +31,13 @@ from service.rendering.render import Format, canonical_json, render_bytes
 from service.settings import MIN_RENDER_PX, Settings
 from service.storage.store import Document, NotFound, Store, VersionMismatch
 
-__all__ = ["StoreDep", "WorkersDep", "merge_patch", "render_router", "resource_router"]
+__all__ = ["merge_patch", "render_router", "resource_router"]
 
 #: Renders of a stored document may change when it does; revalidate after a minute.
 ID_CACHE = "public, max-age=60"
 #: Renders addressed by their content never change.
 HASH_CACHE = "public, max-age=31536000, immutable"
 
-_DESCRIPTIONS = {
-    304: "Not Modified: the If-None-Match tag is current",
-    400: "Bad Request: the body is not valid JSON",
-    404: "Not Found",
-    409: "Conflict: the document is built in (read-only); copy it to change it",
-    412: "Precondition Failed: If-Match names a version that is no longer current",
-    413: "Content Too Large: the body is over the limit",
-    415: "Unsupported Media Type: the body must be application/json",
-    422: "Unprocessable Content: a field is invalid; the problem names it and its limit",
-    428: "Precondition Required: send If-Match with the ETag you last read",
-    429: "Too Many Requests: the server is full for now; ask again after Retry-After seconds",
-    503: "Service Unavailable: every render slot is busy",
-    504: "Gateway Timeout: the render ran past its time limit",
-}
-
-
-#: Answers that tell the client when to ask again.
-_RETRY_AFTER = {429, 503}
-
-
-def problems(*codes: int) -> dict[int | str, dict[str, Any]]:
-    """OpenAPI ``responses`` for problem-details answers (moved to problem+json later)."""
-    out: dict[int | str, dict[str, Any]] = {}
-    for code in codes:
-        entry: dict[str, Any] = {"description": _DESCRIPTIONS[code]}
-        if code != 304:
-            entry["model"] = Problem
-        if code in _RETRY_AFTER:
-            entry["headers"] = {"Retry-After": {
-                "description": "seconds to wait before asking again",
-                "schema": {"type": "integer", "minimum": 0}}}
-        out[code] = entry
-    return out
 
 
 #: The OpenAPI schema of each picture format: PNG bytes, SVG text.
@@ -100,40 +68,6 @@ async def prepared(kind: Kind, genotype: BaseModel, store: Store) -> BaseModel:
             raise invalid([field_problem(field, f"no stored {other} with id {id_}")]) from None
 
     return await run_in_threadpool(kind.prepare, genotype, lookup)
-
-
-def get_store(request: Request) -> Store:
-    """The app's store."""
-    return request.app.state.store
-
-
-StoreDep = Annotated[Store, Depends(get_store)]
-
-
-def get_workers(request: Request) -> WorkerPool:
-    """The app's worker pool: where every computation for a client runs."""
-    return request.app.state.workers
-
-
-WorkersDep = Annotated[WorkerPool, Depends(get_workers)]
-
-
-def require_json(request: Request) -> None:
-    """415 unless a request that carries a body says it is JSON."""
-    has_body = request.headers.get("content-length", "0") != "0" or (
-        "transfer-encoding" in request.headers
-    )
-    media = request.headers.get("content-type", "").split(";")[0].strip().lower()
-    if not has_body and not media:
-        return
-    maintype, _, subtype = media.partition("/")
-    if maintype != "application" or not (subtype == "json" or subtype.endswith("+json")):
-        raise ProblemException(
-            415, f"the body must be application/json, not {media or 'untyped'}",
-            slug="unsupported-media-type",
-            errors=[field_problem("Content-Type", "not JSON", limit="application/json",
-                                  where="header")],
-        )
 
 
 def _tags_in(header: str | None) -> list[str]:

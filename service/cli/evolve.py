@@ -42,10 +42,10 @@ def evolve(args: argparse.Namespace, read_text: Any, usage_error: type[Exception
     from engine.evolution.maps import make_map
     from schemas.errors import error_line
     from schemas.evolution import JobSpec
-    from service.api.problems import ProblemException
     from service.jobs.admission import admit
-    from service.jobs.worker import batches_for, run_context
+    from service.jobs.execution import batches_for, run_context
     from service.kinds import KINDS
+    from service.problem_documents import Refused
 
     try:
         spec = JobSpec.model_validate(json.loads(read_text(args.spec)))
@@ -64,7 +64,7 @@ def evolve(args: argparse.Namespace, read_text: Any, usage_error: type[Exception
         store = Store(Database(args.db if "://" in args.db else sqlite_url(args.db)))
     try:
         docs, layout = admit(spec, store)
-    except ProblemException as exc:
+    except Refused as exc:
         raise usage_error(f"invalid spec: {exc.detail}") from None
     kind = KINDS[spec.kind]
     out = Path(args.out)

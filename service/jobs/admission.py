@@ -3,9 +3,9 @@
 :func:`admit` resolves the spec's ``initial`` ids to stored documents of the
 kind (references inline, through the kind's ``prepare``), builds the genome
 layout and checks every document fits it, and bounds the work. Each refusal is
-a 422 problem naming the field as a JSON pointer into the spec (``/initial/2``,
-``/init/grid/width``) and the limit. Used by ``POST /v1/jobs`` and ``celtic evolve
---db``.
+a :class:`~service.problem_documents.Refused` naming the field as a JSON pointer
+into the spec (``/initial/2``, ``/init/grid/width``) and the limit: a 422 over
+HTTP, one line from ``celtic evolve --db``.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from engine.evolution.layouts import layout_for
 from schemas.errors import error_message, json_pointer
 from schemas.evolution import MAX_WORK, JobSpec
 from service.kinds import KINDS
-from service.problem_documents import ProblemException, field_problem, invalid, validation_problems
+from service.problem_documents import Refused, refused, validation_problems
 from service.storage.errors import NotFound
 
 if TYPE_CHECKING:  # the store (SQLAlchemy) is the server's; workers never open it
@@ -28,8 +28,8 @@ if TYPE_CHECKING:  # the store (SQLAlchemy) is the server's; workers never open 
 __all__ = ["admit", "fit_layout", "resolve_initial", "work_of"]
 
 
-def _refuse(field: str, message: str, limit: Any = None) -> ProblemException:
-    return invalid([field_problem(field, message, limit=limit)])
+def _refuse(field: str, message: str, limit: Any = None) -> Refused:
+    return refused(field, message, limit=limit)
 
 
 def resolve_initial(spec: JobSpec, store: Store | None) -> list[dict[str, Any]]:
@@ -73,7 +73,7 @@ def work_of(spec: JobSpec, layout: Layout) -> int:
 
 
 def admit(spec: JobSpec, store: Store | None) -> tuple[list[dict[str, Any]], Layout]:
-    """The resolved initial documents and the layout, or a 422 :class:`ProblemException`."""
+    """The resolved initial documents and the layout, or :class:`Refused` (a 422 over HTTP)."""
     docs = resolve_initial(spec, store)
     return docs, fit_layout(spec, docs)
 
@@ -102,7 +102,7 @@ def fit_layout(spec: JobSpec, docs: list[dict[str, Any]]) -> Layout:
         if exc.title == "Style" and not docs:  # init.style, checked on its own
             prefix = ["init", "style"]
         spec_doc = {"initial": docs, "init": spec.init.model_dump(mode="json")}
-        raise invalid(validation_problems(exc.errors(include_input=False), prefix, spec_doc)
+        raise Refused(validation_problems(exc.errors(include_input=False), prefix, spec_doc)
                       ) from None
     except (KeyError, IndexError, TypeError, ValueError, AttributeError) as exc:
         # e.g. init.grid {"width": "six"}: the layout cannot be built from it.

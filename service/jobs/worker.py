@@ -27,8 +27,9 @@ from collections.abc import Callable, Iterable
 from typing import Any
 
 from schemas.evolution import JobSpec
+from service.jobs.execution import batches_for, run_context
 
-__all__ = ["CancellableMap", "Cancelled", "kept_individuals", "main", "run_context"]
+__all__ = ["CancellableMap", "Cancelled", "kept_individuals", "main"]
 
 log = logging.getLogger("service.jobs")
 
@@ -57,20 +58,6 @@ class CancellableMap:
 
     def close(self) -> None:
         self.inner.close()
-
-
-def run_context(spec: JobSpec) -> dict[str, Any]:
-    """The evaluation context of a job: fill target and frame."""
-    frame = None
-    if spec.init.frame is not None:
-        frame = [0.0, 0.0, float(spec.init.frame[0]), float(spec.init.frame[1])]
-    return {"fill_target": spec.init.fill_target, "frame": frame}
-
-
-def batches_for(mapper: Any, offspring: int) -> int:
-    """How many batches a generation is cut into: a few per worker, so a cancel
-    is seen between them, but never below one individual per batch."""
-    return max(1, min(offspring, 4 * mapper.workers))
 
 
 def kept_individuals(state: dict[str, Any], known: Iterable[str],

@@ -21,7 +21,9 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["FORMATS", "MAX_PNG_SIZE", "OPERATIONS", "TaskRefused", "operations"]
+from service.problem_documents import refused
+
+__all__ = ["FORMATS", "MAX_PNG_SIZE", "OPERATIONS", "operations"]
 
 #: Largest PNG side a worker renders: the engine's ``MAX_PNG_SIDE``, restated so that
 #: the server checks sizes without importing the renderer (a test holds them equal).
@@ -31,21 +33,12 @@ FORMATS = ("svg", "png")
 Operation = Callable[[dict[str, Any], bytes], tuple[Any, bytes]]
 
 
-class TaskRefused(Exception):
-    """The task itself is malformed (an unknown kind, format or size): a 422 problem."""
-
-    def __init__(self, field: str, message: str, limit: Any = None,
-                 where: str | None = None) -> None:
-        super().__init__(message)
-        self.field, self.message, self.limit, self.where = field, message, limit, where
-
-
 def _kind(args: dict[str, Any]) -> Any:
     from service.kinds import KINDS
 
     kind = KINDS.get(args.get("kind", ""))
     if kind is None:
-        raise TaskRefused("/kind", f"unknown kind {args.get('kind')!r}: one of {sorted(KINDS)}")
+        raise refused("/kind", f"unknown kind {args.get('kind')!r}: one of {sorted(KINDS)}")
     return kind
 
 
@@ -62,20 +55,20 @@ def _within_grid_limit(document: Any, at: str) -> None:
 
     limit = max_grid_size()
     for pointer, value in oversized_grids(document, limit, at):
-        raise TaskRefused(pointer, f"a grid of the service is at most {limit} cells on a "
-                          f"side ({ENV}), got {value}", limit)
+        raise refused(pointer, f"a grid of the service is at most {limit} cells on a "
+                      f"side ({ENV}), got {value}", limit=limit)
 
 
 def render(args: dict[str, Any], payload: bytes) -> tuple[None, bytes]:
     """``{kind, genotype, format, size}`` → the SVG (UTF-8) or PNG bytes."""
     fmt, size = args.get("format"), args.get("size")
     if fmt not in FORMATS:
-        raise TaskRefused("format", f"unknown format {fmt!r}: one of {list(FORMATS)}",
-                          where="query")
+        raise refused("format", f"unknown format {fmt!r}: one of {list(FORMATS)}",
+                      where="query")
     if fmt == "png" and (not isinstance(size, int) or isinstance(size, bool)
                          or not 1 <= size <= MAX_PNG_SIZE):
-        raise TaskRefused("size", f"the longer side in pixels: an integer from 1 to "
-                          f"{MAX_PNG_SIZE}, got {size!r}", MAX_PNG_SIZE, where="query")
+        raise refused("size", f"the longer side in pixels: an integer from 1 to "
+                      f"{MAX_PNG_SIZE}, got {size!r}", limit=MAX_PNG_SIZE, where="query")
     kind, genotype = _genotype(args)
     if fmt == "svg":
         return None, kind.render_svg(genotype).encode("utf-8")

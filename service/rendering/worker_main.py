@@ -46,21 +46,14 @@ def _out_of_memory_in_cairo(exc: Exception) -> bool:
 
 
 def _error(exc: Exception, memory_mb: int | None, args: dict[str, Any]) -> dict[str, Any]:
-    from service.problem_documents import ProblemException, field_problem, problem_detail
+    from service.problem_documents import Refused
     from service.rendering.engine_problems import problem_for
-    from service.rendering.tasks import TaskRefused
 
     if isinstance(exc, MemoryError) or _out_of_memory_in_cairo(exc):
         return {"kind": "memory", "limit_mb": memory_mb}
-    if isinstance(exc, ProblemException):
+    if isinstance(exc, Refused):
         return {"kind": "problem", "problem": {
-            "status": exc.status, "detail": exc.detail, "slug": exc.slug,
-            "errors": list(exc.errors or [])}}
-    if isinstance(exc, TaskRefused):
-        errors = [field_problem(exc.field, exc.message, limit=exc.limit, where=exc.where)]
-        return {"kind": "problem", "problem": {
-            "status": 422, "detail": problem_detail(errors), "slug": "validation",
-            "errors": errors}}
+            "status": 422, "detail": exc.detail, "slug": "validation", "errors": exc.errors}}
     # A task without a genotype (an SVG import) was refused for its whole body.
     field = "/genotype" if "genotype" in args else ""
     problem = problem_for(exc, ("genotype",), _request_document(args), field)

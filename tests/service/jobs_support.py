@@ -80,7 +80,7 @@ def engine_result(spec_doc: dict[str, Any]) -> dict[str, Any]:
     from engine.evolution.layouts import layout_for
     from engine.evolution.maps import SerialMap
     from schemas.evolution import JobSpec
-    from service.jobs.worker import run_context
+    from service.jobs.execution import run_context
 
     spec = JobSpec.model_validate(spec_doc)
     layout = layout_for(spec.kind, spec.init, None)

@@ -7,8 +7,8 @@ import threading
 
 import pytest
 
-from service.rendering.cache import ENGINE_VERSION, RenderCache
 from service.rendering import cache as render_cache
+from service.rendering.cache import ENGINE_VERSION, RenderCache
 
 GENOTYPE = '{"grid": {"width": 4, "height": 3, "breaks": [{"at": [1, 2]}]}, "flip": false}'
 REORDERED = '{"flip":false,"grid":{"breaks":[{"at":[1,2]}],"height":3,"width":4}}'

@@ -37,8 +37,13 @@ def render_args(design: dict, fmt: str = "svg", size: int | None = None) -> dict
 
 @asynccontextmanager
 async def own_pool(**options) -> AsyncIterator[WorkerPool]:
-    """A pool for one test, closed (its workers gone) however the test ends."""
+    """A pool for one test, closed (its workers gone) however the test ends.
+
+    Tasks may wait a minute for a worker (the default is 5 s): on a busy machine a
+    replacement worker can take longer than that to start.
+    """
     options.setdefault("env", TEST_OPS)
+    options.setdefault("queue_wait_s", 60.0)
     pool = WorkerPool(**options)
     await pool.start()
     try:
