@@ -7,7 +7,8 @@
 """
 
 from .build import Composition, build_composition, composition_from_dict
-from .pieces import PieceGeometry, clip_polyline, clip_ring, piece_intervals, strand_pieces
+from .clip import clip_polyline, clip_ring
+from .pieces import PieceGeometry, piece_intervals, strand_pieces
 from .render import cut_lines, render_composition_png, render_composition_svg
 from .strands import Strand, curve_portion, gather_strands
 

@@ -30,6 +30,7 @@ from shapely.geometry.base import BaseGeometry
 from engine.elements.pose import outline_loops
 from engine.errors import OverlapConflict
 
+from .clip import clip_ring
 from .ends import head_piece, head_span
 from .strands import Strand
 
@@ -44,8 +45,6 @@ _DECIMATE = 3
 
 
 def _clipped(xy: np.ndarray, sig: np.ndarray, a: float, b: float) -> BaseGeometry:
-    from .pieces import clip_ring  # pieces draws what build has checked
-
     ring = clip_ring(xy, sig, a, b)
     if len(ring) < 3:
         return Polygon()

@@ -1,6 +1,6 @@
 """``GET /gallery``: the gallery as a server-rendered HTML page (issue 5).
 
-A grid of thumbnail cards from :func:`service.storage.gallery.gallery_query` — fitness,
+A grid of thumbnail cards from :func:`service.jobs.gallery.gallery_query` — fitness,
 generation and operator on each, linked to the full-size phenotype — with a
 filters form (kind, job, sort) and keyset paging (a "next" cursor and a "first
 page" link). For a job, a small inline script reads ``GET /v1/jobs/{id}``; when
@@ -39,8 +39,8 @@ from service.api.problems import (
     problem_response,
     validation_problems,
 )
+from service.jobs.gallery import gallery_query
 from service.kinds import KINDS
-from service.storage.gallery import gallery_query
 from service.storage.store import InvalidCursor
 
 __all__ = ["GalleryQuery", "gallery_page_router"]

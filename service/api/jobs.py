@@ -25,6 +25,7 @@ from schemas.jobs import Choice, GalleryPage, JobEvent, JobPublic, JobsPublic
 from service.api.dependencies import StoreDep, WorkersDep, problems, require_json
 from service.api.problems import ProblemException, field_problem, invalid
 from service.jobs.admission import resolve_initial
+from service.jobs.gallery import MAX_GALLERY_PAGE, gallery_query
 from service.jobs.store import (
     FINISHED,
     IdempotencyConflict,
@@ -34,7 +35,6 @@ from service.jobs.store import (
     population_ids,
 )
 from service.settings import Settings
-from service.storage.gallery import MAX_GALLERY_PAGE, gallery_query
 from service.storage.store import aware
 
 __all__ = ["job_public", "jobs_router"]

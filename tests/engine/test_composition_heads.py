@@ -18,8 +18,8 @@ import shapely
 from shapely.geometry import Polygon
 
 from engine.composition import build_composition, strand_pieces
+from engine.composition.clip import clip_ring
 from engine.composition.order import paint_order
-from engine.composition.pieces import clip_ring
 from engine.elements.pose import outline_loops
 from engine.errors import OverlapConflict
 from tests.engine.composition_support import lattice, snake

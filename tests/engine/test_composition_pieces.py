@@ -12,10 +12,10 @@ import shapely
 from shapely.geometry import Polygon
 
 from engine.composition import build_composition, strand_pieces
+from engine.composition.clip import clip_ring
 from engine.composition.order import paint_order
 from engine.composition.pieces import (
     PIECE_OVERLAP,
-    clip_ring,
     half_width,
     strand_halo,
 )

@@ -18,7 +18,7 @@ import pytest
 from shapely.geometry import LineString
 
 from engine.composition import build_composition
-from engine.composition.pieces import clip_polyline
+from engine.composition.clip import clip_polyline
 from engine.elements import builtin_form, builtin_forms, pose
 from engine.elements.narrowing import MIN_NARROWING, ROOM, ease_length
 from engine.elements.render import straight_curve
