@@ -13,9 +13,9 @@ from typing import Literal
 from pydantic import Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
+from engine.limits import MAX_PNG_SIDE
 from schemas.grid import MAX_GRID_SIZE
 from service.grid_limit import DEFAULT_MAX_GRID_SIZE
-from service.rendering.tasks import MAX_PNG_SIZE
 
 __all__ = ["MIN_RENDER_PX", "Settings", "get_settings", "sqlite_url"]
 
@@ -70,7 +70,7 @@ class Settings(BaseSettings):
         description="largest grid width or height the service accepts (the engine's: "
                     f"{MAX_GRID_SIZE})")
     max_render_px: int = Field(
-        4096, ge=MIN_RENDER_PX, le=MAX_PNG_SIZE, description="largest PNG side"
+        4096, ge=MIN_RENDER_PX, le=MAX_PNG_SIDE, description="largest PNG side"
     )
     thumbnail_px: int = Field(256, ge=MIN_RENDER_PX, description="width of thumbnail.png")
     max_jobs: int = Field(2, ge=1, le=64, description="evolution jobs running at once")

@@ -11,11 +11,10 @@ from __future__ import annotations
 import re
 
 from engine.errors import CelticError
+from engine.limits import MAX_PNG_SIDE
 
 __all__ = ["MAX_PNG_SIDE", "MAX_PNG_WIDTH", "check_size", "pixel_size", "render_png"]
 
-#: Longest side of any PNG (time and memory bound: 4096² RGBA is 64 MiB).
-MAX_PNG_SIDE = 4096
 #: The former name of :data:`MAX_PNG_SIDE`, from when ``size`` was the width.
 MAX_PNG_WIDTH = MAX_PNG_SIDE
 

@@ -22,12 +22,13 @@ from fastapi.responses import JSONResponse
 from pydantic import BaseModel, Field, ValidationError
 
 from schemas.api import MAX_NAME_LENGTH, MAX_PAGE_SIZE, MAX_TAG_LENGTH, MAX_TAGS, Tag
+from schemas.canonical import canonical_document
 from schemas.style import STORED
 from service.api.dependencies import StoreDep, WorkersDep, problems, require_json
 from service.api.problems import ProblemException, field_problem, invalid, validation_problems
 from service.kinds import Kind
 from service.rendering.pool import WorkerPool
-from service.rendering.render import Format, canonical_json, render_bytes
+from service.rendering.render import Format, render_bytes
 from service.settings import MIN_RENDER_PX, Settings
 from service.storage.store import Document, NotFound, Store, VersionMismatch
 
@@ -161,7 +162,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         built."""
         genotype = body.genotype  # type: ignore[attr-defined]
         resolved = await prepared(kind, genotype, store)
-        await workers.run("check", {"kind": kind.name, "genotype": canonical_json(resolved)})
+        await workers.run("check", {"kind": kind.name, "genotype": canonical_document(resolved)})
         return genotype.model_dump(mode="json")
 
     async def load(store: Store, id_: UUID) -> Document:
@@ -291,7 +292,7 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         doc = await load(store, id)
         genotype = await prepared(kind, stored_genotype(doc), store)
         summary, _ = await workers.run(
-            "info", {"kind": kind.name, "genotype": canonical_json(genotype)})
+            "info", {"kind": kind.name, "genotype": canonical_document(genotype)})
         return JSONResponse(summary)
 
     async def render(request: Request, store: Store, id_: UUID, fmt: Format,

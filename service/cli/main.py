@@ -19,10 +19,10 @@ from typing import Any, NoReturn
 from pydantic import ValidationError
 
 from engine.errors import CelticError
+from engine.limits import MAX_PNG_SIDE
 from schemas.design import DesignGenotype
 from schemas.errors import error_line
 from service.cli.evolve import add_evolve_parser, evolve
-from service.rendering.tasks import MAX_PNG_SIZE
 
 __all__ = ["main"]
 
@@ -73,7 +73,7 @@ def _parser() -> argparse.ArgumentParser:
     _add_design_options(render)
     render.add_argument("-o", "--output", help="OUT.svg or OUT.png (default: SVG on stdout)")
     render.add_argument("--size", type=int, default=1024,
-                        help=f"pixels of the PNG's longer side (≤ {MAX_PNG_SIZE})")
+                        help=f"pixels of the PNG's longer side (≤ {MAX_PNG_SIDE})")
     info = sub.add_parser("info", help="describe a design's knot: cords, crossings, PD code")
     _add_design_options(info)
     info.add_argument("--json", action="store_true", help="one JSON object on stdout")
@@ -197,8 +197,8 @@ def _run(args: argparse.Namespace) -> None:
         return
     out = args.output
     if out and out.lower().endswith(".png"):
-        if not 1 <= args.size <= MAX_PNG_SIZE:
-            raise UsageError(f"--size must be between 1 and {MAX_PNG_SIZE} pixels, got {args.size}")
+        if not 1 <= args.size <= MAX_PNG_SIDE:
+            raise UsageError(f"--size must be between 1 and {MAX_PNG_SIDE} pixels, got {args.size}")
         data = render_design_png(design, args.size, knot)
         Path(out).write_bytes(data)
     elif out is None or out.lower().endswith(".svg"):

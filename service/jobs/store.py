@@ -13,7 +13,6 @@ Jobs are plain dicts of their columns (times naive UTC, as stored).
 from __future__ import annotations
 
 import hashlib
-import json
 import uuid
 from collections.abc import Callable, Iterable, Sequence
 from datetime import timedelta
@@ -22,6 +21,7 @@ from typing import Any
 from sqlalchemy import func, insert, select, update
 from sqlalchemy.exc import IntegrityError
 
+from schemas.canonical import canonical_json
 from service.storage.db import Database
 from service.storage.models import GenotypeRow, JobRow, TagRow
 from service.storage.store import NotFound, decode_cursor, encode_cursor, now
@@ -66,8 +66,7 @@ class NotAwaiting(Exception):
 
 def spec_hash(spec: dict[str, Any]) -> str:
     """The SHA-256 of a spec's canonical JSON (what an Idempotency-Key is bound to)."""
-    text = json.dumps(spec, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()
+    return hashlib.sha256(canonical_json(spec).encode("utf-8")).hexdigest()
 
 
 def individual_name(job_name: str | None, job_id: str, key: str) -> str:

@@ -27,6 +27,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from schemas.canonical import canonical_json
+
 __all__ = ["ENGINE_VERSION", "RENDER_REVISION", "RenderCache"]
 
 #: Bump when rendering output changes without a package version change.
@@ -95,11 +97,8 @@ class RenderCache:
         differ only in key order or spacing share a key. Raises ``ValueError`` if
         ``genotype_json`` is not JSON.
         """
-        genotype = json.loads(genotype_json)
-        payload = [ENGINE_VERSION, kind, genotype, fmt, size]
-        canonical = json.dumps(payload, sort_keys=True, separators=(",", ":"), ensure_ascii=False,
-                               allow_nan=False)
-        return hashlib.sha256(canonical.encode("utf-8")).hexdigest()
+        payload = [ENGINE_VERSION, kind, json.loads(genotype_json), fmt, size]
+        return hashlib.sha256(canonical_json(payload).encode("utf-8")).hexdigest()
 
     # -- access -----------------------------------------------------------------
 

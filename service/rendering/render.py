@@ -14,26 +14,21 @@ bounded :class:`service.rendering.cache.RenderCache` (``app.state.render_cache``
 
 from __future__ import annotations
 
-import json
 import os
 from typing import Any, Literal
 
 import anyio.to_thread
 from pydantic import BaseModel
 
+from schemas.canonical import canonical_document
 from service.grid_limit import ENV as GRID_LIMIT_ENV
 from service.rendering.cache import RenderCache
 from service.rendering.pool import WorkerPool
 from service.settings import Settings
 
-__all__ = ["Format", "canonical_json", "make_cache", "make_pool", "render_bytes"]
+__all__ = ["Format", "make_cache", "make_pool", "render_bytes"]
 
 Format = Literal["svg", "png"]
-
-
-def canonical_json(genotype: BaseModel) -> str:
-    """The genotype as canonical JSON: defaults filled in, keys sorted, no spaces."""
-    return json.dumps(genotype.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
 
 
 def make_pool(settings: Settings) -> WorkerPool:
@@ -63,7 +58,7 @@ async def render_bytes(
     and cached. Raises the worker pool's errors.
     """
     size = size if fmt == "png" else None
-    genotype_json = canonical_json(genotype)
+    genotype_json = canonical_document(genotype)
     cache: RenderCache = app_state.render_cache
     key = cache.key_for(kind, genotype_json, fmt, size)
     data = await anyio.to_thread.run_sync(cache.get, key)

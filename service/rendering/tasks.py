@@ -21,13 +21,11 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from engine.limits import MAX_PNG_SIDE
 from service.problem_documents import refused
 
-__all__ = ["FORMATS", "MAX_PNG_SIZE", "OPERATIONS", "operations"]
+__all__ = ["FORMATS", "OPERATIONS", "operations"]
 
-#: Largest PNG side a worker renders: the engine's ``MAX_PNG_SIDE``, restated so that
-#: the server checks sizes without importing the renderer (a test holds them equal).
-MAX_PNG_SIZE = 4096
 FORMATS = ("svg", "png")
 
 Operation = Callable[[dict[str, Any], bytes], tuple[Any, bytes]]
@@ -66,9 +64,9 @@ def render(args: dict[str, Any], payload: bytes) -> tuple[None, bytes]:
         raise refused("format", f"unknown format {fmt!r}: one of {list(FORMATS)}",
                       where="query")
     if fmt == "png" and (not isinstance(size, int) or isinstance(size, bool)
-                         or not 1 <= size <= MAX_PNG_SIZE):
+                         or not 1 <= size <= MAX_PNG_SIDE):
         raise refused("size", f"the longer side in pixels: an integer from 1 to "
-                      f"{MAX_PNG_SIZE}, got {size!r}", limit=MAX_PNG_SIZE, where="query")
+                      f"{MAX_PNG_SIDE}, got {size!r}", limit=MAX_PNG_SIDE, where="query")
     kind, genotype = _genotype(args)
     if fmt == "svg":
         return None, kind.render_svg(genotype).encode("utf-8")

@@ -17,7 +17,6 @@ from engine.errors import CelticError
 from engine.knotwork import _scene, render_design_png, render_design_svg
 from engine.render import MAX_PNG_SIDE, pixel_size, render_png, scene_png
 from schemas.design import DesignGenotype
-from service.rendering.tasks import MAX_PNG_SIZE
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -80,8 +79,3 @@ def test_a_size_out_of_range_is_refused_with_the_limit(size: object) -> None:
     design = DesignGenotype.model_validate({"grid": {"width": 2, "height": 2}})
     with pytest.raises(CelticError, match=str(MAX_PNG_SIDE)):
         render_design_png(design, size)  # type: ignore[arg-type]
-
-
-def test_the_service_restates_the_engine_limit() -> None:
-    # The server checks sizes without importing the renderer: one value, two names.
-    assert MAX_PNG_SIZE == MAX_PNG_SIDE
