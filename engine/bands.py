@@ -9,7 +9,7 @@ crossings are solved to alternate along every curve — open curves included —
 curves are inflated and drawn with real gaps (:mod:`engine.render`).
 
 **Depth.** Space curves (a curvature guide with torsion, a spline with z)
-carry a depth z per sample, +z towards the viewer (DESIGN.md §2,
+carry a depth z per sample, +z towards the viewer (docs/DESIGN.md §2,
 ``SampledCurve.depth``). Where both strands of a crossing have a depth and
 they differ by more than ``depth_tol``, the nearer strand goes over
 (:func:`solve_with_depth`): depth wins there, alternation decides the rest.

@@ -1,4 +1,4 @@
-"""Freeman chain codes on the Moore neighbourhood (DESIGN.md §1).
+"""Freeman chain codes on the Moore neighbourhood (docs/DESIGN.md §1).
 
 Code 0 is east and codes go counter-clockwise in steps of 45°: 1 north-east,
 2 north, ... 7 south-east. On a square grid in doubled coordinates the

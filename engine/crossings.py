@@ -1,4 +1,4 @@
-"""Solve alternating crossings for any set of curves (seed §2; DESIGN.md §2, §3 step 4).
+"""Solve alternating crossings for any set of curves (seed §2; docs/DESIGN.md §2, §3 step 4).
 
 Each curve, closed or open, meets a sequence of intersections; every
 intersection is met by exactly two *passes* (two curves, or one curve twice).

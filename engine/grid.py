@@ -1,4 +1,4 @@
-"""Rectangular grids with breaks, in the doubled coordinates of DESIGN.md §2.
+"""Rectangular grids with breaks, in the doubled coordinates of docs/DESIGN.md §2.
 
 A p × q grid has p columns and q rows of unit cells. Sites are the midpoints of
 cell edges, addressed as integer pairs ``(X, Y)`` with ``X + Y`` odd,

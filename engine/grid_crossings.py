@@ -1,7 +1,7 @@
 """Crossing states of a traced grid: the general solver with the grid's phase.
 
 On a grid every connected group of cords has two alternating solutions, mirror
-images of each other. DESIGN.md §2 fixes the phase by the checkerboard rule: at
+images of each other. docs/DESIGN.md §2 fixes the phase by the checkerboard rule: at
 a crossing on a vertical edge (X even) the strand running south-west ↔
 north-east goes over, on a horizontal edge the other one. The rule alternates
 along every cord whatever the breaks, so seeding each group's free bit with it
@@ -25,7 +25,7 @@ def checkerboard_above(trace: Trace) -> np.ndarray:
 
 
 def solve_grid(trace: Trace, *, flip: bool = False) -> CrossingSolution:
-    """Alternating crossing states of a grid, in the phase of DESIGN.md §2.
+    """Alternating crossing states of a grid, in the phase of docs/DESIGN.md §2.
 
     Args:
         trace: the traced grid.

@@ -1,4 +1,4 @@
-"""Every crossing between and within sampled curves (DESIGN.md §3 step 4).
+"""Every crossing between and within sampled curves (docs/DESIGN.md §3 step 4).
 
 Each curve is its polyline of samples (closed curves include the segment from
 the last sample back to the first). Candidate segment pairs come from a

@@ -1,4 +1,4 @@
-"""PD codes of solved knot diagrams, in the KnotInfo / SnapPy convention (DESIGN.md §2).
+"""PD codes of solved knot diagrams, in the KnotInfo / SnapPy convention (docs/DESIGN.md §2).
 
 Components are the cords that meet at least one crossing, in cord order. Edges
 (arcs between consecutive crossing passes) are labelled 1..2n consecutively

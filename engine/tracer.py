@@ -2,7 +2,7 @@
 
 The particle moves diagonally from site to site, one *step* per side of the
 diamond that joins the four edge midpoints of a cell, and treats breaks and the
-border as mirrors (DESIGN.md §2). Each cell has four diamond sides and every side
+border as mirrors (docs/DESIGN.md §2). Each cell has four diamond sides and every side
 is walked exactly once, so the cords of a p × q grid have 4pq steps in all.
 
 Between two mirrors the particle runs straight along a diagonal through

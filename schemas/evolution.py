@@ -1,4 +1,4 @@
-"""Evolution job specs (issue 5, DESIGN.md §5).
+"""Evolution job specs (issue 5, docs/DESIGN.md §5).
 
 A job evolves a population of genotypes of one kind. The spec names the kind,
 where the first population comes from (stored ids in ``initial`` and/or random

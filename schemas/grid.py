@@ -1,4 +1,4 @@
-"""The grid genotype: a p × q grid and its breaks (DESIGN.md §2)."""
+"""The grid genotype: a p × q grid and its breaks (docs/DESIGN.md §2)."""
 
 from __future__ import annotations
 

@@ -18,7 +18,7 @@ DEFAULT_PALETTE = ("#2f7d62", "#d9a521", "#c2452d", "#2c4f8a", "#6b3f7a", "#8f2d
 
 
 class Artifacts(BaseModel):
-    """Hand-drawn noise (DESIGN.md §4): variation of the cord width arriving at
+    """Hand-drawn noise (docs/DESIGN.md §4): variation of the cord width arriving at
     exponentially distributed arc-length intervals, Brownian-bridge walks between
     arrivals, looped noise functions; plus a small jitter of the line position."""
 
@@ -38,7 +38,7 @@ class Artifacts(BaseModel):
 
 
 class Depth(BaseModel):
-    """Depth cue (DESIGN.md §4): the width eased to ``above_scale`` where a cord goes
+    """Depth cue (docs/DESIGN.md §4): the width eased to ``above_scale`` where a cord goes
     over and ``below_scale`` where it goes under, from ``reach`` before each crossing;
     the outline up to ``1 + line_weight`` times thicker on the above strand."""
 

@@ -29,7 +29,7 @@ pieces overlap, the higher cord is over:
 
 1. a zone that holds a crossing takes that crossing's order throughout
    (a shallow crossing's long overlap stays one crossing);
-2. where both strands are space curves whose depths z (DESIGN.md §2: +z
+2. where both strands are space curves whose depths z (docs/DESIGN.md §2: +z
    towards the viewer) differ by more than ``depth_tol`` on average over the
    zone, the nearer is over;
 3. otherwise, where the overlap lies in the head of one form (its head segment:

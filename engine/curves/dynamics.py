@@ -1,4 +1,4 @@
-"""Plane curves grown from a curvature function (DESIGN.md §4, seed §2).
+"""Plane curves grown from a curvature function (docs/DESIGN.md §4, seed §2).
 
 A standard segment is grown from the curvature polynomial, in the normalised
 arc length ``t = s / L ∈ [0, 1]``::

@@ -1,4 +1,4 @@
-"""The one array convention for curves (DESIGN.md §2, "Units and arrays").
+"""The one array convention for curves (docs/DESIGN.md §2, "Units and arrays").
 
 A :class:`SampledCurve` holds, per sample, the arc length ``s`` (N,), the
 position ``xy`` (N, 2) float64 in cell units with y up, the unit tangent ``T``

@@ -1,4 +1,4 @@
-"""Standard curve segments of a grid cord (seed §2, DESIGN.md §4).
+"""Standard curve segments of a grid cord (seed §2, docs/DESIGN.md §4).
 
 A traced cord is cut at one *anchor* per site visit; one standard segment joins
 the anchors of consecutive sites. Anchors:

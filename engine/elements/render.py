@@ -1,4 +1,4 @@
-"""Line art of design elements as SVG (DESIGN.md §3 step 5, for forms and sleeves).
+"""Line art of design elements as SVG (docs/DESIGN.md §3 step 5, for forms and sleeves).
 
 * :func:`posed_form_svg_paths` — the SVG elements of a posed form: a paper
   fill inside its exterior outline (:func:`engine.elements.pose.outline_loops`),

@@ -1,2 +1,2 @@
-"""Evolution of genotypes (issue 5, DESIGN.md §5): genomes and their operators,
+"""Evolution of genotypes (issue 5, docs/DESIGN.md §5): genomes and their operators,
 fitness terms, the generation loop with JSON checkpoints, and evaluation maps."""

@@ -1,4 +1,4 @@
-"""Guide curves (seed §4 step 2; DESIGN.md §3): every kind of genotype → one SampledCurve.
+"""Guide curves (seed §4 step 2; docs/DESIGN.md §3): every kind of genotype → one SampledCurve.
 
 One module per concept: ``resample`` (arc-length resampling), ``curvature``
 (plane curves from κ, space curves by Frenet–Serret), ``spline`` (B-spline,

@@ -1,4 +1,4 @@
-"""Guide curves grown from curvature (and torsion) samples (DESIGN.md §4, seed §2).
+"""Guide curves grown from curvature (and torsion) samples (docs/DESIGN.md §4, seed §2).
 
 Curvature samples ``κ_i`` lie at equal arc-length spacing over the length L
 (``s_i = i L / (n − 1)`` on an open curve, ``s_i = i L / n`` on a closed one,

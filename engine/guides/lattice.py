@@ -6,7 +6,7 @@ degree of freedom was used to design guide curves to pose each of the snakes".
 The particle walks from cell to cell of a p × q grid: it stands on cell
 ``(i, j)`` (``0 ≤ i < p``, ``0 ≤ j < q``; its centre is ``(i + ½, j + ½)`` in
 cell units), so the smoothed curve keeps about half a cell clear of the
-border. It moves on the Moore neighbourhood (all eight chain codes, DESIGN.md §1):
+border. It moves on the Moore neighbourhood (all eight chain codes, docs/DESIGN.md §1):
 
 * at every step, with probability ``random_moves``, it turns by one of ±45°,
   ±90° (uniformly); otherwise it runs straight. It never reverses.

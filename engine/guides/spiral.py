@@ -2,7 +2,7 @@
 
 **Golden spiral.** The logarithmic spiral ``r(θ) = a e^{bθ}`` with
 ``b = 2 ln φ / π`` grows by the golden ratio φ every quarter turn. In curvature
-form (DESIGN.md §4) its arc length from the pole is ``s = r √(1 + b²) / b`` and
+form (docs/DESIGN.md §4) its arc length from the pole is ``s = r √(1 + b²) / b`` and
 ``κ(s) = 1 / (b s)``: curvature ∝ 1/s. It is sampled from the closed form.
 ``scale`` is the outer radius; the spiral winds ``turns`` times outwards,
 anticlockwise, from radius ``scale · φ^(−4 turns)``.

@@ -1,4 +1,4 @@
-"""Render: cords → bands → runs → scene → SVG (canonical) and PNG (DESIGN.md §3 step 5)."""
+"""Render: cords → bands → runs → scene → SVG (canonical) and PNG (docs/DESIGN.md §3 step 5)."""
 
 from .cut_ends import cut_boundary
 from .depth import crossing_bumps, depth_cue, line_weight, smootherstep

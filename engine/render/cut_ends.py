@@ -1,4 +1,4 @@
-"""Cut ends: the gap boundary an under-cord's band ends on (DESIGN.md §3 step 5).
+"""Cut ends: the gap boundary an under-cord's band ends on (docs/DESIGN.md §3 step 5).
 
 Where a cord passes under another, each of its offset curves is cut where it
 comes within the clearance of the over-cord's centre line; the polygon's end

@@ -1,4 +1,4 @@
-"""Depth cue d(s) and line weight near crossings (DESIGN.md §4 "Depth cue"; seed §3).
+"""Depth cue d(s) and line weight near crossings (docs/DESIGN.md §4 "Depth cue"; seed §3).
 
 The seed multiplies the width by d(s) near crossings, "starting a set arc
 length distance before the crossing", with separate widths for the above and

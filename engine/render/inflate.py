@@ -1,4 +1,4 @@
-"""Inflation: a centre line becomes a band (DESIGN.md §4, "Inflation").
+"""Inflation: a centre line becomes a band (docs/DESIGN.md §4, "Inflation").
 
 The band's edges are the parallel curves ``c(s) ± ½·w(s)·N(s)``. Between
 samples the curve is smooth and the offset of every sample is kept; at a kink

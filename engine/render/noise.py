@@ -1,4 +1,4 @@
-"""Hand-drawn vector noise along a cord (DESIGN.md §4 "Hand-drawn noise"; seed §3).
+"""Hand-drawn vector noise along a cord (docs/DESIGN.md §4 "Hand-drawn noise"; seed §3).
 
 The seed models the hand's variation perpendicular to the stroke as an
 arrival process: new variation arrives along the arc length at exponentially

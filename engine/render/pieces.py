@@ -1,4 +1,4 @@
-"""Pieces: a cord split into one piece per crossing, with real gaps (DESIGN.md §3 step 5).
+"""Pieces: a cord split into one piece per crossing, with real gaps (docs/DESIGN.md §3 step 5).
 
 A cord's crossing state changes halfway (in arc length) between consecutive
 crossings, so the cord is split there: each piece holds one crossing and its

@@ -1,4 +1,4 @@
-"""Runs: the visible stretches of a cord, from cut to cut (DESIGN.md §3 step 5).
+"""Runs: the visible stretches of a cord, from cut to cut (docs/DESIGN.md §3 step 5).
 
 A cord is drawn as nested filled bands: the outline band of half-width
 (w + outline)/2 and, on top of it, the fill band of half-width (w − outline)/2,

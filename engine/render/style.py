@@ -1,4 +1,4 @@
-"""How a knot is drawn: widths, gaps, colours (DESIGN.md §3 step 5).
+"""How a knot is drawn: widths, gaps, colours (docs/DESIGN.md §3 step 5).
 
 All lengths are in cell units (one unit = one grid cell), so a style means the
 same picture at any output size.
@@ -34,7 +34,7 @@ _HEX = re.compile(r"^#[0-9a-fA-F]{6}$")
 
 @dataclass(frozen=True)
 class ArtifactStyle:
-    """Hand-drawn vector noise (DESIGN.md §4, "Hand-drawn noise"; :mod:`engine.render.noise`).
+    """Hand-drawn vector noise (docs/DESIGN.md §4, "Hand-drawn noise"; :mod:`engine.render.noise`).
 
     Attributes:
         amplitude: typical width variation W_s, cell units (the standard
@@ -67,7 +67,7 @@ class ArtifactStyle:
 
 @dataclass(frozen=True)
 class DepthStyle:
-    """Depth cue d(s) near crossings (DESIGN.md §4, "Depth cue"; :mod:`engine.render.depth`).
+    """Depth cue d(s) near crossings (docs/DESIGN.md §4, "Depth cue"; :mod:`engine.render.depth`).
 
     Attributes:
         reach: arc length before (and after) a crossing over which the cue eases

@@ -1,4 +1,4 @@
-"""SVG, the canonical phenotype (DESIGN.md §3 step 5).
+"""SVG, the canonical phenotype (docs/DESIGN.md §3 step 5).
 
 The document is plain SVG 1.1: a background ``rect`` and one
 ``<g class="cord" id="cord-{i}">`` per cord. Nothing is stroked: every visible

@@ -1,5 +1,5 @@
 """Curvature terms of sampled curves (seed §2: the standard segments minimise
-bending; DESIGN.md §5).
+bending; docs/DESIGN.md §5).
 
 All take :class:`~engine.curves.sampled.SampledCurve` s and integrate with the
 trapezoid rule over the samples; deliberate kinks (pointed tips) split a

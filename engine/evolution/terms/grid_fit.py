@@ -1,5 +1,5 @@
 """Grid-fit terms (seed §2 and §5: curves fitted "in the grid" by their
-proportions; DESIGN.md §5).
+proportions; docs/DESIGN.md §5).
 
 * ``site_errors`` / ``endpoint_cost`` — a grid cord passes through the sites it
   visits at crossings, along the diagonal of its step: the position error (cells)
