@@ -16,7 +16,7 @@ from pydantic import ValidationError
 
 from engine.evolution.genome import GenomeError, Layout
 from engine.evolution.layouts import layout_for
-from schemas.errors import error_message, json_pointer
+from schemas.errors import error_line, json_pointer
 from schemas.evolution import MAX_WORK, JobSpec
 from service.kinds import KINDS
 from service.problem_documents import Refused, refused, validation_problems
@@ -58,9 +58,9 @@ def resolve_initial(spec: JobSpec, store: Store | None) -> list[dict[str, Any]]:
             model = kind.schema.model_validate(stored.genotype)
         except ValidationError as exc:
             first = exc.errors(include_input=False)[0]
-            raise _refuse(field, f"the stored document is not valid: "
-                          f"{json_pointer(['genotype', *first['loc']])}: "
-                          f"{error_message(first)}") from None
+            first = {**first, "loc": ("genotype", *first.get("loc", ()))}
+            raise _refuse(field, f"the stored document is not valid: {error_line(first)}"
+                          ) from None
         if kind.prepare is not None:
             model = kind.prepare(model, lookup)
         docs.append(model.model_dump(mode="json"))
