@@ -22,7 +22,7 @@ import time
 
 from engine.evolution.layouts import layout_for
 from engine.evolution.loop import result, run
-from engine.evolution.maps import DaskMap, PoolMap, SerialMap
+from engine.evolution.maps import DASK_MISSING, DaskMap, PoolMap, SerialMap, dask_installed
 from schemas.evolution import JobSpec
 
 
@@ -80,12 +80,15 @@ def main() -> None:
           f"selection {tm['selection']:.2f} s")
     with PoolMap(args.workers) as pool:
         rows.append(("process pool", *timed(job, pool, batches)[:3]))
-    from distributed import Client, LocalCluster
+    if dask_installed():
+        from distributed import Client, LocalCluster
 
-    with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=40) as cluster, \
-            Client(cluster) as client:
-        rows.append(("dask LocalCluster", *timed(job, DaskMap(client=client), batches)[:3]))
+        with LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
+                          dashboard_address=None, silence_logs=40) as cluster, \
+                Client(cluster) as client:
+            rows.append(("dask LocalCluster", *timed(job, DaskMap(client=client), batches)[:3]))
+    else:
+        print(f"  no Dask row: {DASK_MISSING}")
 
     base = rows[0][2] / rows[0][1]
     for name, dt, n, res in rows:

@@ -20,7 +20,7 @@ from pydantic import ValidationError
 
 from engine.errors import CelticError
 from schemas.design import DesignGenotype
-from schemas.errors import error_line
+from schemas.errors import error_line, error_message
 from service.evolve_cli import add_evolve_parser, evolve
 from service.worker_tasks import MAX_PNG_SIZE
 
@@ -160,6 +160,13 @@ def _one_line(exc: ValidationError) -> str:
     return error_line(exc.errors(include_input=False)[0], "design") + more
 
 
+def _invalid_settings(exc: ValidationError) -> str:
+    """The settings refused, each named by its environment variable."""
+    return "; ".join(
+        f"invalid setting CELTIC_{str(e['loc'][0]).upper()}: {error_message(e)}" if e["loc"]
+        else f"invalid settings: {error_message(e)}" for e in exc.errors(include_input=False))
+
+
 def _serve(args: argparse.Namespace) -> None:
     import uvicorn
 
@@ -169,7 +176,11 @@ def _serve(args: argparse.Namespace) -> None:
     overrides: dict[str, Any] = {}
     if args.db:
         overrides["database_url"] = args.db if "://" in args.db else sqlite_url(args.db)
-    uvicorn.run(create_app(Settings(**overrides)), host=args.host, port=args.port)
+    try:
+        settings = Settings(**overrides)
+    except ValidationError as exc:  # the environment's CELTIC_* settings, not a design
+        raise UsageError(_invalid_settings(exc)) from None
+    uvicorn.run(create_app(settings), host=args.host, port=args.port)
 
 
 def _run(args: argparse.Namespace) -> None:

@@ -10,7 +10,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 from schemas.grid import MAX_GRID_SIZE
@@ -82,8 +82,19 @@ class Settings(BaseSettings):
     )
     job_processes: int = Field(0, ge=0, description="evaluation processes per job; 0 = cores")
     dask_scheduler: str | None = Field(
-        None, description="a Dask scheduler address (tcp://host:8786): evaluate jobs there"
+        None, description="a Dask scheduler address (tcp://host:8786): evaluate jobs there "
+        "(needs the optional [dask] extra)"
     )
+
+    @field_validator("dask_scheduler")
+    @classmethod
+    def _dask_installed(cls, address: str | None) -> str | None:
+        # Refused at start, naming the setting: not a job failing later in its worker.
+        from engine.evolution.maps import DASK_MISSING, dask_installed
+
+        if address and not dask_installed():
+            raise ValueError(f"a scheduler is set, but {DASK_MISSING}")
+        return address
 
     @model_validator(mode="after")
     def _default_database(self) -> Settings:

@@ -8,13 +8,16 @@ Only text crosses the boundary, so nothing a user wrote is ever unpickled.
 * :class:`PoolMap` — a local process pool (spawned workers, all cores by default).
 * :class:`DaskMap` — a Dask distributed cluster, by scheduler address (what
   ``CELTIC_DASK_SCHEDULER`` names) or an existing client (tests use a
-  ``LocalCluster``).
+  ``LocalCluster``). Dask is an optional extra (``pip install
+  'celtic-canvas[dask]'``), imported only here, when a Dask map is made; without
+  it, asking for one raises :class:`DaskUnavailable`, which says what to install.
 
 ``workers`` says how many batches the loop should cut a generation into.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import multiprocessing
 import os
 from collections.abc import Callable
@@ -23,7 +26,26 @@ from typing import Any
 
 from .evaluate import evaluate_batch
 
-__all__ = ["DaskMap", "PoolMap", "SerialMap", "make_map"]
+__all__ = ["DASK_MISSING", "DaskMap", "DaskUnavailable", "PoolMap", "SerialMap",
+           "dask_installed", "make_map"]
+
+#: Why a Dask map cannot be made here, and what to install.
+DASK_MISSING = ("the Dask map needs Dask, an optional extra that is not installed: "
+                "pip install 'celtic-canvas[dask]'")
+
+
+class DaskUnavailable(RuntimeError):
+    """A Dask map was asked for, but ``distributed`` (the ``[dask]`` extra) is not
+    installed; the message says what to install."""
+
+
+def dask_installed() -> bool:
+    """Whether ``distributed`` can be imported: found on the path, not imported (a
+    server checks its settings with this at start, without Dask's import time)."""
+    try:
+        return importlib.util.find_spec("distributed") is not None
+    except ValueError:  # already imported, by something that left it no __spec__
+        return True
 
 
 class SerialMap:
@@ -71,10 +93,16 @@ class DaskMap(SerialMap):
     Args:
         address: the scheduler's address (``tcp://host:8786``), or None with ``client``.
         client: an existing ``distributed.Client`` (not closed by :meth:`close`).
+
+    Raises:
+        DaskUnavailable: Dask (the ``[dask]`` extra) is not installed.
     """
 
     def __init__(self, address: str | None = None, *, client: Any = None):
-        from distributed import Client
+        try:
+            from distributed import Client
+        except ImportError as exc:  # an optional extra: say which, not the module path
+            raise DaskUnavailable(DASK_MISSING) from exc
 
         self._own = client is None
         self._client = client if client is not None else Client(address)

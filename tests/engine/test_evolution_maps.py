@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
+import textwrap
 
 import pytest
 
 from engine.evolution.layouts import layout_for
 from engine.evolution.loop import result, run
-from engine.evolution.maps import DaskMap, PoolMap, SerialMap, make_map
+from engine.evolution.maps import DASK_MISSING, DaskMap, PoolMap, SerialMap, make_map
 from schemas.evolution import JobSpec
 
 SPEC = JobSpec.model_validate({
@@ -56,3 +59,30 @@ def test_make_map_choices():
     assert isinstance(make_map("serial"), SerialMap)
     with pytest.raises(ValueError, match="scheduler"):
         make_map("dask")
+
+
+#: A prelude that makes this interpreter one without Dask (the ``[dask]`` extra not
+#: installed): ``import distributed`` raises ImportError; nothing is uninstalled.
+WITHOUT_DASK = "import sys; sys.modules['distributed'] = sys.modules['dask'] = None\n"
+
+
+def test_without_dask_a_dask_map_says_what_to_install():
+    code = WITHOUT_DASK + textwrap.dedent("""
+        from engine.evolution.maps import DaskMap, DaskUnavailable, dask_installed, make_map
+        assert not dask_installed()
+        for make in (lambda: DaskMap("tcp://127.0.0.1:9"),
+                     lambda: make_map("pool", dask_scheduler="tcp://127.0.0.1:9")):
+            try:
+                make()
+            except DaskUnavailable as exc:
+                print(exc)
+            else:
+                raise SystemExit("a Dask map without Dask")
+        with make_map("serial") as serial:  # every other map works without it
+            print(type(serial).__name__)
+        """)
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.splitlines() == [DASK_MISSING, DASK_MISSING, "SerialMap"]
+    assert "pip install 'celtic-canvas[dask]'" in DASK_MISSING
