@@ -14,12 +14,24 @@ the bounds of :mod:`engine.elements.svg_limits` (numbers beyond
 ``MAX_ELEMENT_POINTS`` points, more than ``MAX_TRANSFORMS`` operations, a
 singular transform) before doing the work. The importer
 (:mod:`engine.elements.svg_import`) decides which elements may be read at all.
+
+Why our own reader and not svgelements' (vpype's, weighed for this; 1.9.6):
+its ``Path`` scans back to the subpath's moveto at every closepath (8000 ``z``
+take 10 s; our limits allow 100,000), finds an arc's sweep by ``acos`` (a
+radius-1e9 arc from (1, 1) to (9, 1) with sweep 0 becomes a circle 2e9 across),
+reflects a Q's control into an S and a C's into a T (SVG 1.1 §8.3.6–7 start
+them at the current point), refuses the number ``3.``, divides by zero on
+radii below ~1e-162, and ends silently at characters it does not know. Wrapping
+it would leave our lexer, limits, arcs and reflections — everything but the
+Bézier formula. ``tests/engine/test_svg_path.py`` holds this reader to
+svgelements on well-formed path data, and to SVG where svgelements departs.
 """
 
 from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable, Iterator
 from typing import NamedTuple
 
 import numpy as np
@@ -171,124 +183,162 @@ def parse_path(d: str, steps: int = 24, budget: Budget | None = None) -> list[Su
     the two commands; a closed subpath whose last point repeats its first counts the
     closing turn at the first.
 
-    Supports M L H V C S Q T A Z, absolute and relative, with implicit repeats.
-    ``budget`` carries the drawing-wide limits across calls (commands, points);
-    without one, a fresh budget bounds this path alone.
+    Supports M L H V C S Q T A Z, absolute and relative, with implicit repeats;
+    the data starts with a moveto, and a command after a closepath starts its
+    subpath where the closed one began (SVG 1.1 §8.3.3). ``budget`` carries the
+    drawing-wide limits across calls (commands, points); without one, a fresh
+    budget bounds this path alone.
 
     Raises:
         SvgImportError: on malformed path data, or path data beyond a limit.
     """
     budget = budget if budget is not None else Budget()
-    tokens = _TOKEN.findall(d)
-    if re.sub(r"[\s,]", "", d) != "".join(tokens):
-        raise SvgImportError("path data contains characters that are not commands or numbers")
-    out: list[Subpath] = []
-    pts: list[np.ndarray] = []
-    # (index of the command's first point's predecessor, tangent at start, at end)
-    drawn: list[tuple[int, np.ndarray, np.ndarray]] = []
-    cur = np.zeros(2)
-    start = np.zeros(2)
-    last_ctrl: np.ndarray | None = None
-    last_cmd = ""
-    i = 0
-    cmd = ""
-    flushed = 0  # points in ``out``: a running count, not a sum over ``out`` every step
-
-    def flush(closed: bool) -> None:
-        nonlocal pts, flushed, drawn
-        # A closed subpath needs three points to enclose anything; "M0 0 L1 1 Z" draws
-        # one segment there and back, which is the open line it looks like.
-        if len(pts) >= 2:
-            closed = closed and len(pts) >= 3
-            xy = np.array(pts)
-            out.append(Subpath(xy, closed, _joint_turns(xy, closed, drawn)))
-            flushed += len(pts)
-        pts, drawn = [], []
-
-    def draw(t0: np.ndarray | None, t1: np.ndarray | None) -> None:
-        # a zero-length command has no tangent; after a closepath pts may be empty
-        if pts and t0 is not None and t1 is not None:
-            drawn.append((len(pts) - 1, t0, t1))
-
-    while i < len(tokens):
-        budget.spend_command()  # before the work: a million "z" are a million steps
-        tok = tokens[i]
-        if tok.isalpha():
-            cmd = tok
-            i += 1
-            if cmd in "Zz":
-                if pts:
-                    flush(True)
-                cur = start.copy()
-                last_cmd, last_ctrl = "Z", None
-                continue
-        elif not cmd:
-            raise SvgImportError("path data must start with a moveto (M or m)")
-        elif cmd in "Zz":  # a number after a closepath: it would never be consumed
-            raise SvgImportError(f"path data has the number {tok} after a closepath ({cmd})")
-        up = cmd.upper()
-        n = _ARGS[up]
-        if i + n > len(tokens) or any(t.isalpha() for t in tokens[i:i + n]):
-            raise SvgImportError(f"path command {cmd!r} needs {n} numbers")
-        try:
-            a = [float(t) for t in tokens[i:i + n]]
-        except ValueError as exc:
-            raise SvgImportError(f"bad number in path data: {exc}") from None
-        bounded(a, "path data")
-        i += n
-        rel = cmd.islower()
-        base = cur if rel else np.zeros(2)
-        if up == "M":
-            flush(False)
-            cur = base + a[:2]
-            start = cur.copy()
-            pts = [cur.copy()]
-            cmd = "l" if rel else "L"  # implicit lineto after a moveto
-            last_ctrl = None
-        elif up in "LHV":
-            if up == "L":
-                cur = base + a[:2]
-            elif up == "H":
-                cur = np.array([(cur[0] if rel else 0.0) + a[0], cur[1]])
-            else:
-                cur = np.array([cur[0], (cur[1] if rel else 0.0) + a[0]])
-            if pts:
-                seg = _direction(cur - pts[-1])
-                draw(seg, seg)
-            pts.append(cur.copy())
-            last_ctrl = None
-        elif up in "CS":
-            if up == "C":
-                c1, c2, p = base + a[0:2], base + a[2:4], base + a[4:6]
-            else:
-                c1 = 2 * cur - last_ctrl if last_ctrl is not None and last_cmd in "CS" else cur
-                c2, p = base + a[0:2], base + a[2:4]
-            draw(_direction(c1 - cur, c2 - cur, p - cur), _direction(p - c2, p - c1, p - cur))
-            pts.extend(_bezier([cur, c1, c2, p], steps))
-            last_ctrl, cur = c2, p
-        elif up in "QT":
-            if up == "Q":
-                c1, p = base + a[0:2], base + a[2:4]
-            else:
-                c1 = 2 * cur - last_ctrl if last_ctrl is not None and last_cmd in "QT" else cur
-                p = base + a[0:2]
-            draw(_direction(c1 - cur, p - cur), _direction(p - c1, p - cur))
-            pts.extend(_bezier([cur, c1, p], steps))
-            last_ctrl, cur = c1, p
-        elif up == "A":
-            p = base + a[5:7]
-            arc, t0, t1 = _arc(cur, a[0], a[1], a[2], a[3] != 0, a[4] != 0, p, steps)
-            draw(_direction(t0), _direction(t1))
-            pts.extend(arc)
-            cur, last_ctrl = p, None
-        last_cmd = up
-        if flushed + len(pts) > MAX_ELEMENT_POINTS:
+    drawing = _Drawing(steps)
+    for cmd, numbers in _commands(d, budget):
+        _draw(drawing, cmd, numbers)
+        if drawing.points > MAX_ELEMENT_POINTS:
             raise SvgImportError(
                 f"path data makes more than {MAX_ELEMENT_POINTS} points; the limit is "
                 f"{MAX_ELEMENT_POINTS} points per element", limit=MAX_ELEMENT_POINTS)
-    flush(False)
-    budget.spend_points(flushed)
-    return out
+    drawing.end_subpath(closed=False)
+    budget.spend_points(drawing.points)
+    return drawing.subpaths
+
+
+def _commands(d: str, budget: Budget) -> Iterator[tuple[str, list[float]]]:
+    """Each command of path data with its numbers, as written (``"l"``: relative), an
+    implicit repeat as a command of its own (a moveto's repeats are linetos).
+
+    Every command is counted against ``budget`` and its numbers bounded before it is
+    yielded, so nothing is drawn beyond a limit (a million ``z`` are a million steps).
+    """
+    tokens = _TOKEN.findall(d)
+    if re.sub(r"[\s,]", "", d) != "".join(tokens):
+        raise SvgImportError("path data contains characters that are not commands or numbers")
+    if tokens and tokens[0] not in ("M", "m"):
+        raise SvgImportError("path data must start with a moveto (M or m)")
+    i, cmd = 0, ""
+    while i < len(tokens):
+        budget.spend_command()
+        if tokens[i].isalpha():
+            cmd = tokens[i]
+            i += 1
+            if cmd in "Zz":
+                yield cmd, []
+                continue
+        elif cmd in "Zz":  # a number after a closepath: it would never be consumed
+            raise SvgImportError(f"path data has the number {tokens[i]} after a closepath ({cmd})")
+        n = _ARGS[cmd.upper()]
+        numbers = tokens[i:i + n]
+        if len(numbers) < n or any(t.isalpha() for t in numbers):
+            raise SvgImportError(f"path command {cmd!r} needs {n} numbers")
+        yield cmd, bounded([float(t) for t in numbers], "path data")
+        i += n
+        if cmd in "Mm":  # implicit linetos after a moveto
+            cmd = "l" if cmd == "m" else "L"
+
+
+class _Drawing:
+    """Path data being drawn: the subpaths so far, and the one being drawn — its points,
+    where its commands meet with their tangents, its start — with the current point
+    and the last control point a smooth curve (S, T) may reflect."""
+
+    def __init__(self, steps: int):
+        self.steps = steps
+        self.subpaths: list[Subpath] = []
+        self.pts: list[np.ndarray] = []
+        # (index of the command's first point's predecessor, tangent at start, at end)
+        self.joints: list[tuple[int, np.ndarray, np.ndarray]] = []
+        self.cur = np.zeros(2)
+        self.start = np.zeros(2)
+        #: (the commands that may reflect it, the control point) after a curve, else None
+        self.control: tuple[str, np.ndarray] | None = None
+        self.finished = 0  # points in ``subpaths``: a running count, not a sum every step
+
+    @property
+    def points(self) -> int:
+        """Points made so far, in every subpath."""
+        return self.finished + len(self.pts)
+
+    def end_subpath(self, closed: bool) -> None:
+        # A closed subpath needs three points to enclose anything; "M0 0 L1 1 Z" draws
+        # one segment there and back, which is the open line it looks like.
+        if len(self.pts) >= 2:
+            closed = closed and len(self.pts) >= 3
+            xy = np.array(self.pts)
+            self.subpaths.append(Subpath(xy, closed, _joint_turns(xy, closed, self.joints)))
+            self.finished += len(self.pts)
+        self.pts, self.joints = [], []
+
+    def move(self, p: np.ndarray) -> None:
+        self.end_subpath(closed=False)
+        self.cur, self.start = p, p.copy()
+        self.pts = [p.copy()]
+        self.control = None
+
+    def close(self) -> None:
+        if self.pts:
+            self.end_subpath(closed=True)
+        self.cur = self.start.copy()
+        self.control = None
+
+    def reflected(self, family: str) -> np.ndarray:
+        """A smooth curve's first control point: the last one reflected in the current
+        point after a curve of its ``family`` ("CS", "QT"), else the current point."""
+        if self.control is not None and self.control[0] == family:
+            return 2 * self.cur - self.control[1]
+        return self.cur
+
+    def add(self, p: np.ndarray, points: np.ndarray | list[np.ndarray],
+            t0: np.ndarray | None, t1: np.ndarray | None,
+            control: tuple[str, np.ndarray] | None = None) -> None:
+        """A command from the current point to ``p``: its ``points`` (ending at ``p``),
+        its tangents at both ends (None: it has no length), the control point it leaves."""
+        if not self.pts:  # after a closepath the next subpath starts where that one did
+            self.pts = [self.cur.copy()]
+        if t0 is not None and t1 is not None:
+            self.joints.append((len(self.pts) - 1, t0, t1))
+        self.pts.extend(points)
+        self.cur, self.control = p, control
+
+
+def _line_end(up: str, base: np.ndarray, cur: np.ndarray, a: list[float]) -> np.ndarray:
+    """Where a lineto (L), horizontal (H) or vertical lineto (V) ends."""
+    if up == "H":
+        return np.array([base[0] + a[0], cur[1]])
+    if up == "V":
+        return np.array([cur[0], base[1] + a[0]])
+    return base + a[:2]
+
+
+def _draw(drawing: _Drawing, cmd: str, a: list[float]) -> None:
+    """Draw one command (``a``: its numbers) onto ``drawing``."""
+    up = cmd.upper()
+    if up == "Z":  # first: a page of them is only the command budget's business
+        drawing.close()
+        return
+    base = drawing.cur if cmd.islower() else np.zeros(2)
+    cur, steps = drawing.cur, drawing.steps
+    if up == "M":
+        drawing.move(base + a[:2])
+    elif up in "LHV":
+        p = _line_end(up, base, cur, a)
+        seg = _direction(p - (drawing.pts[-1] if drawing.pts else cur))  # the drawn segment
+        drawing.add(p, [p.copy()], seg, seg)
+    elif up in "CS":
+        c1, c2, p = ((base + a[0:2], base + a[2:4], base + a[4:6]) if up == "C"
+                     else (drawing.reflected("CS"), base + a[0:2], base + a[2:4]))
+        drawing.add(p, _bezier([cur, c1, c2, p], steps), _direction(c1 - cur, c2 - cur, p - cur),
+                    _direction(p - c2, p - c1, p - cur), ("CS", c2))
+    elif up in "QT":
+        c1, p = ((base + a[0:2], base + a[2:4]) if up == "Q"
+                 else (drawing.reflected("QT"), base + a[0:2]))
+        drawing.add(p, _bezier([cur, c1, p], steps), _direction(c1 - cur, p - cur),
+                    _direction(p - c1, p - cur), ("QT", c1))
+    else:  # A
+        p = base + a[5:7]
+        arc, t0, t1 = _arc(cur, a[0], a[1], a[2], a[3] != 0, a[4] != 0, p, steps)
+        drawing.add(p, arc, _direction(t0), _direction(t1))
 
 
 def _joint_turns(xy: np.ndarray, closed: bool,
@@ -315,6 +365,51 @@ def _joint_turns(xy: np.ndarray, closed: bool,
 _TRANSFORM = re.compile(r"(matrix|translate|scale|rotate|skewX|skewY)\s*\(([^)]*)\)")
 
 
+def _translate(v: list[float]) -> np.ndarray:
+    t = np.eye(3)
+    t[0, 2], t[1, 2] = v[0], (v[1] if len(v) == 2 else 0.0)
+    return t
+
+
+def _scale(v: list[float]) -> np.ndarray:
+    t = np.eye(3)
+    t[0, 0], t[1, 1] = v[0], (v[1] if len(v) == 2 else v[0])
+    return t
+
+
+def _rotate(v: list[float]) -> np.ndarray:
+    a = math.radians(v[0])
+    r = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
+    if len(v) == 3:  # about (cx, cy): there and back
+        return _translate(v[1:]) @ r @ _translate([-v[1], -v[2]])
+    return r
+
+
+def _skew(axis: int) -> Callable[[list[float]], np.ndarray]:
+    def skew(v: list[float]) -> np.ndarray:
+        t = np.eye(3)
+        t[axis, 1 - axis] = math.tan(math.radians(v[0]))
+        return t
+    return skew
+
+
+def _matrix(v: list[float]) -> np.ndarray:
+    t = np.eye(3)
+    t[0], t[1] = [v[0], v[2], v[4]], [v[1], v[3], v[5]]
+    return t
+
+
+#: Each transform operation: the numbers of values it takes, and its matrix.
+_OPERATIONS: dict[str, tuple[tuple[int, ...], Callable[[list[float]], np.ndarray]]] = {
+    "matrix": ((6,), _matrix),
+    "translate": ((1, 2), _translate),
+    "scale": ((1, 2), _scale),
+    "rotate": ((1, 3), _rotate),
+    "skewX": ((1,), _skew(0)),
+    "skewY": ((1,), _skew(1)),
+}
+
+
 def parse_transform(text: str | None) -> np.ndarray:
     """The 3 × 3 matrix of a ``transform`` attribute (identity when there is none).
 
@@ -335,33 +430,22 @@ def parse_transform(text: str | None) -> np.ndarray:
             f"a transform has {len(ops)} operations; the limit is {MAX_TRANSFORMS}",
             limit=MAX_TRANSFORMS)
     for name, args in ops:
-        try:
-            v = [float(x) for x in re.split(r"[\s,]+", args.strip()) if x]
-        except ValueError:
-            raise SvgImportError(f"transform {name}({args[:80]}) has a bad number") from None
-        bounded(v, f"transform {name}(…)")
-        t = np.eye(3)
-        if name == "matrix" and len(v) == 6:
-            t[0], t[1] = [v[0], v[2], v[4]], [v[1], v[3], v[5]]
-        elif name == "translate" and len(v) in (1, 2):
-            t[0, 2], t[1, 2] = v[0], (v[1] if len(v) == 2 else 0.0)
-        elif name == "scale" and len(v) in (1, 2):
-            t[0, 0], t[1, 1] = v[0], (v[1] if len(v) == 2 else v[0])
-        elif name == "rotate" and len(v) in (1, 3):
-            a = math.radians(v[0])
-            r = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0],
-                          [0, 0, 1]])
-            if len(v) == 3:
-                tr, back = np.eye(3), np.eye(3)
-                tr[:2, 2], back[:2, 2] = v[1:], [-v[1], -v[2]]
-                r = tr @ r @ back
-            t = r
-        elif name in ("skewX", "skewY") and len(v) == 1:
-            t[0 if name == "skewX" else 1, 1 if name == "skewX" else 0] = math.tan(
-                math.radians(v[0]))
-        else:
-            raise SvgImportError(f"transform {name}({args[:80]}) has the wrong number of values")
-        if t[0, 0] * t[1, 1] - t[0, 1] * t[1, 0] == 0:
-            raise SvgImportError(f"transform {name}({args[:80]}) is singular (determinant 0)")
-        m = m @ t
+        m = m @ _operation(name, args)
     return m
+
+
+def _operation(name: str, args: str) -> np.ndarray:
+    """The matrix of one transform operation, ``name(args)``, refused as
+    :func:`parse_transform` says."""
+    try:
+        v = [float(x) for x in re.split(r"[\s,]+", args.strip()) if x]
+    except ValueError:
+        raise SvgImportError(f"transform {name}({args[:80]}) has a bad number") from None
+    bounded(v, f"transform {name}(…)")
+    arities, matrix = _OPERATIONS[name]
+    if len(v) not in arities:
+        raise SvgImportError(f"transform {name}({args[:80]}) has the wrong number of values")
+    t = matrix(v)
+    if t[0, 0] * t[1, 1] - t[0, 1] * t[1, 0] == 0:
+        raise SvgImportError(f"transform {name}({args[:80]}) is singular (determinant 0)")
+    return t
