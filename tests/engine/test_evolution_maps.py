@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import pytest
 
@@ -81,8 +83,9 @@ def test_without_dask_a_dask_map_says_what_to_install():
         with make_map("serial") as serial:  # every other map works without it
             print(type(serial).__name__)
         """)
+    root = Path(__file__).resolve().parents[2]  # this checkout's code, not an installed one
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         timeout=120)
+                         timeout=120, cwd=root, env={**os.environ, "PYTHONPATH": str(root)})
     assert run.returncode == 0, run.stderr
     assert run.stdout.splitlines() == [DASK_MISSING, DASK_MISSING, "SerialMap"]
     assert "pip install 'celtic-canvas[dask]'" in DASK_MISSING

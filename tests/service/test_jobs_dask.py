@@ -49,12 +49,13 @@ def test_a_job_on_a_dask_cluster_gives_the_serial_result(tmp_path: Path) -> None
 #: A prelude that makes this interpreter one without Dask (the ``[dask]`` extra not
 #: installed): ``import distributed`` raises ImportError; nothing is uninstalled.
 WITHOUT_DASK = "import sys; sys.modules['distributed'] = sys.modules['dask'] = None\n"
+ROOT = Path(__file__).resolve().parents[2]  # this checkout's code, not an installed one
 
 
 def _without_dask(code: str, tmp_path: Path, **env: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-c", WITHOUT_DASK + textwrap.dedent(code)],
                           capture_output=True, text=True, timeout=120, cwd=tmp_path,
-                          env={**os.environ, "PYTHONPATH": os.getcwd(), **env})
+                          env={**os.environ, "PYTHONPATH": str(ROOT), **env})
 
 
 def test_without_dask_the_server_refuses_a_dask_scheduler_naming_it(tmp_path: Path) -> None:
