@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from engine.errors import CelticError
+from engine.svg_writer import DECIMALS, document_polyline, document_polylines
 
 from .lookup import ranges
 from .pieces import CordInput
@@ -32,8 +33,6 @@ from .thin import simplify, simplify_many
 
 __all__ = ["DECIMALS", "PX_PER_CELL", "Fill", "Group", "Scene", "Stroke", "design_scene"]
 
-#: Decimals of every coordinate written (and painted).
-DECIMALS = 4
 #: Default pixel size of one cell (the document's ``width``/``height``).
 PX_PER_CELL = 48
 
@@ -134,7 +133,7 @@ def design_scene(
                 evenodd=poly.state == "loop", first_ring=first, ring_count=count))
             last_of_run = n + 1 == len(polygons) or polygons[n + 1].run is not poly.run
             if strokes is not None and last_of_run:
-                lines = tuple(pts for pts in (rounded(simplify(ln))
+                lines = tuple(pts for pts in (document_polyline(simplify(ln))
                                               for ln in strokes[i].get(id(poly.run), []))
                               if len(pts) > 1)
                 if lines:
@@ -143,15 +142,6 @@ def design_scene(
                                         style.sleeves.interior_width, lines))
         groups.append(Group(f"cord-{i}", style.colour_of(i), tuple(items)))
     return Scene(view, style.background, tuple(groups), points, ring_offsets)
-
-
-def rounded(xy: np.ndarray) -> np.ndarray:
-    """The polyline in document coordinates: y negated, rounded, repeats dropped."""
-    flipped = np.round(xy * np.array([1.0, -1.0]), DECIMALS) + 0.0  # + 0.0: no -0
-    if len(flipped) > 1:
-        moved = np.any(flipped[1:] != flipped[:-1], axis=1)
-        flipped = flipped[np.concatenate([[True], moved])]
-    return flipped
 
 
 def _sleeve_strokes(
@@ -176,7 +166,7 @@ def _rings(polys: Sequence[RunPolygon]) -> tuple[np.ndarray, np.ndarray, list[tu
     A polygon is one closed ring, or two for an annulus. Each part is thinned on
     its own, so the corners where a cut end meets an edge are kept exactly: the
     same arithmetic as thinning each part with :func:`simplify` and rounding each
-    ring with :func:`rounded`, on all of them together.
+    ring with :func:`~engine.svg_writer.document_polyline`, on all of them together.
 
     Returns:
         ``(points, ring_offsets, ranges)``: the scene's ring arrays and, per polygon,
@@ -210,23 +200,5 @@ def _rings(polys: Sequence[RunPolygon]) -> tuple[np.ndarray, np.ndarray, list[tu
     ring_len = np.array([sum(c) for c in counts])
     flat_start = np.array([s for row in starts for s in row], dtype=np.int64)
     flat_count = np.array([c for row in counts for c in row], dtype=np.int64)
-    points, ring_offsets = _rounded_many(xy[ranges(flat_start, flat_count)], ring_len)
+    points, ring_offsets = document_polylines(xy[ranges(flat_start, flat_count)], ring_len)
     return points, ring_offsets, ring_ranges
-
-
-def _rounded_many(xy: np.ndarray, lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`rounded` of many polylines, concatenated in ``xy`` with ``lengths``.
-
-    Returns:
-        The rounded polylines concatenated and their (n + 1,) offsets.
-    """
-    flipped = np.round(xy * np.array([1.0, -1.0]), DECIMALS) + 0.0  # + 0.0: no -0
-    first = np.zeros(len(flipped), dtype=bool)
-    first[np.cumsum(lengths)[:-1][lengths[1:] > 0]] = True
-    first[:1] = True
-    moved = np.ones(len(flipped), dtype=bool)
-    moved[1:] = np.any(flipped[1:] != flipped[:-1], axis=1)
-    keep = moved | first
-    owner = np.repeat(np.arange(len(lengths)), lengths)[keep]
-    offsets = np.concatenate([[0], np.cumsum(np.bincount(owner, minlength=len(lengths)))])
-    return flipped[keep], offsets.astype(np.int64)

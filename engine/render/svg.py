@@ -17,10 +17,10 @@ Coordinates are cell units. Engine y points up; the document's y points down,
 and the ``viewBox`` is ``x0 - margin, -(y1 + margin), width, height`` in cell
 units. The drawing itself is a :class:`~engine.render.scene.Scene` (polylines
 thinned to within :data:`~engine.render.thin.SIMPLIFY_TOLERANCE` of the samples
-and rounded to :data:`~engine.render.scene.DECIMALS`): this module only writes
-it, with that many fixed decimals, so the same input gives the same bytes and
-the PNG painted from the same scene (:mod:`engine.render.raster`) shows the same
-polygons.
+and rounded to :data:`~engine.svg_writer.DECIMALS`): this module only writes
+it, in :data:`engine.svg_writer.KNOTWORK` (that many fixed decimals), so the same
+input gives the same bytes and the PNG painted from the same scene
+(:mod:`engine.render.raster`) shows the same polygons.
 
 With ``RenderStyle.sleeves`` each run is followed, inside its cord's group, by
 one ``<path class="sleeve">`` stroking the interior lines of the sleeves along
@@ -30,12 +30,14 @@ document is exactly as above.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 
+from engine.svg_writer import KNOTWORK, document, empty_tag, end_tag, start_tag
+
 from .pieces import CordInput
-from .scene import DECIMALS, PX_PER_CELL, Fill, Scene, design_scene
+from .scene import DECIMALS, PX_PER_CELL, Fill, Scene, Stroke, design_scene
 from .style import RenderStyle
 from .thin import SIMPLIFY_TOLERANCE
 
@@ -67,54 +69,38 @@ def render_svg(
 
 def scene_svg(scene: Scene) -> str:
     """The scene as an SVG document (UTF-8 text, newline-terminated)."""
-    view = scene.view
-    out = [
-        '<?xml version="1.0" encoding="UTF-8"?>',
-        '<svg xmlns="http://www.w3.org/2000/svg" version="1.1"'
-        f' width="{_num(view[2] * PX_PER_CELL)}" height="{_num(view[3] * PX_PER_CELL)}"'
-        f' viewBox="{" ".join(_fixed(v) for v in view)}">',
-        f'<rect class="background" x="{_fixed(view[0])}" y="{_fixed(view[1])}"'
-        f' width="{_fixed(view[2])}" height="{_fixed(view[3])}" fill="{scene.background}"/>',
-    ]
-    pts = _format(scene.points)
-    offsets = scene.ring_offsets.tolist()
+    out = KNOTWORK.root(scene.view, PX_PER_CELL)
+    out.append(KNOTWORK.background(scene.view, scene.background))
+    # The scene's points are rounded already: every ring spelt at once.
+    rings = KNOTWORK.paths(scene.points, scene.ring_offsets, closed=True)
+    strokes = _stroke_paths(scene)
     for group in scene.groups:
-        out.append(f'<g class="cord" id="{group.id}" fill="{group.colour}">')
+        out.append(start_tag("g", {"class": "cord", "id": group.id, "fill": group.colour}))
         for item in group.items:
             if isinstance(item, Fill):
-                attrs = f' fill="{item.colour}"' if item.colour is not None else ""
-                if item.evenodd:
-                    attrs += ' fill-rule="evenodd"'
-                d = " ".join(_polyline(pts[offsets[k]:offsets[k + 1]]) + " Z"
-                             for k in range(item.first_ring, item.first_ring + item.ring_count))
-                out.append(f'<path class="{item.css_class}"{attrs} d="{d}"/>')
+                d = " ".join(rings[item.first_ring:item.first_ring + item.ring_count])
+                out.append(empty_tag("path", {
+                    "class": item.css_class, "fill": item.colour,
+                    "fill-rule": "evenodd" if item.evenodd else None, "d": d}))
             else:
-                d = " ".join(_polyline(_format(line)) for line in item.lines)
-                out.append(
-                    f'<path class="{item.css_class}" fill="none" stroke="{item.colour}"'
-                    f' stroke-width="{_fixed(item.width)}" stroke-linecap="round"'
-                    f' stroke-linejoin="round" d="{d}"/>')
-        out.append("</g>")
-    out.append("</svg>")
-    return "\n".join(out) + "\n"
+                d = next(strokes)
+                out.append(empty_tag("path", {
+                    "class": item.css_class, "fill": "none", "stroke": item.colour,
+                    "stroke-width": KNOTWORK.number(item.width), "stroke-linecap": "round",
+                    "stroke-linejoin": "round", "d": d}))
+        out.append(end_tag("g"))
+    out.append(end_tag("svg"))
+    return document(out)
 
 
-def _polyline(pts: list[str]) -> str:
-    return "M " + pts[0] + " L " + " ".join(pts[1:]) if len(pts) > 1 else "M " + pts[0]
-
-
-def _format(xy: np.ndarray) -> list[str]:
-    """``"x y"`` of every (already rounded) point, with :data:`DECIMALS` decimals."""
-    if not len(xy):
-        return []
-    fmt = f"%.{DECIMALS}f %.{DECIMALS}f\x00"
-    return ((fmt * len(xy)) % tuple(xy.ravel().tolist())).split("\x00")[:-1]
-
-
-def _fixed(v: float) -> str:
-    return f"{round(float(v), DECIMALS) + 0.0:.{DECIMALS}f}"
-
-
-def _num(v: float) -> str:
-    """A pixel size without trailing zeros (``480``, ``312.5``)."""
-    return _fixed(v).rstrip("0").rstrip(".")
+def _stroke_paths(scene: Scene) -> Iterator[str]:
+    """The path data of every stroke of the scene, in order: all their lines spelt at once."""
+    items = [item for group in scene.groups for item in group.items if isinstance(item, Stroke)]
+    lines = [line for item in items for line in item.lines]
+    if not lines:
+        return
+    texts = KNOTWORK.paths(np.concatenate(lines), np.cumsum([0, *map(len, lines)]))
+    at = 0
+    for item in items:
+        yield " ".join(texts[at:at + len(item.lines)])
+        at += len(item.lines)
