@@ -16,8 +16,10 @@ above exterior line until the next exterior line" — computed as line–polygon
 differences (shapely). Cut lines of one source line are merged again.
 
 One document: a ``viewBox`` on the union of the pieces' outlines plus
-``margin``, cell units, y flipped at output; fixed decimals, so the same
-genotype gives the same bytes.
+``margin``, cell units, y flipped at output; written in
+:data:`engine.svg_writer.COMPOSITION` (fixed decimals), lines and regions thinned
+by Douglas–Peucker (:mod:`engine.render.thin`), so the same genotype gives the
+same bytes.
 """
 
 from __future__ import annotations
@@ -33,6 +35,8 @@ from shapely.geometry.base import BaseGeometry
 from engine.errors import CelticError
 from engine.render import render_png
 from engine.render.style import ArtifactStyle, DepthStyle
+from engine.render.thin import simplify_line, simplify_region
+from engine.svg_writer import COMPOSITION, DECIMALS, document, empty_tag, end_tag, start_tag
 from schemas.composition import CompositionGenotype
 
 from .build import Composition, build_composition
@@ -49,38 +53,11 @@ __all__ = [
     "render_composition_svg",
 ]
 
-#: Decimals of every coordinate written.
-DECIMALS = 4
 #: Pixel size of one cell (the ``width`` / ``height`` attributes).
 PX_PER_CELL = 48
-#: Largest departure (cells) of a written line from the computed one.
-SIMPLIFY = 2.5e-4
-
-
-def _f(v: float) -> str:
-    out = f"{v:.{DECIMALS}f}"
-    return "0.0000" if out == "-0.0000" else out
-
-
-def _pts(xy: np.ndarray) -> str:
-    flipped = np.round(np.asarray(xy, dtype=np.float64) * np.array([1.0, -1.0]), DECIMALS) + 0.0
-    if len(flipped) > 1:
-        moved = np.concatenate([[True], np.any(flipped[1:] != flipped[:-1], axis=1)])
-        flipped = flipped[moved]
-    fmt = f"%.{DECIMALS}f %.{DECIMALS}f"
-    return "M " + " L ".join(fmt % (x, y) for x, y in flipped.tolist())
-
-
-def _simplified(xy: np.ndarray, closed: bool) -> np.ndarray:
-    if len(xy) < 3:
-        return np.asarray(xy)
-    line = LineString(np.vstack([xy, xy[:1]]) if closed else xy)
-    out = np.asarray(shapely.simplify(line, SIMPLIFY, preserve_topology=False).coords)
-    return out[:-1] if closed and len(out) > 3 else out
-
 
 def _line_d(xy: np.ndarray, closed: bool) -> str:
-    return _pts(_simplified(xy, closed)) + (" Z" if closed else "")
+    return COMPOSITION.d(simplify_line(xy, closed), closed)
 
 
 def _region_d(geom: BaseGeometry) -> str:
@@ -89,11 +66,11 @@ def _region_d(geom: BaseGeometry) -> str:
     for poly in getattr(geom, "geoms", [geom]):
         if poly.is_empty or poly.geom_type != "Polygon":
             continue
-        poly = shapely.simplify(poly, SIMPLIFY)
+        poly = simplify_region(poly)
         if poly.is_empty or poly.geom_type != "Polygon":
             continue
         for ring in (poly.exterior, *poly.interiors):
-            rings.append(_pts(np.asarray(ring.coords)[:-1]) + " Z")
+            rings.append(COMPOSITION.d(np.asarray(ring.coords)[:-1], closed=True))
     return " ".join(rings)
 
 
@@ -112,48 +89,45 @@ def _bounds(pieces: Sequence[Sequence[PieceGeometry]], margin: float) -> tuple[f
     return float(x0), float(-y1), float(x1 - x0), float(y1 - y0)
 
 
-def _head(view: Sequence[float]) -> list[str]:
-    return [
-        '<?xml version="1.0" encoding="UTF-8"?>',
-        '<svg xmlns="http://www.w3.org/2000/svg" version="1.1"'
-        f' width="{_f(view[2] * PX_PER_CELL)}" height="{_f(view[3] * PX_PER_CELL)}"'
-        f' viewBox="{" ".join(_f(v) for v in view)}">',
-    ]
-
-
 def _piece_paths(comp: Composition, piece: PieceGeometry) -> list[str]:
     st = comp.genotype.style
     strand = comp.strands[piece.strand]
-    tag = f'data-element="{strand.element}" data-strand="{piece.strand}"'
+    tag = {"data-element": str(strand.element), "data-strand": str(piece.strand)}
     out = []
     if strand.kind == "band":
         d_out, d_fill = _region_d(piece.outline), _region_d(piece.fill)
         if d_out:
-            out.append(f'<path class="band outline {piece.state}" {tag} fill="{st.ink}" '
-                       f'fill-rule="evenodd" d="{d_out}"/>')
+            out.append(empty_tag("path", {"class": f"band outline {piece.state}", **tag,
+                                          "fill": st.ink, "fill-rule": "evenodd", "d": d_out}))
         if d_fill:
-            out.append(f'<path class="band fill {piece.state}" {tag} fill="{strand.colour}" '
-                       f'fill-rule="evenodd" d="{d_fill}"/>')
+            out.append(empty_tag("path", {"class": f"band fill {piece.state}", **tag,
+                                          "fill": strand.colour, "fill-rule": "evenodd",
+                                          "d": d_fill}))
         return out
     d_fill = _region_d(piece.fill)
     if d_fill:
-        out.append(f'<path class="form fill {piece.state}" {tag} fill="{strand.colour}" '
-                   f'fill-rule="evenodd" d="{d_fill}"/>')
-    common = (f'fill="none" stroke="{st.ink}" stroke-linecap="round" '
-              'stroke-linejoin="round"')
+        out.append(empty_tag("path", {"class": f"form fill {piece.state}", **tag,
+                                      "fill": strand.colour, "fill-rule": "evenodd",
+                                      "d": d_fill}))
+    stroked = {"fill": "none", "stroke": st.ink, "stroke-linecap": "round",
+               "stroke-linejoin": "round"}
     for ln in piece.lines:
         if ln.exterior:
             continue
         if ln.pupil:
-            out.append(f'<path class="form pupil" {tag} fill="{st.ink}" '
-                       f'd="{_line_d(ln.xy, True)}"/>')
+            out.append(empty_tag("path", {"class": "form pupil", **tag, "fill": st.ink,
+                                          "d": _line_d(ln.xy, True)}))
         else:
-            out.append(f'<path class="form interior" {tag} {common} '
-                       f'stroke-width="{_f(st.interior_width)}" d="{_line_d(ln.xy, ln.closed)}"/>')
+            out.append(empty_tag("path", {
+                "class": "form interior", **tag, **stroked,
+                "stroke-width": COMPOSITION.number(st.interior_width),
+                "d": _line_d(ln.xy, ln.closed)}))
     for ln in piece.lines:
         if ln.exterior:
-            out.append(f'<path class="form exterior" {tag} {common} '
-                       f'stroke-width="{_f(st.outline_width)}" d="{_line_d(ln.xy, ln.closed)}"/>')
+            out.append(empty_tag("path", {
+                "class": "form exterior", **tag, **stroked,
+                "stroke-width": COMPOSITION.number(st.outline_width),
+                "d": _line_d(ln.xy, ln.closed)}))
     return out
 
 
@@ -162,30 +136,29 @@ def _filled(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]]) -> str
     view = _bounds(pieces, st.margin)
     order = paint_order(comp, pieces)
     covers = {e.over for e in order.edges}
-    out = _head(view)
-    out.append(f'<rect class="background" x="{_f(view[0])}" y="{_f(view[1])}" '
-               f'width="{_f(view[2])}" height="{_f(view[3])}" fill="{st.background}"/>')
-    out.append('<g class="pass below">')
+    out = COMPOSITION.root(view, PX_PER_CELL)
+    out.append(COMPOSITION.background(view, st.background))
+    out.append(start_tag("g", {"class": "pass below"}))
     below = True
     for pid in order.order:
         p = pieces[pid[0]][pid[1]]
         haloed = p.state == "above" or pid in covers
         if haloed and below:
-            out.append("</g>")
-            out.append('<g class="pass above">')
+            out.append(end_tag("g"))
+            out.append(start_tag("g", {"class": "pass above"}))
             below = False
         if haloed:
             d = _region_d(p.halo)
             if d:
-                out.append(f'<path class="halo" fill="{st.background}" '
-                           f'fill-rule="evenodd" d="{d}"/>')
+                out.append(empty_tag("path", {"class": "halo", "fill": st.background,
+                                              "fill-rule": "evenodd", "d": d}))
         out.extend(_piece_paths(comp, p))
     if below:
-        out.append("</g>")
-        out.append('<g class="pass above">')
-    out.append("</g>")
-    out.append("</svg>")
-    return "\n".join(out) + "\n"
+        out.append(end_tag("g"))
+        out.append(start_tag("g", {"class": "pass above"}))
+    out.append(end_tag("g"))
+    out.append(end_tag("svg"))
+    return document(out)
 
 
 def _mask_interval(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]],
@@ -347,20 +320,22 @@ def plotter_strokes(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]]
 def _lines(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]]) -> str:
     st = comp.genotype.style
     view = _bounds(pieces, st.margin)
-    out = _head(view)
-    out.append(f'<g class="lines" fill="none" stroke="{st.ink}" stroke-linecap="round" '
-               'stroke-linejoin="round">')
+    out = COMPOSITION.root(view, PX_PER_CELL)
+    out.append(start_tag("g", {"class": "lines", "fill": "none", "stroke": st.ink,
+                               "stroke-linecap": "round", "stroke-linejoin": "round"}))
     for si, ln, arr in plotter_strokes(comp, pieces):
         strand = comp.strands[si]
         width = st.outline_width if ln.exterior else st.interior_width
         cls = "exterior" if ln.exterior else "interior"
         closed = len(arr) > 3 and np.allclose(arr[0], arr[-1])
         d = _line_d(arr[:-1] if closed else arr, closed)
-        out.append(f'<path class="{strand.kind} {cls}" data-element="{strand.element}" '
-                   f'data-strand="{si}" stroke-width="{_f(width)}" d="{d}"/>')
-    out.append("</g>")
-    out.append("</svg>")
-    return "\n".join(out) + "\n"
+        out.append(empty_tag("path", {"class": f"{strand.kind} {cls}",
+                                      "data-element": str(strand.element),
+                                      "data-strand": str(si),
+                                      "stroke-width": COMPOSITION.number(width), "d": d}))
+    out.append(end_tag("g"))
+    out.append(end_tag("svg"))
+    return document(out)
 
 
 def render_composition_svg(genotype: Mapping[str, Any] | CompositionGenotype | Composition,

@@ -1,20 +1,35 @@
 """Thinning polylines for output: drop vertices while staying within a tolerance.
 
-The sampled curves carry far more vertices than a picture needs; both writers
-(:mod:`engine.render.svg` and :mod:`engine.render.raster`) draw the thinned
-polylines of :mod:`engine.render.scene`, so the SVG and the PNG show the same
-polygons.
+The one tolerance, :data:`SIMPLIFY_TOLERANCE`, and the two ways of meeting it:
+
+* :func:`simplify` / :func:`simplify_many` — sampled curves (dense, smooth but for
+  their kinks): vertices kept by the arc's own measure of bending, every corner
+  kept, numpy only. The knotwork scene (:mod:`engine.render.scene`) draws with it,
+  and both of its writers (:mod:`engine.render.svg` and :mod:`engine.render.raster`)
+  draw the thinned polylines, so the SVG and the PNG show the same polygons.
+* :func:`simplify_line` / :func:`simplify_region` — Douglas–Peucker (shapely), for
+  what compositions draw: lines and the (multi)polygons shapely's own operations
+  (halos, cut lines, differences) leave.
+
+They are two because each family's documents are written with its own (byte for
+byte: goldens, content hashes); drawing compositions with the arc measure would
+change every composition document.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .lookup import ranges
 
-__all__ = ["SIMPLIFY_TOLERANCE", "simplify", "simplify_many"]
+if TYPE_CHECKING:
+    from shapely.geometry.base import BaseGeometry
+
+__all__ = ["SIMPLIFY_TOLERANCE", "simplify", "simplify_line", "simplify_many",
+           "simplify_region"]
 
 #: Largest departure (cell units) of a written polyline from the sampled one:
 #: 0.05 px at 200 px per cell.
@@ -105,3 +120,24 @@ def simplify_many(
     kept_before = np.concatenate([[0], np.cumsum(keep)])  # vertices kept before each index
     offsets = kept_before[np.append(starts, len(xy))]
     return xy[keep], offsets
+
+
+def simplify_line(xy: np.ndarray, closed: bool,
+                  tol: float = SIMPLIFY_TOLERANCE) -> np.ndarray:
+    """``xy`` (a closed line's last point joining its first) thinned by Douglas–Peucker
+    to within ``tol``, self-intersections allowed (the line is stroked, not filled)."""
+    if len(xy) < 3:
+        return np.asarray(xy)
+    import shapely  # here, not at import: the knotwork renderer never needs it
+
+    line = shapely.LineString(np.vstack([xy, xy[:1]]) if closed else xy)
+    out = np.asarray(shapely.simplify(line, tol, preserve_topology=False).coords)
+    return out[:-1] if closed and len(out) > 3 else out
+
+
+def simplify_region(geom: BaseGeometry, tol: float = SIMPLIFY_TOLERANCE) -> BaseGeometry:
+    """A (multi)polygon thinned by Douglas–Peucker to within ``tol``, its topology kept
+    (rings neither cross nor vanish, so the even-odd fill stays the region)."""
+    import shapely
+
+    return shapely.simplify(geom, tol)
