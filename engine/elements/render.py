@@ -11,8 +11,9 @@
   ``<path id="symmetry">``, the lines as paths of class ``exterior`` /
   ``interior``), which :func:`engine.elements.svg_import.form_from_svg` reads back.
 
-Engine y points up; the writer negates y. Numbers are written with fixed
-decimals, so the same input gives the same bytes.
+Engine y points up; the writer negates y. Written in
+:data:`engine.svg_writer.LINE_ART` (numbers to fixed decimals, trailing zeros
+dropped), so the same input gives the same bytes.
 """
 
 from __future__ import annotations
@@ -20,12 +21,12 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
-from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
+from engine.svg_writer import LINE_ART, document, empty_tag, end_tag, start_tag
 
 from .form import Form, form_from_dict
 from .pose import PosedForm, outline_loops, pose
@@ -41,9 +42,6 @@ __all__ = [
     "s_curve",
     "straight_curve",
 ]
-
-DECIMALS = 4
-
 
 @dataclass(frozen=True)
 class ElementStyle:
@@ -73,17 +71,6 @@ def _style_for_length(length: float) -> ElementStyle:
                    px_per_cell=base.px_per_cell / k)
 
 
-def _num(v: float) -> str:
-    out = f"{v:.{DECIMALS}f}".rstrip("0").rstrip(".")
-    return "0" if out in ("-0", "") else out
-
-
-def _path_d(xy: np.ndarray, closed: bool) -> str:
-    pts = [f"{_num(x)} {_num(-y)}" for x, y in xy]
-    d = "M" + " L".join(pts)
-    return d + " Z" if closed else d
-
-
 def _is_pupil(name: str | None) -> bool:
     return bool(name) and str(name).startswith("pupil")
 
@@ -97,26 +84,28 @@ def posed_form_svg_paths(posed: PosedForm, style: ElementStyle | None = None) ->
     out = []
     loops = outline_loops(posed.lines)
     if loops:
-        d = " ".join(_path_d(xy, True) for xy, _ in loops)
-        out.append(f'<path class="fill" d="{d}" fill="{style.fill}" fill-rule="nonzero" '
-                   'stroke="none"/>')
-    common = f'fill="none" stroke="{style.ink}" stroke-linecap="round" stroke-linejoin="round"'
+        d = " ".join(LINE_ART.d(xy, True) for xy, _ in loops)
+        out.append(empty_tag("path", {"class": "fill", "d": d, "fill": style.fill,
+                                      "fill-rule": "nonzero", "stroke": "none"}))
+    stroked = {"fill": "none", "stroke": style.ink, "stroke-linecap": "round",
+               "stroke-linejoin": "round"}
     for ln in posed.lines:
         if ln.exterior:
             continue
-        name = f' id="{escape(ln.name)}"' if ln.name else ""
         if ln.closed and _is_pupil(ln.name):
-            out.append(f'<path class="interior"{name} d="{_path_d(ln.xy, True)}" '
-                       f'fill="{style.ink}" stroke="none"/>')
+            out.append(empty_tag("path", {"class": "interior", "id": ln.name or None,
+                                          "d": LINE_ART.d(ln.xy, True), "fill": style.ink,
+                                          "stroke": "none"}))
             continue
-        out.append(f'<path class="interior"{name} d="{_path_d(ln.xy, ln.closed)}" {common} '
-                   f'stroke-width="{_num(style.interior_width)}"/>')
+        out.append(empty_tag("path", {"class": "interior", "id": ln.name or None,
+                                      "d": LINE_ART.d(ln.xy, ln.closed), **stroked,
+                                      "stroke-width": LINE_ART.number(style.interior_width)}))
     for ln in posed.lines:
         if not ln.exterior:
             continue
-        name = f' id="{escape(ln.name)}"' if ln.name else ""
-        out.append(f'<path class="exterior"{name} d="{_path_d(ln.xy, ln.closed)}" {common} '
-                   f'stroke-width="{_num(style.exterior_width)}"/>')
+        out.append(empty_tag("path", {"class": "exterior", "id": ln.name or None,
+                                      "d": LINE_ART.d(ln.xy, ln.closed), **stroked,
+                                      "stroke-width": LINE_ART.number(style.exterior_width)}))
     return out
 
 
@@ -165,16 +154,14 @@ def drawn_curve(form: Form, scale: float = 1.0) -> SampledCurve:
 
 
 def _document(body: Sequence[str], points: np.ndarray, style: ElementStyle) -> str:
+    """The document around ``body``: the points' bounding box plus the margin."""
     lo = points.min(axis=0) - style.margin
     hi = points.max(axis=0) + style.margin
     w, h = hi - lo
-    vb = f"{_num(lo[0])} {_num(-hi[1])} {_num(w)} {_num(h)}"
-    px_w, px_h = _num(w * style.px_per_cell), _num(h * style.px_per_cell)
-    head = (f'<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{px_w}" '
-            f'height="{px_h}" viewBox="{vb}">')
-    bg = (f'<rect x="{_num(lo[0])}" y="{_num(-hi[1])}" width="{_num(w)}" height="{_num(h)}" '
-          f'fill="{style.background}"/>')
-    return "\n".join([head, bg, *body, "</svg>"]) + "\n"
+    view = (lo[0], -hi[1], w, h)
+    return document([*LINE_ART.root(view, style.px_per_cell),
+                     LINE_ART.background(view, style.background, css_class=None),
+                     *body, end_tag("svg")])
 
 
 def render_form_svg(
@@ -207,8 +194,8 @@ def render_form_svg(
     posed = pose(form, curve, 0.0, min(curve.length, length) if not curve.closed else None,
                  scale=scale)
     pts = np.vstack([ln.xy for ln in posed.lines])
-    body = [f'<g class="form" id="{escape(form.name)}">',
-            *posed_form_svg_paths(posed, style), "</g>"]
+    body = [start_tag("g", {"class": "form", "id": form.name}),
+            *posed_form_svg_paths(posed, style), end_tag("g")]
     return _document(body, pts, style)
 
 
@@ -216,9 +203,9 @@ def _sleeve_line_path(ln: Any, style: ElementStyle) -> str:
     """A fitted sleeve line stroked: an exterior one (an edge) heavier than an interior one."""
     w = style.exterior_width if ln.exterior else style.interior_width
     cls = "exterior" if ln.exterior else "interior"
-    return (f'<path class="{cls}" d="{_path_d(ln.xy, ln.closed)}" fill="none" '
-            f'stroke="{style.ink}" stroke-linecap="round" stroke-linejoin="round" '
-            f'stroke-width="{_num(w)}"/>')
+    return empty_tag("path", {"class": cls, "d": LINE_ART.d(ln.xy, ln.closed), "fill": "none",
+                              "stroke": style.ink, "stroke-linecap": "round",
+                              "stroke-linejoin": "round", "stroke-width": LINE_ART.number(w)})
 
 
 def render_sleeve_svg(
@@ -235,11 +222,12 @@ def render_sleeve_svg(
     curve = s_curve(length)
     lines = fit_sleeve(sleeve, curve, 0.0, curve.length, width)
     body = [
-        '<g class="sleeve">',
-        f'<path class="fill" d="{_path_d(curve.xy, False)}" fill="none" stroke="{style.fill}" '
-        f'stroke-width="{_num(width)}" stroke-linecap="butt"/>',
+        start_tag("g", {"class": "sleeve"}),
+        empty_tag("path", {"class": "fill", "d": LINE_ART.d(curve.xy), "fill": "none",
+                           "stroke": style.fill, "stroke-width": LINE_ART.number(width),
+                           "stroke-linecap": "butt"}),
         *(_sleeve_line_path(ln, style) for ln in lines),
-        "</g>",
+        end_tag("g"),
     ]
     return _document(body, np.vstack([ln.xy for ln in lines]), style)
 
@@ -266,17 +254,18 @@ def render_sleeved_cord(
     for i, cc in enumerate(cord_curves):
         cord = None if cords is None else cords[i]
         lines = sleeve_lines(cc, cord, mapping, width, sleeves=sleeves)
-        body.append(f'<g class="cord" id="cord-{i}">')
+        body.append(start_tag("g", {"class": "cord", "id": f"cord-{i}"}))
         # The paper band: the centre line stroked at the cord width (a self-crossing
         # cord has no even-odd region between its edges).
         curve = cc.curve
-        body.append(f'<path class="fill" d="{_path_d(curve.xy, curve.closed)}" fill="none" '
-                    f'stroke="{style.fill}" stroke-width="{_num(width)}" '
-                    'stroke-linejoin="round"/>')
+        body.append(empty_tag("path", {"class": "fill", "d": LINE_ART.d(curve.xy, curve.closed),
+                                       "fill": "none", "stroke": style.fill,
+                                       "stroke-width": LINE_ART.number(width),
+                                       "stroke-linejoin": "round"}))
         for ln in lines:
             body.append(_sleeve_line_path(ln, style))
             allpts.append(ln.xy)
-        body.append("</g>")
+        body.append(end_tag("g"))
     return _document(body, np.vstack(allpts), style)
 
 
@@ -288,14 +277,15 @@ def form_to_svg(form: Form | Mapping[str, Any], spacing: float = 0.01) -> str:
     """
     form = form_from_dict(form)
     pts = [np.array([[0.0, 0.0], [form.length, 0.0]])]
-    body = [f'<path id="symmetry" d="{_path_d(pts[0], False)}" fill="none" stroke="#c2452d" '
-            'stroke-width="0.01"/>']
+    body = [empty_tag("path", {"id": "symmetry", "d": LINE_ART.d(pts[0]), "fill": "none",
+                               "stroke": "#c2452d", "stroke-width": "0.01"})]
     for i, ln in enumerate(form.lines):
         xy = ln.points(spacing)
         pts.append(xy)
         cls = "exterior" if ln.exterior else "interior"
         name = ln.name or f"line-{i}"
-        body.append(f'<path class="{cls}" id={quoteattr(name)} d="{_path_d(xy, ln.closed)}" '
-                    'fill="none" stroke="#1d1a16" stroke-width="0.02"/>')
+        body.append(empty_tag("path", {"class": cls, "id": name, "d": LINE_ART.d(xy, ln.closed),
+                                       "fill": "none", "stroke": "#1d1a16",
+                                       "stroke-width": "0.02"}))
     style = ElementStyle()
     return _document(body, np.vstack(pts), style)
