@@ -55,11 +55,15 @@ DECIMALS = 4
 NAMESPACE = "http://www.w3.org/2000/svg"
 XML_DECLARATION = '<?xml version="1.0" encoding="UTF-8"?>'
 
+#: Where each polyline of a concatenation starts, and the end: (n + 1,) ints.
+Offsets = Sequence[int] | np.ndarray
+
 _FLIP = np.array([1.0, -1.0])
 # What an attribute value may not hold as it is (quoteattr's set, always in double quotes).
 _ESCAPES = {"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;",
             "\n": "&#10;", "\r": "&#13;", "\t": "&#9;"}
 _ATTRIBUTE_ESCAPES = str.maketrans(_ESCAPES)
+_TO_ESCAPE = frozenset(_ESCAPES)
 
 
 # ---- numbers ---------------------------------------------------------------------------
@@ -80,13 +84,15 @@ def trimmed(v: float) -> str:
 
 def flip_y(xy: np.ndarray) -> np.ndarray:
     """Engine points (y up) as document points (y down), unrounded."""
-    return np.asarray(xy, dtype=np.float64) * _FLIP
+    out: np.ndarray = np.asarray(xy, dtype=np.float64) * _FLIP
+    return out
 
 
 def to_document(xy: np.ndarray) -> np.ndarray:
     """Engine points as document points rounded to :data:`DECIMALS`: the numbers
     :func:`fixed_pairs` writes (``+ 0.0``: no ``-0``)."""
-    return np.round(np.asarray(xy, dtype=np.float64) * _FLIP, DECIMALS) + 0.0
+    out: np.ndarray = np.round(np.asarray(xy, dtype=np.float64) * _FLIP, DECIMALS) + 0.0
+    return out
 
 
 def document_polyline(xy: np.ndarray) -> np.ndarray:
@@ -166,18 +172,18 @@ class PathSyntax:
         return d + " Z" if closed else d
 
 
-def trimmed_polylines(xy: np.ndarray, offsets: Sequence[int], syntax: PathSyntax,
+def trimmed_polylines(xy: np.ndarray, offsets: Offsets, syntax: PathSyntax,
                       closed: bool) -> list[str]:
     """The path data of polylines ``xy[offsets[i]:offsets[i + 1]]``, numbers :func:`trimmed`."""
     return _spelt(trimmed_pairs(xy), offsets, syntax, closed)
 
 
-def _spelt(pairs: list[str], offsets: Sequence[int], syntax: PathSyntax,
+def _spelt(pairs: list[str], offsets: Offsets, syntax: PathSyntax,
            closed: bool) -> list[str]:
     return [syntax.polyline(pairs[a:b], closed) for a, b in itertools.pairwise(offsets)]
 
 
-def fixed_polylines(xy: np.ndarray, offsets: Sequence[int], syntax: PathSyntax,
+def fixed_polylines(xy: np.ndarray, offsets: Offsets, syntax: PathSyntax,
                     closed: bool) -> list[str]:
     """The path data of polylines ``xy[offsets[i]:offsets[i + 1]]``, numbers :func:`fixed`.
 
@@ -211,7 +217,8 @@ def fixed_polylines(xy: np.ndarray, offsets: Sequence[int], syntax: PathSyntax,
                        numbers[:, w:], post])
     keep = np.hstack([keep_pre, keep_numbers[:, :w], np.ones((n, 1), bool),
                       keep_numbers[:, w:], keep_post])
-    return chars[keep].tobytes().decode("ascii").split("\x00")[:-1]
+    text: bytes = chars[keep].tobytes()
+    return text.decode("ascii").split("\x00")[:-1]
 
 
 #: From this many points on, spelling them as an array pays for its fixed cost (measured:
@@ -280,11 +287,11 @@ class Dialect:
     number: Callable[[float], str]
     size: Callable[[float], str]
     points: Callable[[np.ndarray], np.ndarray]
-    polylines: Callable[[np.ndarray, Sequence[int], PathSyntax, bool], list[str]]
+    polylines: Callable[[np.ndarray, Offsets, PathSyntax, bool], list[str]]
     path: PathSyntax
     declaration: bool
 
-    def paths(self, xy: np.ndarray, offsets: Sequence[int], closed: bool = False) -> list[str]:
+    def paths(self, xy: np.ndarray, offsets: Offsets, closed: bool = False) -> list[str]:
         """The path data of polylines ``xy[offsets[i]:offsets[i + 1]]``, document points."""
         return self.polylines(xy, offsets, self.path, closed)
 
@@ -334,12 +341,8 @@ LINE_ART = Dialect(number=trimmed, size=trimmed, points=flip_y, polylines=trimme
 
 
 def _escaped(value: str) -> str:
-    # Looked for first (each `in` a C scan): translating is per character, and path data,
-    # hundreds of kilobytes on the hot path, never holds any of them.
-    if ("&" in value or "<" in value or ">" in value or '"' in value or "\n" in value
-            or "\r" in value or "\t" in value):
-        return value.translate(_ATTRIBUTE_ESCAPES)
-    return value
+    # Looked for first: a value seldom holds any, and translating is the slower path.
+    return value if _TO_ESCAPE.isdisjoint(value) else value.translate(_ATTRIBUTE_ESCAPES)
 
 
 def _attributes(attrs: Mapping[str, str | None]) -> str:
