@@ -71,6 +71,11 @@ def _style_for_length(length: float) -> ElementStyle:
                    px_per_cell=base.px_per_cell / k)
 
 
+def _id(name: str | None) -> str | None:
+    """A line's ``id``: its name, if it has one (an unnamed line gets none)."""
+    return name or None
+
+
 def _is_pupil(name: str | None) -> bool:
     return bool(name) and str(name).startswith("pupil")
 
@@ -93,17 +98,17 @@ def posed_form_svg_paths(posed: PosedForm, style: ElementStyle | None = None) ->
         if ln.exterior:
             continue
         if ln.closed and _is_pupil(ln.name):
-            out.append(empty_tag("path", {"class": "interior", "id": ln.name or None,
+            out.append(empty_tag("path", {"class": "interior", "id": _id(ln.name),
                                           "d": LINE_ART.d(ln.xy, True), "fill": style.ink,
                                           "stroke": "none"}))
             continue
-        out.append(empty_tag("path", {"class": "interior", "id": ln.name or None,
+        out.append(empty_tag("path", {"class": "interior", "id": _id(ln.name),
                                       "d": LINE_ART.d(ln.xy, ln.closed), **stroked,
                                       "stroke-width": LINE_ART.number(style.interior_width)}))
     for ln in posed.lines:
         if not ln.exterior:
             continue
-        out.append(empty_tag("path", {"class": "exterior", "id": ln.name or None,
+        out.append(empty_tag("path", {"class": "exterior", "id": _id(ln.name),
                                       "d": LINE_ART.d(ln.xy, ln.closed), **stroked,
                                       "stroke-width": LINE_ART.number(style.exterior_width)}))
     return out
