@@ -7,8 +7,9 @@
 """
 
 from .build import Composition, build_composition, composition_from_dict
-from .pieces import PieceGeometry, clip_polyline, clip_ring, piece_intervals, strand_pieces
+from .pieces import PieceGeometry, clip_polyline, piece_intervals, strand_pieces
 from .render import cut_lines, render_composition_png, render_composition_svg
+from .ring_clip import clip_ring
 from .strands import Strand, curve_portion, gather_strands
 
 __all__ = [

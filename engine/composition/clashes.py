@@ -31,6 +31,7 @@ from engine.elements.pose import outline_loops
 from engine.errors import OverlapConflict
 
 from .ends import head_piece, head_span
+from .ring_clip import clip_ring
 from .strands import Strand
 
 __all__ = ["AREA", "WINDOW", "check_overlaps"]
@@ -44,8 +45,6 @@ _DECIMATE = 3
 
 
 def _clipped(xy: np.ndarray, sig: np.ndarray, a: float, b: float) -> BaseGeometry:
-    from .pieces import clip_ring  # pieces draws what build has checked
-
     ring = clip_ring(xy, sig, a, b)
     if len(ring) < 3:
         return Polygon()

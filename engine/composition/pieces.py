@@ -46,6 +46,7 @@ from engine.elements.pose import outline_loops
 from engine.render.inflate import Band, inflate
 
 from .ends import head_piece
+from .ring_clip import clip_ring
 from .strands import Strand
 
 if TYPE_CHECKING:  # the composition is built before its pieces (build checks outlines too)
@@ -56,7 +57,6 @@ __all__ = [
     "Line",
     "PieceGeometry",
     "clip_polyline",
-    "clip_ring",
     "half_width",
     "normal_slab",
     "piece_intervals",
@@ -176,29 +176,6 @@ def clip_polyline(xy: np.ndarray, sig: np.ndarray, a: float, b: float,
         parts[0] = np.vstack([parts[-1], parts[0][1:]])
         parts.pop()
     return [(p, False) for p in parts if len(p) >= 2]
-
-
-def clip_ring(xy: np.ndarray, sig: np.ndarray, a: float, b: float) -> np.ndarray:
-    """A closed ring clipped to ``a ≤ σ ≤ b`` (Sutherland–Hodgman in σ).
-
-    Where the ring leaves the interval and comes back, the exit and re-entry
-    points are joined by a straight chord (a flat cut across a body).
-    """
-    for c, sign in ((a, 1.0), (b, -1.0)):
-        if len(xy) == 0:
-            break
-        f = sign * (sig - c)
-        fj = np.roll(f, -1)
-        ini, inj = f >= 0, fj >= 0
-        cross = ini != inj
-        den = np.where(cross, f - fj, 1.0)
-        t = np.where(cross, f / den, 0.0)[:, None]
-        p_int = xy + t * (np.roll(xy, -1, axis=0) - xy)
-        pts = np.stack([xy, p_int], axis=1)
-        sg = np.stack([sig, np.full_like(sig, c)], axis=1)
-        keep = np.stack([ini, cross], axis=1)
-        xy, sig = pts[keep], sg[keep]
-    return xy
 
 
 def _polygon(ring: np.ndarray) -> BaseGeometry:

@@ -2,7 +2,8 @@
 
 from engine.curves.anchors import anchor_classes
 from engine.curves.assemble import CordCurve, cord_curve, cord_curves, cord_segments
-from engine.curves.dynamics import Pose, Segment, fit_segment, wrap_angle
+from engine.curves.dynamics import Pose, Segment, wrap_angle
+from engine.curves.fit import fit_segment
 from engine.curves.sampled import SampledCurve, rotate_left
 from engine.curves.segments import (
     CHAIN,

@@ -11,9 +11,9 @@ with ``P(t) = κ0 (t − t²/2) + κ1 t²/2 + a (t²/2 − t³/3) − b t² (1 �
 and the position is ``x = ∫ cos θ ds``, ``y = ∫ sin θ ds`` by Gauss–Legendre
 quadrature (to machine precision: θ is a quartic of modest size).
 
-:func:`fit_segment` grows the segment joining two :class:`Pose` s (point,
-heading, curvature): the heading change fixes ``a`` given ``L``, and a root
-finder solves the two position conditions for ``(b, L)`` from ``L ≈ chord``.
+The heading change fixes ``a`` given ``b`` and ``L`` (:meth:`Segment.with_turn`), so
+a segment joining two :class:`Pose` s (point, heading, curvature) has two free
+parameters; :func:`engine.curves.fit.fit_segment` finds them.
 """
 
 from __future__ import annotations
@@ -23,11 +23,8 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import fsolve
 
-from engine.errors import GeometryError
-
-__all__ = ["Pose", "Segment", "fit_segment", "gauss_legendre", "wrap_angle"]
+__all__ = ["Pose", "Segment", "gauss_legendre", "wrap_angle"]
 
 _TWO_PI = 2.0 * math.pi
 
@@ -83,6 +80,16 @@ class Segment:
     a: float
     b: float
     length: float
+
+    @classmethod
+    def with_turn(
+        cls, start: Pose, kappa1: float, turn: float, b: float, length: float
+    ) -> Segment:
+        """The segment leaving ``start`` (its curvature is κ0) with end curvature
+        ``kappa1``, shape ``b`` and arc length ``length`` whose heading changes by
+        ``turn``: ``a`` solves θ(1) − θ0 = L (κ0 + κ1) / 2 + L a / 6 = turn."""
+        a = 6.0 * (turn / length - 0.5 * (start.kappa + kappa1))
+        return cls(start.x, start.y, start.heading, start.kappa, kappa1, a, b, length)
 
     # -- the curvature polynomial -------------------------------------------------
     def kappa(self, t: np.ndarray) -> np.ndarray:
@@ -188,67 +195,3 @@ class Segment:
             "tangent": np.stack([np.cos(ths), np.sin(ths)], axis=1),
             "kappa": self.kappa(t),
         }
-
-
-def _residual_segment(start: Pose, kappa1: float, turn: float, b: float, length: float) -> Segment:
-    a = 6.0 * (turn / length - 0.5 * (start.kappa + kappa1))
-    return Segment(start.x, start.y, start.heading, start.kappa, kappa1, a, b, length)
-
-
-def fit_segment(
-    start: Pose, end: Pose, *, turn: float | None = None, tol: float = 1e-10,
-    evolve: bool = True,
-) -> Segment:
-    """Grow the segment that leaves ``start`` and arrives at ``end`` (point, heading, κ).
-
-    Args:
-        start, end: the two poses; their curvatures are the segment's end curvatures.
-        turn: total heading change; by default ``end.heading − start.heading``
-            wrapped into (−π, π] (pass it for turns of π or more).
-        tol: largest accepted position residual.
-        evolve: when every Newton start fails, search by CMA-ES
-            (:func:`~.evolved_fit.evolve_segment`, the seed's evolutionary fit).
-
-    Returns:
-        The :class:`Segment`; its end point and heading match ``end`` to ``tol``.
-
-    Raises:
-        GeometryError: when no segment with positive length meets the conditions.
-    """
-    if turn is None:
-        turn = wrap_angle(end.heading - start.heading)
-    target = end.point - start.point
-    chord = float(np.hypot(*target))
-    if chord == 0.0:
-        raise GeometryError("a standard segment needs distinct end points")
-    scale = 1.0 / chord  # solve in units of the chord for conditioning
-
-    def resid(v: np.ndarray) -> np.ndarray:
-        b, length = float(v[0]), float(v[1]) * chord
-        if length <= 0.0:
-            return np.array([1e3, 1e3]) * (1.0 - v[1])
-        seg = _residual_segment(start, end.kappa, turn, b, length)
-        return (seg.displacement() - target) * scale
-
-    best: tuple[float, np.ndarray] | None = None
-    for l0 in (1.0, 1.1, 1.3, 1.02, 1.6, 2.0):
-        for b0 in (0.0, 10.0, -10.0, 40.0, -40.0):
-            sol, _, _ier, _ = fsolve(resid, np.array([b0, l0]), full_output=True, xtol=1e-14)
-            r = float(np.max(np.abs(resid(sol)))) * chord
-            if sol[1] > 0 and (best is None or r < best[0]):
-                best = (r, sol)
-            if best is not None and best[0] < tol * 1e-2:
-                break
-        if best is not None and best[0] < tol * 1e-2:
-            break
-    if (best is None or best[0] > tol) and evolve:
-        from .evolved_fit import evolve_segment
-
-        return evolve_segment(start, end, turn=turn, tol=tol)
-    if best is None or best[0] > tol:
-        raise GeometryError(
-            f"no standard segment joins {start} to {end} (turn {turn:.4f}): "
-            f"best residual {best[0] if best else float('nan'):.2e}"
-        )
-    b, lr = best[1]
-    return _residual_segment(start, end.kappa, turn, float(b), float(lr) * chord)

@@ -4,7 +4,7 @@ found "by evolutionary search on the ranges of their parameters").
 :func:`evolve_segment` searches the segment's free parameters ``(b, L)`` with
 DEAP's CMA-ES, minimising the position residual at the end pose (the heading
 condition is met exactly by ``a``; see :mod:`.dynamics`), then polishes the best
-candidate with the root finder. :func:`~.dynamics.fit_segment` calls it when its
+candidate with the root finder. :func:`~.fit.fit_segment` calls it when its
 Newton starts all fail — the poses that no closed form or nearby start reaches.
 
 DEAP's CMA-ES draws from the global ``numpy.random``; it is seeded here and
@@ -19,6 +19,7 @@ import numpy as np
 from deap import base, cma
 from scipy.optimize import fsolve
 
+from engine.curves.dynamics import Pose, Segment
 from engine.errors import GeometryError
 
 __all__ = ["evolve_segment"]
@@ -38,8 +39,8 @@ class _Candidate(list):
         self.fitness = _Cost()
 
 
-def evolve_segment(start, end, *, turn: float, tol: float = 1e-10, seed: int = 0,
-                   generations: int = 400, population: int = 24):
+def evolve_segment(start: Pose, end: Pose, *, turn: float, tol: float = 1e-10, seed: int = 0,
+                   generations: int = 400, population: int = 24) -> Segment:
     """The segment from ``start`` to ``end`` (:class:`~.dynamics.Pose` s) by CMA-ES.
 
     Args:
@@ -50,8 +51,6 @@ def evolve_segment(start, end, *, turn: float, tol: float = 1e-10, seed: int = 0
     Raises:
         GeometryError: when the search ends above ``tol``.
     """
-    from .dynamics import _residual_segment
-
     target = end.point - start.point
     chord = float(np.hypot(*target))
     if chord == 0.0:
@@ -61,7 +60,7 @@ def evolve_segment(start, end, *, turn: float, tol: float = 1e-10, seed: int = 0
         b, lr = float(v[0]), float(v[1])
         if lr <= 0.05:
             return np.array([1e3, 1e3]) * (1.1 - lr)
-        seg = _residual_segment(start, end.kappa, turn, b, lr * chord)
+        seg = Segment.with_turn(start, end.kappa, turn, b, lr * chord)
         return (seg.displacement() - target) / chord
 
     saved = np.random.get_state()  # noqa: NPY002 - DEAP's CMA-ES reads it
@@ -92,4 +91,4 @@ def evolve_segment(start, end, *, turn: float, tol: float = 1e-10, seed: int = 0
     if r > tol:
         raise GeometryError(f"no standard segment joins {start} to {end} (turn {turn:.4f}): "
                             f"evolutionary search ended at residual {r:.2e}")
-    return _residual_segment(start, end.kappa, turn, float(v[0]), float(v[1]) * chord)
+    return Segment.with_turn(start, end.kappa, turn, float(v[0]), float(v[1]) * chord)

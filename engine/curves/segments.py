@@ -52,7 +52,8 @@ from functools import cached_property, lru_cache
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from engine.curves.dynamics import Pose, Segment, fit_segment, wrap_angle
+from engine.curves.dynamics import Pose, Segment, wrap_angle
+from engine.curves.fit import fit_segment
 from engine.errors import GeometryError
 
 __all__ = [

@@ -34,6 +34,7 @@ import numpy as np
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 
+from .builtins import builtin_sleeves
 from .lines import ElementError
 from .sleeve import (
     _ENDS,
@@ -161,8 +162,6 @@ def sleeve_plan(
     """The sleeves of a knotwork cord, chosen segment by segment (arguments as
     :func:`sleeve_lines`), not yet fitted."""
     if sleeves is None:
-        from .builtins import builtin_sleeves
-
         sleeves = builtin_sleeves()
     mapping = dict(DEFAULT_SLEEVE_MAPPING if mapping is None else mapping)
     resolved: dict[str, Sleeve] = {}

@@ -25,7 +25,8 @@ import math
 
 import numpy as np
 
-from engine.curves.dynamics import Pose, Segment, fit_segment
+from engine.curves.dynamics import Pose, Segment
+from engine.curves.fit import fit_segment
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 from engine.guides.resample import DEFAULT_SPACING, resample_parametric, resample_points

@@ -19,7 +19,7 @@ from shapely.geometry import Polygon
 
 from engine.composition import build_composition, strand_pieces
 from engine.composition.order import paint_order
-from engine.composition.pieces import clip_ring
+from engine.composition.ring_clip import clip_ring
 from engine.elements.pose import outline_loops
 from engine.errors import OverlapConflict
 from tests.engine.composition_support import lattice, snake

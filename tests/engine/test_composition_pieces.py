@@ -15,10 +15,10 @@ from engine.composition import build_composition, strand_pieces
 from engine.composition.order import paint_order
 from engine.composition.pieces import (
     PIECE_OVERLAP,
-    clip_ring,
     half_width,
     strand_halo,
 )
+from engine.composition.ring_clip import clip_ring
 from engine.elements.pose import outline_loops
 from tests.engine.composition_support import TANGLE, snake
 

@@ -353,8 +353,9 @@ def test_samples_are_consistent(corner: str) -> None:
 
 def test_the_evolutionary_fit_reaches_poses_the_newton_starts_miss():
     # Found by a random search: every Newton start fails here, CMA-ES succeeds.
-    from engine.curves.dynamics import Pose, fit_segment
+    from engine.curves.dynamics import Pose
     from engine.curves.evolved_fit import evolve_segment
+    from engine.curves.fit import fit_segment
     from engine.errors import GeometryError
 
     a = Pose(0, 0, 2.4386193298129744, -1.6447834294960537)
@@ -375,8 +376,9 @@ def test_the_evolutionary_fit_reaches_poses_the_newton_starts_miss():
 
 
 def test_the_evolutionary_fit_agrees_with_newton_on_a_standard_segment():
-    from engine.curves.dynamics import Pose, fit_segment
+    from engine.curves.dynamics import Pose
     from engine.curves.evolved_fit import evolve_segment
+    from engine.curves.fit import fit_segment
 
     a, b = Pose(0, 0, math.pi / 4, 0.0), Pose(0.25, 0.75, 3 * math.pi / 4, 2.5)
     newton = fit_segment(a, b, evolve=False)
