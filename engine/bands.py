@@ -180,10 +180,12 @@ def solve_with_depth(curves: Sequence[SampledCurve], found: Intersections,
     try:
         sol = solve_crossings(inputs.sequences, inputs.closed, first_above=first)
     except CrossingConflict:
-        sol = _solve_without(inputs, decisive, first)
-        if sol is None:
-            if not relaxed:
-                raise
+        without = _solve_without(inputs, decisive, first)
+        if without is not None:
+            sol = without
+        elif not relaxed:
+            raise
+        else:
             # Fewest on the crossings depth leaves; with depth's states put back
             # among them, the whole is not proven minimal.
             sol, minimal = _solve_without_relaxed(inputs, decisive, first, found.sign), False

@@ -151,7 +151,7 @@ class Grid:
         code = np.where(xy[:, 1] % 2 == 0, MIRROR_H, MIRROR_V).astype(np.int8)
         for n, b in enumerate(rows):
             if len(b) > 2:
-                kind = b[2]  # type: ignore[misc]
+                kind = b[2]
                 if kind not in _KIND_CODE:
                     raise GridError(f"unknown mirror kind {kind!r} at ({xy[n, 0]}, {xy[n, 1]}): "
                                     "use 'h' or 'v'")

@@ -77,7 +77,9 @@ class SolverInput:
     closed: list[bool]
 
 
-def _segments(curves: Sequence[SampledCurve]) -> tuple[np.ndarray, ...]:
+def _segments(
+    curves: Sequence[SampledCurve],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[int]]:
     p0, p1, cid, sidx, s0, s1, nseg = [], [], [], [], [], [], []
     for c, cur in enumerate(curves):
         xy, s = np.asarray(cur.xy, dtype=np.float64), np.asarray(cur.s, dtype=np.float64)

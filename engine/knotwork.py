@@ -32,7 +32,7 @@ __all__ = ["Knotwork", "build", "grid_from_genotype", "render_design_png", "rend
 
 def grid_from_genotype(genotype: GridGenotype) -> Grid:
     """The engine grid of a validated grid genotype."""
-    return Grid(genotype.width, genotype.height, {tuple(b.at): b.kind for b in genotype.breaks})
+    return Grid(genotype.width, genotype.height, {b.at: b.kind for b in genotype.breaks})
 
 
 @dataclass(frozen=True, eq=False)

@@ -43,7 +43,7 @@ __all__ = ["MAX_ODD_FACES", "crossing_slots", "faces", "fewest_violations_planar
 MAX_ODD_FACES = 400
 
 
-def crossing_slots(second: np.ndarray, out: np.ndarray, sign: np.ndarray) -> np.ndarray:
+def crossing_slots(second: np.ndarray, out: np.ndarray | bool, sign: np.ndarray) -> np.ndarray:
     """The slot, counter-clockwise round a crossing, of a pass's arm.
 
     Args:

@@ -155,7 +155,7 @@ class LatticeGuide(_Guide):
     """
 
     type: Literal["lattice"]
-    width: int = Field(ge=2, le=MAX_LATTICE_SIZE, description="columns of cells")  # type: ignore[assignment]
+    width: int = Field(ge=2, le=MAX_LATTICE_SIZE, description="columns of cells")
     height: int = Field(ge=2, le=MAX_LATTICE_SIZE, description="rows of cells")
     steps: int = Field(
         ge=1, le=MAX_SAMPLES,

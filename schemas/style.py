@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, model_validator
+from pydantic import BaseModel, ConfigDict, Field, JsonValue, ValidationInfo, model_validator
 
 __all__ = ["GAP_WEIGHT", "MAX_CORNER_SUM", "MAX_PASSING_SUM", "STORED", "STYLE_RULES",
            "Artifacts",
@@ -87,7 +87,7 @@ MAX_PASSING_SUM = 0.5
 STORED = {"stored": True}
 
 #: The cross-field rules, as the JSON schema publishes them (``x-constraints``).
-STYLE_RULES = [
+STYLE_RULES: list[JsonValue] = [
     {"rule": f"2*cord_width + outline_width + gap <= {MAX_CORNER_SUM}",
      "why": "a cord turning round a grid corner keeps its inner edge from folding"},
     {"rule": f"cord_width + outline_width + {GAP_WEIGHT}*gap <= {MAX_PASSING_SUM}",

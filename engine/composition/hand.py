@@ -92,7 +92,7 @@ def _form(i: int, strand: Strand, cs: np.ndarray, above: np.ndarray,
         f = np.ones(sig.shape)
         if depth is not None:
             f = f * depth_cue(sig, cs, above, curve.length, curve.closed, depth)
-        if artifacts is not None:
+        if width_noise is not None:  # set below, with the artifacts
             f = f * (1.0 + width_noise(sig) / (2.0 * half))
         return f
 

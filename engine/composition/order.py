@@ -275,10 +275,9 @@ def _tail_inside(comp: Composition, piece: PieceGeometry, other: PieceGeometry) 
     """Whether ``piece`` holds its form's tail end and the tail's point lies inside
     ``other``'s outline: the tail stops there."""
     strand = comp.strands[piece.strand]
-    end = tail_end(strand)
-    if end is None or not piece.a <= end <= piece.b:
+    end, at = tail_end(strand), tip(strand, "tail")
+    if end is None or at is None or not piece.a <= end <= piece.b:
         return False
-    at = tip(strand, "tail")
     return bool(shapely.dwithin(other.outline, shapely.Point(at), TIP_REACH))
 
 
@@ -356,6 +355,7 @@ def _decide(comp: Composition, pairs: Sequence[_Pair], zone: Sequence[int],
     out = []
     for i in crossings:
         pr = pairs[i]
+        assert pr.crossing is not None  # `crossings` holds only the pairs that cross
         under = pr.q if pr.crossing == pr.p else pr.p
         out.append(Edge(pr.crossing, under, "crossing"))
     if not rest:
@@ -402,9 +402,9 @@ def _decide(comp: Composition, pairs: Sequence[_Pair], zone: Sequence[int],
         if tp != tq:
             reason, diff = "tail", -1.0 if tp else 1.0
     if reason == "tie":
-        hp = np.array([strand_height(comp, pairs[i].p[0], pairs[i].sp_all).mean() for i in rest])
-        hq = np.array([strand_height(comp, pairs[i].q[0], pairs[i].sq_all).mean() for i in rest])
-        dh = float(np.dot(weight, hp - hq))
+        up = np.array([strand_height(comp, pairs[i].p[0], pairs[i].sp_all).mean() for i in rest])
+        uq = np.array([strand_height(comp, pairs[i].q[0], pairs[i].sq_all).mean() for i in rest])
+        dh = float(np.dot(weight, up - uq))
         if abs(dh) >= HEIGHT_TIE:
             reason, diff = "height", dh
     if reason == "tie":

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+import numpy.typing as npt
 
 __all__ = ["Pose", "Segment", "gauss_legendre", "wrap_angle"]
 
@@ -92,7 +93,7 @@ class Segment:
         return cls(start.x, start.y, start.heading, start.kappa, kappa1, a, b, length)
 
     # -- the curvature polynomial -------------------------------------------------
-    def kappa(self, t: np.ndarray) -> np.ndarray:
+    def kappa(self, t: npt.ArrayLike) -> np.ndarray:
         """κ at normalised arc length(s) t."""
         t = np.asarray(t, dtype=np.float64)
         return (
@@ -101,7 +102,7 @@ class Segment:
             + t * (1.0 - t) * (self.a + self.b * (t - 0.5))
         )
 
-    def dkappa_dt(self, t: np.ndarray) -> np.ndarray:
+    def dkappa_dt(self, t: npt.ArrayLike) -> np.ndarray:
         """dκ/dt (divide by L for dκ/ds)."""
         t = np.asarray(t, dtype=np.float64)
         # d/dt [t(1−t)(a + b(t − ½))] = (1 − 2t)(a + b(t − ½)) + b t (1 − t)
@@ -112,7 +113,7 @@ class Segment:
             + self.b * t * (1.0 - t)
         )
 
-    def theta(self, t: np.ndarray) -> np.ndarray:
+    def theta(self, t: npt.ArrayLike) -> np.ndarray:
         """Heading at t: the exact integral of κ."""
         t = np.asarray(t, dtype=np.float64)
         p = (

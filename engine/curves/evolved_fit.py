@@ -81,6 +81,9 @@ def evolve_segment(start: Pose, end: Pose, *, turn: float, tol: float = 1e-10, s
                 break
     finally:
         np.random.set_state(saved)  # noqa: NPY002
+    if best is None:  # no candidate had a finite residual
+        raise GeometryError(f"no standard segment joins {start} to {end} (turn {turn:.4f}): "
+                            "the evolutionary search found no finite residual")
     with warnings.catch_warnings():
         # fsolve warns when it stalls; the residual check below is the judge.
         warnings.simplefilter("ignore", RuntimeWarning)

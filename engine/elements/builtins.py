@@ -13,6 +13,8 @@ from functools import cache
 from importlib import resources
 from typing import Any
 
+from pydantic import BaseModel
+
 from schemas.form import FormGenotype
 from schemas.sleeve import SleeveGenotype
 
@@ -28,7 +30,7 @@ __all__ = [
     "builtin_sleeves",
 ]
 
-_KINDS = {"sleeves": SleeveGenotype, "forms": FormGenotype}
+_KINDS: dict[str, type[BaseModel]] = {"sleeves": SleeveGenotype, "forms": FormGenotype}
 
 
 @cache

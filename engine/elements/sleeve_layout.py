@@ -90,7 +90,8 @@ class SleevePlan:
             first, then the marks of each unit.
         """
         if self.period is None:
-            units = [(float(a), float(b), name, None) for a, b, name
+            units: list[tuple[float, float, str, float | None]] = [
+                (float(a), float(b), name, None) for a, b, name
                      in zip(self.bounds[:-1], self.bounds[1:], self.names, strict=True)]
             return _join(*self._fitted(units, None, interior))
         lines, meets = self._fitted(self._units(None), False, interior)
@@ -266,7 +267,7 @@ def _units(
     if closed:  # the gaps as seen from portions anywhere in [−length, 3·length)
         gaps = np.concatenate([gaps + turn * length for turn in (-1, 0, 1, 2)])
     gaps = gaps[np.argsort(gaps[:, 0])]
-    out = []
+    out: list[tuple[float, float, str]] = []
     for a, b, name in spans:
         for u, v in _visible(a, b, gaps):
             m = max(1, round((v - u) / period))

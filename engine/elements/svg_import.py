@@ -261,14 +261,15 @@ def form_from_svg(
     if not lines:
         raise SvgImportError('no lines: draw them with class="exterior" or class="interior"')
     if stretch is None:
-        segments = [{"start": 0.0, "end": length, "kind": "stretch", "name": "body"}]
+        segments: list[dict[str, Any]] = [
+            {"start": 0.0, "end": length, "kind": "stretch", "name": "body"}]
     else:
         a, b = (min(max(float(v), 0.0), length) for v in stretch)
-        segments = [g for g in (
-            {"start": 0.0, "end": a, "kind": "rigid"},
-            {"start": a, "end": b, "kind": "stretch"},
-            {"start": b, "end": length, "kind": "rigid"},
-        ) if g["end"] > g["start"]]
+        segments = [{"start": lo, "end": hi, "kind": kind} for lo, hi, kind in (
+            (0.0, a, "rigid"),
+            (a, b, "stretch"),
+            (b, length, "rigid"),
+        ) if hi > lo]
     doc = {"name": name, "symmetry": _drawn_symmetry(skel, steps, length), "lines": lines,
            "segments": segments, "pivots": []}
     try:

@@ -21,6 +21,8 @@ import copy
 from collections.abc import Sequence
 from typing import Any
 
+from pydantic import BaseModel
+
 from schemas.composition import CompositionGenotype
 from schemas.design import DesignGenotype
 from schemas.evolution import Init
@@ -33,9 +35,9 @@ from .genome import Gene, GenomeError, Layout, Path, get_path
 
 __all__ = ["design_layout", "internal_sites", "layout_for", "normalizer"]
 
-_SCHEMAS = {"designs": DesignGenotype, "guide-curves": GuideCurveGenotype,
-            "sleeves": SleeveGenotype, "forms": FormGenotype,
-            "compositions": CompositionGenotype}
+_SCHEMAS: dict[str, type[BaseModel]] = {
+    "designs": DesignGenotype, "guide-curves": GuideCurveGenotype,
+    "sleeves": SleeveGenotype, "forms": FormGenotype, "compositions": CompositionGenotype}
 
 
 def normalizer(kind: str):
@@ -112,12 +114,12 @@ def design_layout(init: Init, template: dict[str, Any] | None = None) -> Layout:
             elif g.path == ("flip",):
                 out.append(1.0 if doc.get("flip") else 0.0)
             else:
-                out.append(float(doc["style"].get(g.path[1], Style().__dict__[g.path[1]])))
+                out.append(float(doc["style"].get(g.path[1], Style().__dict__[str(g.path[1])])))
         return out
 
     def to_doc(layout: Layout, genome: Sequence[float]) -> dict[str, Any]:
         doc = copy.deepcopy(layout.template)
-        breaks = []
+        breaks: list[dict[str, Any]] = []
         for site, v in zip(sites, genome[:n_sites], strict=True):
             if v == 1:
                 breaks.append({"at": list(site)})

@@ -71,6 +71,7 @@ def build_guide(
         if design is None:
             if resolve is None:
                 raise GeometryError("design_id: a referenced design must be resolved first")
+            assert g.design_id is not None  # MirrorGuide holds exactly one of the two
             design = resolve(g.design_id)
         return mirror_curve(design, g.cord)
     if isinstance(g, LatticeGuide):

@@ -21,6 +21,7 @@ belongs to, so a band can be cut at any arc length (:meth:`Band.slice`).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -88,7 +89,7 @@ class Band:
         return np.stack([np.interp(u, uu, xy[:, 0]), np.interp(u, uu, xy[:, 1])], axis=-1)
 
     def slices(
-        self, side: str, a: np.ndarray, b: np.ndarray
+        self, side: str, a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """Many slices of edge ``side`` at once, each exactly as :meth:`slice` cuts it.
 

@@ -249,7 +249,7 @@ def jitter_curve(
     ``scale``: (N,) an extra factor per sample (the room left by the radius
     condition in tight turns).
     """
-    pin = [] if fixed is None else list(np.asarray(fixed, dtype=np.float64).ravel())
+    pin: list[float] = [] if fixed is None else np.asarray(fixed, dtype=np.float64).ravel().tolist()
     pin += [float(curve.s[k % len(curve)]) for k in curve.kinks]
     j = jitter(curve.s) * _taper(curve, np.array(pin))
     if scale is not None:

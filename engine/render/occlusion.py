@@ -420,7 +420,7 @@ def refined_cuts(
         c = np.full(ii.size, float(clearance))
     else:
         c = np.array([clearance[i][k] for i, k in zip(ii.tolist(), kk.tolist(), strict=True)],
-                     dtype=np.float64)  # type: ignore[index]
+                     dtype=np.float64)
     pred = np.stack([predicted[i][k] for i, k in zip(ii.tolist(), kk.tolist(), strict=True)])
     # Between straight strands (off any tip) the prediction is the exact cut: only
     # crossings on a bend are searched (on a big plain grid, almost none).

@@ -172,7 +172,7 @@ def split_pieces(
     half = overlap / 2
     below = np.flatnonzero(~above)
     # Per cut: (start, end) on the left edge, then on the right edge.
-    cut_rows = [
+    cut_rows: list[tuple[float, ...]] = [
         (s[k] - cuts[k, 0, 0], s[k] + cuts[k, 0, 1], s[k] - cuts[k, 1, 0], s[k] + cuts[k, 1, 1])
         for k in below
     ]

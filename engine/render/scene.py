@@ -187,7 +187,9 @@ def _rings(polys: Sequence[RunPolygon]) -> tuple[np.ndarray, np.ndarray, list[tu
         return np.zeros((0, 2)), np.zeros(1, dtype=np.int64), []
     xy, offsets = simplify_many(parts)
     # Rings: a loop's parts each; else left, stop[1:-1], right, start[1:-1].
-    starts, counts, ring_ranges = [], [], []
+    starts: list[list[int]] = []
+    counts: list[list[int]] = []
+    ring_ranges: list[tuple[int, int]] = []
     lo, hi = offsets[:-1].tolist(), offsets[1:].tolist()
     n = 0
     for poly in polys:

@@ -100,9 +100,9 @@ def clip_lines(
         k = run.stop_cut
         shift = length if (curve.closed and run.start_cut is not None
                            and s[k] <= s[run.start_cut]) else 0.0
-        at = float(s[k] + shift)
-        hi = at if overs[k] is not None else float(at - clearance[k] - cap)
-        ends.append((k, at))
+        s_stop = float(s[k] + shift)
+        hi = s_stop if overs[k] is not None else float(s_stop - clearance[k] - cap)
+        ends.append((k, s_stop))
     # The gap of a cut is where this run's end passes under the over-strand: only
     # the run's points near that end (within ``reach`` of the crossing along this
     # cord) are measured, against only the over-strand's passage through the
@@ -130,7 +130,7 @@ def clip_lines(
         # widths, a bending over-cord): the lines end clear of both corners.
         end = max(float(clearance[k]), float(over_line.query(corners)[0].max()))
         gaps.append((at_s, reach, over_line, end + cap, border))
-    kept = []
+    kept: list[np.ndarray | None] = []
     whole: dict[int, bool] = {}  # mark → every point of every line of it kept
     turns = (-length, 0.0, length) if curve.closed else (0.0,)
     for xy, sigma, _closed, mark in lines:
@@ -166,7 +166,7 @@ def clip_lines(
         if mark is not None:
             whole[mark] = whole.get(mark, True) and bool(keep.all())
         kept.append(keep)
-    out = []
+    out: list[np.ndarray] = []
     for (xy, _, closed, mark), keep in zip(lines, kept, strict=True):
         if keep is None:
             continue

@@ -61,9 +61,10 @@ def tip_zones(curve: SampledCurve, tips: Tips, outline: float | np.ndarray) -> l
     for s_tip, point, normal in zip(tips.s.tolist(), tips.point, tips.normal, strict=True):
         facing = float(curve.normal[_nearest(curve, s_tip)] @ normal) < 0
         edge = band.left if facing else band.right
-        u1, u2 = _tangent_params(edge, s_tip, point, normal, curve.length, curve.closed)
-        if u1 is None or u2 is None:
+        found = _tangent_params(edge, s_tip, point, normal, curve.length, curve.closed)
+        if found is None:
             continue
+        u1, u2 = found
         p1, p2 = (curve_frame(curve, np.array([u]))[0][0] for u in (u1, u2))
         half = float(np.interp(s_tip, curve.s, widths)) / 2
         side = 1.0 if facing else -1.0

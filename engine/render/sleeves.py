@@ -90,7 +90,7 @@ def place_lines(
     """
     curve = cord.curve if moved is None else moved.curve
     period = curve.length if curve.closed else None
-    hand = moved is not None and width is not None
+    hand_width = width if moved is not None else None  # the hand-drawn band's width
     placed: list[tuple[Any, np.ndarray, np.ndarray, Any]] = []
     for line in cord.sleeve_lines:
         if getattr(line, "exterior", False):
@@ -104,11 +104,11 @@ def place_lines(
         if mark is not None and centre is not None:
             placed.append((line, sigma, *_glyph(cord, curve, xy, centre, width, w, room)))
             continue
-        if hand or room is not None:
+        if hand_width is not None or room is not None:
             p, _, n = curve_frame(cord.curve, sigma)
             d = np.einsum("ij,ij->i", xy - p, n)
-            if hand:
-                d = d * np.interp(sigma, curve.s, width, period=period) / w
+            if hand_width is not None:
+                d = d * np.interp(sigma, curve.s, hand_width, period=period) / w
                 p, _, n = curve_frame(curve, sigma)
             if room is not None:
                 fit = np.interp(sigma, curve.s, room, period=period) if np.ndim(room) else room
@@ -231,7 +231,7 @@ def sleeve_strokes(
         inset = fill_inset(style)
         clear = [np.full(c.crossing_s.shape, style.cut_half_length + inset) for c in placed]
         halves = [max(w - style.outline_width, 0.0) / 2] * len(cords)
-    out = []
+    out: list[list[list[np.ndarray]]] = []
     for i, cord in enumerate(cords):
         laid = laid_lines(cord, runs[i])
         if not laid:

@@ -50,9 +50,10 @@ def sharpen_tips(
         n_curve = curve.normal[_nearest(curve, s_tip)]
         side = "left" if float(n_curve @ normal) < 0 else "right"  # the edge facing the mirror
         widest = out[0][side]
-        u1, u2 = _tangent_params(widest, s_tip, point, normal, curve.length, curve.closed)
-        if u1 is None:
+        found = _tangent_params(widest, s_tip, point, normal, curve.length, curve.closed)
+        if found is None:
             continue
+        u1, u2 = found
         p1 = _point_at(widest, u1, curve.length, curve.closed)
         p2 = _point_at(widest, u2, curve.length, curve.closed)
         other = "right" if side == "left" else "left"
@@ -89,12 +90,13 @@ def _relative(u: np.ndarray, s0: float, length: float, closed: bool) -> np.ndarr
 
 def _tangent_params(
     edge: Edge, s_tip: float, point: np.ndarray, normal: np.ndarray, length: float, closed: bool
-) -> tuple[float | None, float | None]:
-    """Centre-line arc lengths of the two tangent points from ``point`` to ``edge``."""
+) -> tuple[float, float] | None:
+    """Centre-line arc lengths of the two tangent points from ``point`` to ``edge``
+    (None where the edge near the tip does not reach both sides of it)."""
     rel = _relative(edge.u, s_tip, length, closed)
     near = np.abs(rel) <= TIP_REACH
     if not near.any():
-        return None, None
+        return None
     v = edge.xy[near] - point
     along = v @ normal
     across = v[:, 0] * normal[1] - v[:, 1] * normal[0]
@@ -102,7 +104,7 @@ def _tangent_params(
     r = rel[near]
     before, after = r < 0, r > 0
     if not before.any() or not after.any():
-        return None, None
+        return None
     # The tangent points subtend the widest angle on each side of the apex.
     side_sign = np.sign(np.median(angle[before]))
     i1 = np.argmax(side_sign * np.where(before, angle, -np.inf * side_sign))
