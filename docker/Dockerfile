@@ -18,11 +18,12 @@ RUN useradd --create-home --uid 10001 --user-group celtic \
 
 WORKDIR /app
 
-# Dependencies in their own layer: it is rebuilt only when pyproject.toml changes.
-COPY pyproject.toml ./
+# Dependencies in their own layer: it is rebuilt only when pyproject.toml or the pins
+# change. The versions are the tested ones (constraints.txt), as in CI.
+COPY pyproject.toml constraints.txt ./
 RUN python -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['dependencies']))" \
         > /tmp/requirements.txt \
-    && pip install -r /tmp/requirements.txt \
+    && pip install -r /tmp/requirements.txt -c constraints.txt \
     && rm /tmp/requirements.txt
 
 # The project itself, without touching the dependencies installed above.
