@@ -7,8 +7,10 @@ Profiles (``HYPOTHESIS_PROFILE``): ``default`` — what every run uses unless to
 otherwise; ``thorough`` — ten times the examples, for a search before a release or
 after touching the tracer, solver or importer. Neither has a deadline: the suite runs
 in parallel (pytest-xdist) on machines that are busy with other work, where a
-200 ms deadline fails a correct example because the machine was slow. Tests that set
-their own ``max_examples`` (expensive examples) keep it in every profile.
+200 ms deadline fails a correct example because the machine was slow. A test whose
+examples are expensive asks for a share of the profile's count
+(``max_examples=examples(0.3)``, :func:`tests.strategies.examples`), never a number,
+so ``thorough`` searches it ten times as long too (tests/test_hypothesis_profiles.py).
 """
 
 from __future__ import annotations

@@ -33,11 +33,12 @@ from tests.engine.render_support import (
     tail,
 )
 from tests.golden.scenes import circle, crossing_lines_scene, two_circles_scene
+from tests.strategies import examples
 
 # --- pieces and gaps -----------------------------------------------------------------------
 
 
-@settings(max_examples=60)
+@settings(max_examples=examples(0.6))
 @given(st.lists(st.floats(0.0, 1.0), min_size=1, max_size=12, unique=True),
        st.lists(st.floats(-0.5, 1.5), min_size=1, max_size=8), st.booleans(), st.data())
 def test_the_state_of_a_run_is_its_nearest_crossings(fractions, where, closed, data):

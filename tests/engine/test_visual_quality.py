@@ -131,7 +131,7 @@ def plain_designs(draw) -> DesignGenotype:
         {"grid": {"width": p, "height": q, "breaks": breaks}, "style": style})
 
 
-@settings(max_examples=examples(0.3), deadline=None,
+@settings(max_examples=examples(0.3),
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(plain_designs())
 def test_random_plain_layouts_look_right(design: DesignGenotype) -> None:
@@ -154,7 +154,7 @@ def cued_designs(draw) -> DesignGenotype:
 
 
 @pytest.mark.slow(seconds=15)
-@settings(max_examples=examples(0.2), deadline=None,
+@settings(max_examples=examples(0.2),
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(cued_designs())
 def test_random_layouts_with_depth_cues_and_artifacts_look_right(design: DesignGenotype) -> None:
@@ -253,7 +253,7 @@ def sleeved_designs(draw) -> DesignGenotype:
          "style": style})
 
 
-@settings(max_examples=examples(0.1), deadline=None,
+@settings(max_examples=examples(0.1),
           suppress_health_check=[HealthCheck.too_slow])
 @given(sleeved_designs())
 def test_random_sleeved_layouts_look_right(design: DesignGenotype) -> None:
