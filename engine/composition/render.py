@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, MultiLineString
+from shapely.geometry import LineString, MultiLineString, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from engine.errors import CelticError
@@ -64,10 +64,10 @@ def _region_d(geom: BaseGeometry) -> str:
     """The ``d`` of a (multi)polygon: every ring closed (draw with evenodd)."""
     rings = []
     for poly in getattr(geom, "geoms", [geom]):
-        if poly.is_empty or poly.geom_type != "Polygon":
+        if poly.is_empty or not isinstance(poly, Polygon):
             continue
         poly = simplify_region(poly)
-        if poly.is_empty or poly.geom_type != "Polygon":
+        if poly.is_empty or not isinstance(poly, Polygon):
             continue
         for ring in (poly.exterior, *poly.interiors):
             rings.append(COMPOSITION.d(np.asarray(ring.coords)[:-1], closed=True))
