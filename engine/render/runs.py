@@ -285,39 +285,17 @@ def run_polygons(cords: Sequence[CordInput], style: RenderStyle) -> list[list[Ru
     leaves only the outline. A hand-drawn style varies the widths and moves
     the lines (see the module docstring).
     """
-    w, ow, clearance = style.cord_width, style.outline_width, style.cut_half_length
-    layers = []
-    if ow > 0:
-        layers.append(("outline", w + ow))
-    if w - ow > 0:
-        layers.append(("band", w - ow))
+    w, clearance = style.cord_width, style.cut_half_length
+    layers = _layers(style)
     prof = profiles(cords, style) if style.hand_drawn else None
     if prof is not None:
         cords = [p.cord for p in prof]
     index = index_curves([c.curve for c in cords])
     overs = over_strands(cords, w, index)
-    local = None
     if prof is None:
-        per_cord = [
-            sharpen_tips(
-                cord.curve,
-                cord.tips,
-                [inflate(cord.curve, width) for _, width in layers],
-                [width for _, width in layers],
-            )
-            for cord in cords
-        ]
+        per_cord, local = _plain_bands(cords, layers), None
     else:
-        per_cord = []
-        for cord, p in zip(cords, prof, strict=True):
-            widths = [
-                p.width + p.outline if name == "outline" else p.width - p.outline
-                for name, _ in layers
-            ]
-            bands_of = [inflate(cord.curve, wl) for wl in widths]
-            sharp = _sharpen_each(cord.curve, cord.tips, bands_of, widths)
-            per_cord.append([_dense(b) for b in sharp] if len(cord.tips) else sharp)
-        local = local_clearances(prof, overs, style)
+        per_cord, local = _hand_drawn_bands(prof, layers), local_clearances(prof, overs, style)
     bands = [[pc[n] for pc in per_cord] for n in range(len(layers))]
     # Closed outlines: the fill is cut one outline width farther from the over-cord
     # than the outline band, so the outline runs across every cut end as well as
@@ -326,46 +304,132 @@ def run_polygons(cords: Sequence[CordInput], style: RenderStyle) -> list[list[Ru
     # met the gap there and the side lost its outline.)
     inset = [fill_inset(style, prof) if name == "band" else 0.0 for name, _ in layers]
     cuts = [occlusion_cuts(cords, bands[0], clearance + inset[0], w, overs, index, local)]
-    for n, extra in enumerate(inset[1:], start=1):
-        # The fill's cuts start from the outline band's, not from a search of their
-        # own: near a break two cords run close and nearly parallel, where a search at
-        # the larger clearance found a cut a whole cell away from the outline's.
-        predicted = _inset_cuts(cuts[0], cords, overs, index, extra)
-        refined = refined_cuts(
-            predicted, cords, bands[n], index, overs,
-            clearance + extra if local is None else [c + extra for c in local], w,
-            bracket=2 * extra)
-        # Never less than half the predicted inset beyond the outline's cut: the fill's
-        # end stays inside the outline's (beside a pointed tip the distance to the
-        # over-cord is not monotonic, and a crossing nearer the outline's cut exists).
-        cuts.append([np.maximum(r, o + 0.5 * (p - o))
-                     for r, o, p in zip(refined, cuts[0], predicted, strict=True)])
+    cuts.extend(
+        _inner_cuts(cuts[0], cords, bands[n], extra, clearance, w, overs, index, local)
+        for n, extra in enumerate(inset[1:], start=1)
+    )
     # Every cord's runs and every layer's edges first, then all cut ends at once.
+    pending = _cord_edges(cords, cuts, bands, layers, overs, local)
+    extra_of = {name: extra for (name, _), extra in zip(layers, inset, strict=True)}
+    end_clearance = _end_clearances(pending, extra_of, clearance, local)
+    return _traced_polygons(pending, len(cords), index, end_clearance)
+
+
+def _layers(style: RenderStyle) -> list[tuple[str, float]]:
+    """The layers every run is drawn in, bottom first: ``(name, width)``, the outline
+    band (if the outline has a width) and the fill (if the outline leaves one)."""
+    w, ow = style.cord_width, style.outline_width
+    layers = []
+    if ow > 0:
+        layers.append(("outline", w + ow))
+    if w - ow > 0:
+        layers.append(("band", w - ow))
+    return layers
+
+
+def _plain_bands(cords: Sequence[CordInput], layers: list[tuple[str, float]]) -> list[list[Band]]:
+    """Per cord, each layer's band at its one width, sharpened at the cord's tips."""
+    widths = [width for _, width in layers]
+    return [
+        sharpen_tips(cord.curve, cord.tips, [inflate(cord.curve, wl) for wl in widths], widths)
+        for cord in cords
+    ]
+
+
+def _hand_drawn_bands(prof: Sequence[Profile], layers: list[tuple[str, float]]
+                      ) -> list[list[Band]]:
+    """Per cord, each layer's band at the profile's widths, sharpened one tip at a time;
+    a cord with tips gets its bands densified for the cut search (:func:`_dense`)."""
+    per_cord = []
+    for p in prof:
+        cord = p.cord
+        widths = [
+            p.width + p.outline if name == "outline" else p.width - p.outline
+            for name, _ in layers
+        ]
+        bands_of = [inflate(cord.curve, wl) for wl in widths]
+        sharp = _sharpen_each(cord.curve, cord.tips, bands_of, widths)
+        per_cord.append([_dense(b) for b in sharp] if len(cord.tips) else sharp)
+    return per_cord
+
+
+def _inner_cuts(
+    outer: list[np.ndarray],
+    cords: Sequence[CordInput],
+    bands: list[Band],
+    extra: float,
+    clearance: float,
+    w: float,
+    overs: list[list[tuple[int, float] | None]],
+    index: Sequence,
+    local: list[np.ndarray] | None,
+) -> list[np.ndarray]:
+    """The cuts of a layer ``extra`` inside the outline band's (``outer``) and cut
+    ``extra`` farther from the over-cord.
+
+    They start from the outline band's cuts, not from a search of their own: near a
+    break two cords run close and nearly parallel, where a search at the larger
+    clearance found a cut a whole cell away from the outline's.
+    """
+    predicted = _inset_cuts(outer, cords, overs, index, extra)
+    refined = refined_cuts(
+        predicted, cords, bands, index, overs,
+        clearance + extra if local is None else [c + extra for c in local], w,
+        bracket=2 * extra)
+    # Never less than half the predicted inset beyond the outline's cut: the fill's
+    # end stays inside the outline's (beside a pointed tip the distance to the
+    # over-cord is not monotonic, and a crossing nearer the outline's cut exists).
+    return [np.maximum(r, o + 0.5 * (p - o))
+            for r, o, p in zip(refined, outer, predicted, strict=True)]
+
+
+def _cord_edges(
+    cords: Sequence[CordInput],
+    cuts: list[list[np.ndarray]],
+    bands: list[list[Band]],
+    layers: list[tuple[str, float]],
+    overs: list[list[tuple[int, float] | None]],
+    local: list[np.ndarray] | None,
+) -> list[tuple[int, _LayerEdges]]:
+    """``(cord, edges)`` of every layer of every cord's runs (runs below first), the
+    runs found between the outline band's cuts and the innermost layer's."""
     pending = []
     for i, cord in enumerate(cords):
         runs = sorted(visible_runs(cord, cuts[0][i], cuts[-1][i]), key=lambda r: r.above)
-        for n, (name, _) in enumerate(layers):
-            pending.append(
-                (
-                    i,
-                    _layer_edges(
-                        name, runs, bands[n][i], n == 0, overs[i],
-                        None if local is None else local[i],
-                    ),
-                )
-            )
+        mine = None if local is None else local[i]
+        pending.extend((i, _layer_edges(name, runs, bands[n][i], n == 0, overs[i], mine))
+                       for n, (name, _) in enumerate(layers))
+    return pending
+
+
+def _end_clearances(
+    pending: list[tuple[int, _LayerEdges]],
+    extra_of: dict[str, float],
+    clearance: float,
+    local: list[np.ndarray] | None,
+) -> np.ndarray:
+    """Per cut end, in the order of ``pending``, the clearance of the gap boundary it
+    follows: the cut's (the style's, or its crossing's local one) plus its layer's inset."""
+    if local is None:
+        return np.array([clearance + extra_of[e.layer] for _, e in pending
+                         for _ in range(len(e.ends))], dtype=np.float64)
+    return np.array([c + extra_of[e.layer] for _, e in pending for c in e.clearances],
+                    dtype=np.float64)
+
+
+def _traced_polygons(
+    pending: list[tuple[int, _LayerEdges]],
+    count: int,
+    index: Sequence,
+    end_clearance: np.ndarray,
+) -> list[list[RunPolygon]]:
+    """Every cut end traced at once (:func:`trace_ends`), then per cord (of ``count``)
+    its polygons: each run's layers in turn, runs in the order of ``pending``."""
     ends = np.concatenate([e.ends for _, e in pending]) if pending else np.zeros((0, 2, 2))
     over_of = [o for _, e in pending for o in e.overs]
-    extra_of = {name: extra for (name, _), extra in zip(layers, inset, strict=True)}
-    if local is None:
-        end_clearance = np.array([clearance + extra_of[e.layer] for _, e in pending
-                                  for _ in range(len(e.ends))], dtype=np.float64)
-    else:
-        end_clearance = np.array([c + extra_of[e.layer] for _, e in pending
-                                  for c in e.clearances], dtype=np.float64)
     traced = trace_ends(ends, over_of, index, end_clearance)
     at = 0
-    per_cord_layers: list[list[list[RunPolygon]]] = [[] for _ in cords]
+    per_cord_layers: list[list[list[RunPolygon]]] = [[] for _ in range(count)]
     for i, edges in pending:
         per_cord_layers[i].append(edges.polygons(traced[at : at + len(edges.ends)]))
         at += len(edges.ends)
