@@ -305,8 +305,8 @@ def _zones(pairs: Sequence[_Pair]) -> list[list[int]]:
         return i
 
     by_strands: dict[tuple[int, int], list[int]] = {}
-    for i, pr in enumerate(pairs):
-        by_strands.setdefault((pr.p[0], pr.q[0]), []).append(i)
+    for i, pair in enumerate(pairs):
+        by_strands.setdefault((pair.p[0], pair.q[0]), []).append(i)
     for group in by_strands.values():
         if len(group) < 2:
             continue
@@ -323,22 +323,22 @@ def _zones(pairs: Sequence[_Pair]) -> list[list[int]]:
     return [zones[k] for k in sorted(zones)]
 
 
-def _sigma_distance(pr: _Pair, cp: _Pair) -> float:
+def _sigma_distance(pair: _Pair, other: _Pair) -> float:
     """How far apart along their strands two pairs of the same two strands lie."""
-    straight = abs(pr.sp - cp.sp) + abs(pr.sq - cp.sq)
-    if pr.p[0] != pr.q[0]:
+    straight = abs(pair.sp - other.sp) + abs(pair.sq - other.sq)
+    if pair.p[0] != pair.q[0]:
         return straight
-    return min(straight, abs(pr.sp - cp.sq) + abs(pr.sq - cp.sp))
+    return min(straight, abs(pair.sp - other.sq) + abs(pair.sq - other.sp))
 
 
-def _tie_over_p(comp: Composition, pr: _Pair) -> bool:
+def _tie_over_p(comp: Composition, pair: _Pair) -> bool:
     """Rule 6: whether p is over q in a tie."""
-    a, b = comp.strands[pr.p[0]], comp.strands[pr.q[0]]
+    a, b = comp.strands[pair.p[0]], comp.strands[pair.q[0]]
     if a.kind != b.kind:
         return a.kind == "form"
-    if pr.p[0] != pr.q[0]:
-        return (a.element, pr.p[0]) > (b.element, pr.q[0])
-    return pr.sp > pr.sq
+    if pair.p[0] != pair.q[0]:
+        return (a.element, pair.p[0]) > (b.element, pair.q[0])
+    return pair.sp > pair.sq
 
 
 def _in_head(comp: Composition, strand: int, sigma: np.ndarray) -> float:
@@ -351,72 +351,103 @@ def _in_head(comp: Composition, strand: int, sigma: np.ndarray) -> float:
 
 def _decide(comp: Composition, pairs: Sequence[_Pair], zone: Sequence[int],
             depth_tol: float) -> list[Edge]:
+    """The edges of one zone: every crossing pair ordered by its crossing; in a zone
+    that holds a crossing every other pair takes the side of the crossing nearest it
+    (rule 1); a zone without one is decided as a whole by rules 2–6."""
     crossings = [i for i in zone if pairs[i].crossing is not None]
     rest = [i for i in zone if pairs[i].crossing is None]
-    out = []
-    for i in crossings:
-        pr = pairs[i]
-        under = pr.q if pr.crossing == pr.p else pr.p
-        out.append(Edge(pr.crossing, under, "crossing"))
+    out = [Edge(pairs[i].crossing, _crossing_under(pairs[i]), "crossing") for i in crossings]
     if not rest:
         return out
     if crossings:
-        for i in rest:
-            pr = pairs[i]
-            near = min(crossings, key=lambda c: (_sigma_distance(pr, pairs[c]),
-                                                 pairs[c].region.distance(pr.region), c))
-            cp = pairs[near]
-            cu = cp.q if cp.crossing == cp.p else cp.p
-            if pr.p[0] != pr.q[0]:
-                p_over = cp.crossing[0] == pr.p[0]  # type: ignore[index]
-            elif cp.crossing in (pr.p, pr.q) or cu in (pr.p, pr.q):
-                # A piece of the crossing itself keeps its side all along the zone (no
-                # σ matching, which is ambiguous where a form's head meets its tail).
-                p_over = pr.p == cp.crossing or pr.q == cu
-            else:
-                o_s = cp.sp if cp.crossing == cp.p else cp.sq
-                u_s = cp.sq if cp.crossing == cp.p else cp.sp
-                p_over = abs(pr.sp - o_s) + abs(pr.sq - u_s) <= abs(pr.sp - u_s) + abs(pr.sq - o_s)
-            over, under = (pr.p, pr.q) if p_over else (pr.q, pr.p)
-            out.append(Edge(over, under, "zone", 1e6 + pairs[i].area))
-        return out
-    area = np.array([pairs[i].area for i in rest])
+        return out + [_zone_edge(pairs, i, crossings) for i in rest]
+    return _overlap_edges(comp, [pairs[i] for i in rest], depth_tol)
+
+
+def _crossing_under(pair: _Pair) -> PieceId:
+    """The under piece of a crossing pair."""
+    return pair.q if pair.crossing == pair.p else pair.p
+
+
+def _oriented(pair: _Pair, p_over: bool) -> tuple[PieceId, PieceId]:
+    """``(over, under)`` of the pair."""
+    return (pair.p, pair.q) if p_over else (pair.q, pair.p)
+
+
+def _zone_edge(pairs: Sequence[_Pair], i: int, crossings: Sequence[int]) -> Edge:
+    """Rule 1 for pair ``i``: the side of the zone's crossing pair nearest it along
+    their strands (then in the plane, then the first)."""
+    pair = pairs[i]
+    near = min(crossings, key=lambda c: (_sigma_distance(pair, pairs[c]),
+                                         pairs[c].region.distance(pair.region), c))
+    over, under = _oriented(pair, _p_over_as_crossing(pair, pairs[near]))
+    return Edge(over, under, "zone", 1e6 + pair.area)
+
+
+def _p_over_as_crossing(pair: _Pair, crossing: _Pair) -> bool:
+    """Whether ``pair``'s p is over its q on the side the ``crossing`` pair takes."""
+    crossing_over, crossing_under = crossing.crossing, _crossing_under(crossing)
+    assert crossing_over is not None
+    if pair.p[0] != pair.q[0]:
+        return crossing_over[0] == pair.p[0]
+    if crossing_over in (pair.p, pair.q) or crossing_under in (pair.p, pair.q):
+        # A piece of the crossing itself keeps its side all along the zone (no
+        # σ matching, which is ambiguous where a form's head meets its tail).
+        return pair.p == crossing_over or pair.q == crossing_under
+    # One strand with itself: p is over if it lies nearer (in σ) the crossing's over pass.
+    over_sigma = crossing.sp if crossing_over == crossing.p else crossing.sq
+    under_sigma = crossing.sq if crossing_over == crossing.p else crossing.sp
+    return (abs(pair.sp - over_sigma) + abs(pair.sq - under_sigma)
+            <= abs(pair.sp - under_sigma) + abs(pair.sq - over_sigma))
+
+
+def _overlap_edges(comp: Composition, rest: Sequence[_Pair], depth_tol: float) -> list[Edge]:
+    """Rules 2–6 for a zone without a crossing: one side for every pair of it, by the
+    first rule that decides; the edges' strength is the rule's |Δ| × the zone's area."""
+    area = np.array([pair.area for pair in rest])
     weight = area / max(float(area.sum()), 1e-12)
-    zp = [_depth_at(comp, pairs[i].p[0], pairs[i].sp_all) for i in rest]
-    zq = [_depth_at(comp, pairs[i].q[0], pairs[i].sq_all) for i in rest]
-    reason, diff = "tie", 0.0
-    if all(z is not None for z in zp + zq):
-        dz = float(np.dot(weight, np.array(zp, dtype=float) - np.array(zq, dtype=float)))
-        if abs(dz) > depth_tol:
-            reason, diff = "depth", dz
-    if reason == "tie":
-        hp = float(np.dot(weight, [_in_head(comp, pairs[i].p[0], pairs[i].sp_all)
-                                   for i in rest]))
-        hq = float(np.dot(weight, [_in_head(comp, pairs[i].q[0], pairs[i].sq_all)
-                                   for i in rest]))
-        if (hp > 0.5) != (hq > 0.5):
-            reason, diff = "head", hp - hq
-    if reason == "tie":
-        tp = any(pairs[i].tucked[0] for i in rest)
-        tq = any(pairs[i].tucked[1] for i in rest)
-        if tp != tq:
-            reason, diff = "tail", -1.0 if tp else 1.0
-    if reason == "tie":
-        hp = np.array([strand_height(comp, pairs[i].p[0], pairs[i].sp_all).mean() for i in rest])
-        hq = np.array([strand_height(comp, pairs[i].q[0], pairs[i].sq_all).mean() for i in rest])
-        dh = float(np.dot(weight, hp - hq))
-        if abs(dh) >= HEIGHT_TIE:
-            reason, diff = "height", dh
-    if reason == "tie":
-        p_over = _tie_over_p(comp, pairs[rest[0]])
-    else:
-        p_over = diff > 0
+    reason, diff = (_by_depth(comp, rest, weight, depth_tol) or _by_head(comp, rest, weight)
+                    or _by_tail(rest) or _by_height(comp, rest, weight) or ("tie", 0.0))
+    p_over = _tie_over_p(comp, rest[0]) if reason == "tie" else diff > 0
     strength = (abs(diff) if reason != "tie" else 0.0) * float(area.sum())
-    for i in rest:
-        pr = pairs[i]
-        over, under = (pr.p, pr.q) if p_over else (pr.q, pr.p)
-        out.append(Edge(over, under, reason, strength))
-    return out
+    return [Edge(*_oriented(pair, p_over), reason, strength) for pair in rest]
+
+
+def _by_depth(comp: Composition, rest: Sequence[_Pair], weight: np.ndarray,
+              depth_tol: float) -> tuple[str, float] | None:
+    """Rule 2: the weighted mean depth of p less q's, if both are space curves and it
+    exceeds ``depth_tol``."""
+    zp = [_depth_at(comp, pair.p[0], pair.sp_all) for pair in rest]
+    zq = [_depth_at(comp, pair.q[0], pair.sq_all) for pair in rest]
+    if not all(z is not None for z in zp + zq):
+        return None
+    dz = float(np.dot(weight, np.array(zp, dtype=float) - np.array(zq, dtype=float)))
+    return ("depth", dz) if abs(dz) > depth_tol else None
+
+
+def _by_head(comp: Composition, rest: Sequence[_Pair], weight: np.ndarray
+             ) -> tuple[str, float] | None:
+    """Rule 3: the weighted share of p in its head less q's, if the overlap lies in the
+    head of one and not of the other."""
+    hp = float(np.dot(weight, [_in_head(comp, pair.p[0], pair.sp_all) for pair in rest]))
+    hq = float(np.dot(weight, [_in_head(comp, pair.q[0], pair.sq_all) for pair in rest]))
+    return ("head", hp - hq) if (hp > 0.5) != (hq > 0.5) else None
+
+
+def _by_tail(rest: Sequence[_Pair]) -> tuple[str, float] | None:
+    """Rule 4: −1 if only p's tail is tucked into the other, +1 if only q's."""
+    tp = any(pair.tucked[0] for pair in rest)
+    tq = any(pair.tucked[1] for pair in rest)
+    return ("tail", -1.0 if tp else 1.0) if tp != tq else None
+
+
+def _by_height(comp: Composition, rest: Sequence[_Pair], weight: np.ndarray
+               ) -> tuple[str, float] | None:
+    """Rule 5: the weighted mean height of p less q's, unless a tie."""
+    hp = np.array([strand_height(comp, pair.p[0], pair.sp_all).mean() for pair in rest])
+    hq = np.array([strand_height(comp, pair.q[0], pair.sq_all).mean() for pair in rest])
+    dh = float(np.dot(weight, hp - hq))
+    return ("height", dh) if abs(dh) >= HEIGHT_TIE else None
 
 
 def _reaches(succ: dict[PieceId, set[PieceId]], start: PieceId, goal: PieceId) -> bool:
@@ -440,13 +471,24 @@ def paint_order(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]], *,
     """
     crossing_over = {frozenset((under, over)): over for under, over in over_pieces(comp).items()}
     pairs = _pairs(comp, pieces, crossing_over)
-    found = {frozenset((pr.p, pr.q)) for pr in pairs}
+    found = {frozenset((pair.p, pair.q)) for pair in pairs}
     edges: list[Edge] = [Edge(over, under, "crossing") for key, over in crossing_over.items()
                          if key not in found for under in key if under != over]
     for zone in _zones(pairs):
         edges.extend(_decide(comp, pairs, zone, depth_tol))
-    edges.sort(key=lambda e: (e.reason != "crossing", -e.strength, e.over, e.under))
-    # under → over: "must be drawn before" successors.
+    kept, dropped, succ = _without_cycles(edges)
+    over: dict[PieceId, list[PieceId]] = {}
+    for e in kept:
+        over.setdefault(e.under, []).append(e.over)
+    return PaintOrder(tuple(_painting_order(pieces, kept, succ)), tuple(kept), tuple(dropped),
+                      {k: tuple(sorted(v)) for k, v in over.items()})
+
+
+def _without_cycles(edges: list[Edge]
+                    ) -> tuple[list[Edge], list[Edge], dict[PieceId, set[PieceId]]]:
+    """The edges kept, strongest first, and those dropped for closing a cycle; and the
+    kept edges as successors under → over ("must be drawn before")."""
+    edges = sorted(edges, key=lambda e: (e.reason != "crossing", -e.strength, e.over, e.under))
     succ: dict[PieceId, set[PieceId]] = {}
     kept, dropped = [], []
     for e in edges:
@@ -460,6 +502,13 @@ def paint_order(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]], *,
                 continue
         succ.setdefault(e.under, set()).add(e.over)
         kept.append(e)
+    return kept, dropped, succ
+
+
+def _painting_order(pieces: Sequence[Sequence[PieceGeometry]], kept: Sequence[Edge],
+                    succ: dict[PieceId, set[PieceId]]) -> list[PieceId]:
+    """The topological sort of the module docstring: always the smallest (pass, strand,
+    piece) whose unders are all drawn."""
     indeg: dict[PieceId, int] = {}
     for e in kept:
         indeg[e.over] = indeg.get(e.over, 0) + 1
@@ -478,8 +527,4 @@ def paint_order(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]], *,
             indeg[w] -= 1
             if indeg[w] == 0:
                 heapq.heappush(ready, key(w))
-    over: dict[PieceId, list[PieceId]] = {}
-    for e in kept:
-        over.setdefault(e.under, []).append(e.over)
-    return PaintOrder(tuple(order), tuple(kept), tuple(dropped),
-                      {k: tuple(sorted(v)) for k, v in over.items()})
+    return order
