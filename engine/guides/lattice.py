@@ -70,6 +70,100 @@ def _turn(a: int, b: int) -> int:
     return d - 8 if d > 4 else d
 
 
+def _edge(ax: int, ay: int, bx: int, by: int) -> tuple[int, int, int, int]:
+    """The edge between two cells, the same either way round."""
+    return (ax, ay, bx, by) if (ax, ay) <= (bx, by) else (bx, by, ax, ay)
+
+
+class _Walker:
+    """The particle of the module docstring: the cell it stands on and the direction it
+    heads in, the walk so far, and the edges it has run along."""
+
+    def __init__(self, x: int, y: int, code: int, hi: tuple[int, int]) -> None:
+        self.x, self.y, self.code, self.hi = x, y, code, hi
+        self.pts = [(x, y)]
+        self.codes: list[int] = []
+        self.used: set[tuple[int, int, int, int]] = set()
+
+    def allowed(self, max_turn: int) -> list[int]:
+        """The directions from here that turn by at most ``max_turn`` (in 45° steps) and
+        stay inside the frame."""
+        out = []
+        for c in range(8):
+            dx, dy = CHAIN_VECTORS[c]
+            if abs(_turn(self.code, c)) <= max_turn and _inside(self.x + dx, self.y + dy, self.hi):
+                out.append(c)
+        return out
+
+    def fresh(self, cands: list[int]) -> list[int]:
+        """Those of ``cands`` along edges not yet run along; all of them if none is."""
+        x, y = self.x, self.y
+        new = [c for c in cands
+               if _edge(x, y, x + CHAIN_VECTORS[c][0], y + CHAIN_VECTORS[c][1]) not in self.used]
+        return new or cands
+
+    def move(self, c: int) -> None:
+        """One step in direction ``c``."""
+        dx, dy = CHAIN_VECTORS[c]
+        self.used.add(_edge(self.x, self.y, self.x + dx, self.y + dy))
+        self.x, self.y, self.code = self.x + int(dx), self.y + int(dy), c
+        self.pts.append((self.x, self.y))
+        self.codes.append(c)
+
+    def wander(self, rng: np.random.Generator, random_moves: float) -> None:
+        """One step of the walk: straight on or a random turn, reflected at the border,
+        onto an unused edge where there is one."""
+        want = self.code
+        if rng.random() < random_moves:
+            want = (self.code + int(rng.choice(_TURNS))) % 8
+        dx, dy = CHAIN_VECTORS[want]
+        if not _inside(self.x + dx, self.y + dy, self.hi):
+            want = self._reflected(want, rng)
+        cands = self.fresh([want] + [c for c in self.allowed(4) if c != want
+                                     and abs(_turn(self.code, c)) < 4])
+        if want not in cands:
+            want = min(cands, key=lambda c: abs(_turn(self.code, c)))
+        self.move(want)
+
+    def _reflected(self, want: int, rng: np.random.Generator) -> int:
+        """The direction ``want`` (which leaves the frame) mirrored at the border, or,
+        where the mirror image reverses or still leaves, the allowed direction with the
+        smallest turn (a random one among equals)."""
+        dx, dy = CHAIN_VECTORS[want]
+        x, y, hi = self.x, self.y, self.hi
+        # the mirror: negate the offending components
+        mx = -dx if not 0 <= x + dx <= hi[0] else dx
+        my = -dy if not 0 <= y + dy <= hi[1] else dy
+        mirrored = int(np.flatnonzero((CHAIN_VECTORS == (mx, my)).all(axis=1))[0])
+        if _inside(x + mx, y + my, hi) and abs(_turn(self.code, mirrored)) < 4:
+            return mirrored
+        cands = self.allowed(3) or self.allowed(4)
+        best = min(abs(_turn(self.code, c)) for c in cands)
+        ties = [c for c in cands if abs(_turn(self.code, c)) == best]
+        return ties[int(rng.integers(len(ties)))]
+
+    def home(self, limit: int) -> None:
+        """Steps back to the start (module docstring), at most ``limit`` of them."""
+        x0, y0 = self.pts[0]
+        first = self.codes[0] if self.codes else self.code
+        for tries in range(limit):
+            if (self.x, self.y) == (x0, y0) and len(self.codes) >= 3:
+                return
+            sharp = 2 if tries < limit // 2 else 3  # in cramped grids allow 135° too
+            cands = self.allowed(sharp) or self.allowed(3)
+            self.move(min(cands, key=lambda c: self._homing_score(c, x0, y0, first)))
+        raise GeometryError("the closed lattice walk could not return to its start")
+
+    def _homing_score(self, c: int, x0: int, y0: int, first: int
+                      ) -> tuple[float, int, bool, int]:
+        """Smaller is better: nearer the start, arriving close to the first departure,
+        on an unused edge, turning less."""
+        nx, ny = self.x + CHAIN_VECTORS[c][0], self.y + CHAIN_VECTORS[c][1]
+        d = float(np.hypot(nx - x0, ny - y0))
+        late = abs(_turn(c, first)) if d == 0.0 else 0
+        return (d, late, _edge(self.x, self.y, nx, ny) in self.used, abs(_turn(self.code, c)))
+
+
 def lattice_walk(
     width: int,
     height: int,
@@ -102,79 +196,13 @@ def lattice_walk(
     x, y = start if start is not None else (width // 2, height // 2)
     if not _inside(x, y, hi):
         raise GeometryError(f"start {(x, y)} lies outside the cells 0..{hi}")
-    code = int(rng.integers(8))
-    pts = [(x, y)]
-    codes: list[int] = []
-    used: set[tuple[int, int, int, int]] = set()
-
-    def edge(ax: int, ay: int, bx: int, by: int) -> tuple[int, int, int, int]:
-        return (ax, ay, bx, by) if (ax, ay) <= (bx, by) else (bx, by, ax, ay)
-
-    def allowed(x: int, y: int, code: int, max_turn: int) -> list[int]:
-        out = []
-        for c in range(8):
-            t = _turn(code, c)
-            dx, dy = CHAIN_VECTORS[c]
-            if abs(t) <= max_turn and _inside(x + dx, y + dy, hi):
-                out.append(c)
-        return out
-
-    def fresh(x: int, y: int, cands: list[int]) -> list[int]:
-        new = [c for c in cands
-               if edge(x, y, x + CHAIN_VECTORS[c][0], y + CHAIN_VECTORS[c][1]) not in used]
-        return new or cands
-
-    def step(c: int) -> None:
-        nonlocal x, y, code
-        dx, dy = CHAIN_VECTORS[c]
-        used.add(edge(x, y, x + dx, y + dy))
-        x, y, code = x + int(dx), y + int(dy), c
-        pts.append((x, y))
-        codes.append(c)
-
+    walker = _Walker(x, y, int(rng.integers(8)), hi)
     for _ in range(steps):
-        want = code
-        if rng.random() < random_moves:
-            want = (code + int(rng.choice(_TURNS))) % 8
-        dx, dy = CHAIN_VECTORS[want]
-        if not _inside(x + dx, y + dy, hi):
-            # the mirror: negate the offending components
-            mx = -dx if not 0 <= x + dx <= hi[0] else dx
-            my = -dy if not 0 <= y + dy <= hi[1] else dy
-            mirrored = int(np.flatnonzero((CHAIN_VECTORS == (mx, my)).all(axis=1))[0])
-            if _inside(x + mx, y + my, hi) and abs(_turn(code, mirrored)) < 4:
-                want = mirrored
-            else:
-                cands = allowed(x, y, code, 3) or allowed(x, y, code, 4)
-                best = min(abs(_turn(code, c)) for c in cands)
-                ties = [c for c in cands if abs(_turn(code, c)) == best]
-                want = ties[int(rng.integers(len(ties)))]
-        cands = fresh(x, y, [want] + [c for c in allowed(x, y, code, 4) if c != want
-                                      and abs(_turn(code, c)) < 4])
-        if want not in cands:
-            want = min(cands, key=lambda c: abs(_turn(code, c)))
-        step(want)
-
+        walker.wander(rng, random_moves)
     if closed:
-        x0, y0 = pts[0]
-        first = codes[0] if codes else code
-        limit = 8 * (width + height) + 64
-        for tries in range(limit):
-            if (x, y) == (x0, y0) and len(codes) >= 3:
-                break
-            sharp = 2 if tries < limit // 2 else 3  # in cramped grids allow 135° too
-            cands = allowed(x, y, code, sharp) or allowed(x, y, code, 3)
-
-            def score(c: int) -> tuple[float, int, bool, int]:
-                nx, ny = x + CHAIN_VECTORS[c][0], y + CHAIN_VECTORS[c][1]
-                d = float(np.hypot(nx - x0, ny - y0))
-                late = abs(_turn(c, first)) if d == 0.0 else 0
-                return (d, late, edge(x, y, nx, ny) in used, abs(_turn(code, c)))
-
-            step(min(cands, key=score))
-        else:
-            raise GeometryError("the closed lattice walk could not return to its start")
-    return LatticeWalk(np.array(pts, dtype=np.int64), np.array(codes, dtype=np.uint8), closed)
+        walker.home(8 * (width + height) + 64)
+    return LatticeWalk(np.array(walker.pts, dtype=np.int64),
+                       np.array(walker.codes, dtype=np.uint8), closed)
 
 
 def lattice_curve(
