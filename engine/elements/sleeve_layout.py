@@ -291,23 +291,37 @@ def _join(pieces: list[list[FittedLine]], meets: list[bool]) -> list[FittedLine]
     """Chain the through lines of consecutive units (same flag, same end offset)
     where unit k ends where the next one starts (``meets[k]``; the last unit of a
     closed cord is followed by the first)."""
+    through = [[j for j, ln in enumerate(lines) if ln.ends is not None] for lines in pieces]
+    singles = [ln for lines in pieces for ln in lines if ln.ends is None]
+    nxt = _links(pieces, through, meets)
+    out: list[FittedLine] = []
+    seen: set[tuple[int, int]] = set()
+    for head in _heads(through, set(nxt.values())):
+        if head in seen:
+            continue
+        chain, loop = _chain(head, nxt, seen)
+        out.append(_chained([pieces[k][j] for k, j in chain], loop))
+    return out + singles
+
+
+def _heads(through: list[list[int]], taken: set[tuple[int, int]]) -> list[tuple[int, int]]:
+    """Where chains start: every through line no other continues, in order, then (for
+    the loops) every one that is continued."""
+    lines = [(k, j) for k, idx in enumerate(through) for j in idx]
+    return [h for h in lines if h not in taken] + [h for h in lines if h in taken]
+
+
+def _end_offset(ln: FittedLine, at_end: bool) -> tuple[bool, float]:
+    """A through line's flag and its offset at its segment's end (or start)."""
+    assert ln.ends is not None
+    return ln.exterior, ln.ends[1 if at_end else 0]
+
+
+def _links(pieces: list[list[FittedLine]], through: list[list[int]], meets: list[bool]
+           ) -> dict[tuple[int, int], tuple[int, int]]:
+    """Each through line ``(unit, line)`` → the one it continues as in the next unit:
+    the first there, not yet taken, with its flag and starting at its end offset."""
     n = len(pieces)
-    through: list[list[int]] = []
-    singles: list[FittedLine] = []
-    for lines in pieces:
-        idx = []
-        for j, ln in enumerate(lines):
-            if ln.ends is not None:
-                idx.append(j)
-            else:
-                singles.append(ln)
-        through.append(idx)
-
-    def end_offset(k: int, j: int, at_end: bool) -> tuple[bool, float]:
-        ln = pieces[k][j]
-        assert ln.ends is not None
-        return ln.exterior, ln.ends[1 if at_end else 0]
-
     nxt: dict[tuple[int, int], tuple[int, int]] = {}
     taken: set[tuple[int, int]] = set()
     for k in range(n):
@@ -315,40 +329,41 @@ def _join(pieces: list[list[FittedLine]], meets: list[bool]) -> list[FittedLine]
         if not meets[k]:
             continue
         for j in through[k]:
-            want = end_offset(k, j, True)
+            want = _end_offset(pieces[k][j], True)
             for j2 in through[k2]:
-                if (k2, j2) in taken:
-                    continue
-                got = end_offset(k2, j2, False)
-                if got[0] == want[0] and abs(got[1] - want[1]) < 1e-6:
+                got = _end_offset(pieces[k2][j2], False)
+                if ((k2, j2) not in taken and got[0] == want[0]
+                        and abs(got[1] - want[1]) < 1e-6):
                     nxt[(k, j)] = (k2, j2)
                     taken.add((k2, j2))
                     break
-    out: list[FittedLine] = []
-    seen: set[tuple[int, int]] = set()
-    starts = [(k, j) for k in range(n) for j in through[k] if (k, j) not in taken]
-    cycles = [(k, j) for k in range(n) for j in through[k] if (k, j) in taken]
-    for head in starts + cycles:
-        if head in seen:
-            continue
-        chain = [head]
-        seen.add(head)
-        node = head
-        loop = False
-        while node in nxt:
-            node = nxt[node]
-            if node == head:
-                loop = True
-                break
-            if node in seen:
-                break
-            chain.append(node)
-            seen.add(node)
-        parts = [pieces[k][j] for k, j in chain]
-        xy = [parts[0].xy] + [p.xy[1:] for p in parts[1:]]
-        sg = [parts[0].sigma] + [p.sigma[1:] for p in parts[1:]]
-        xy_all, sg_all = np.vstack(xy), np.concatenate(sg)
-        if loop:
-            xy_all, sg_all = xy_all[:-1], sg_all[:-1]
-        out.append(FittedLine(xy_all, sg_all, parts[0].exterior, loop, parts[0].name))
-    return out + singles
+    return nxt
+
+
+def _chain(head: tuple[int, int], nxt: dict[tuple[int, int], tuple[int, int]],
+           seen: set[tuple[int, int]]) -> tuple[list[tuple[int, int]], bool]:
+    """The lines linked from ``head`` on, up to one already ``seen`` (marked seen as
+    they are taken), and whether they come round to ``head``: a loop."""
+    chain = [head]
+    seen.add(head)
+    node = head
+    while node in nxt:
+        node = nxt[node]
+        if node == head:
+            return chain, True
+        if node in seen:
+            break
+        chain.append(node)
+        seen.add(node)
+    return chain, False
+
+
+def _chained(parts: list[FittedLine], loop: bool) -> FittedLine:
+    """One line through ``parts`` (each starting where the last ends: the shared point
+    kept once); a loop drops the last point, the first again."""
+    xy = [parts[0].xy] + [p.xy[1:] for p in parts[1:]]
+    sg = [parts[0].sigma] + [p.sigma[1:] for p in parts[1:]]
+    xy_all, sg_all = np.vstack(xy), np.concatenate(sg)
+    if loop:
+        xy_all, sg_all = xy_all[:-1], sg_all[:-1]
+    return FittedLine(xy_all, sg_all, parts[0].exterior, loop, parts[0].name)
