@@ -55,6 +55,8 @@ attribute holds its value:
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -69,7 +71,7 @@ from .svg_limits import (
     Budget,
     SvgImportError,
 )
-from .svg_parse import geometry_elements
+from .svg_parse import Placed, geometry_elements
 from .svg_path import CORNER_ANGLE, Subpath, bounded, parse_path, polyline_corners
 from .svg_project import monotone_pieces, project, resample_closed, resample_open
 
@@ -161,6 +163,129 @@ def _drawn_symmetry(skel: np.ndarray, steps: np.ndarray, length: float) -> dict[
     return {"length": length, "points": pts.tolist()}
 
 
+@dataclass(frozen=True, eq=False)
+class _Skeleton:
+    """The drawn symmetry, placed: its points, the length of each step between them,
+    its length, and how many of its segments the projection keeps (non-zero steps)."""
+
+    points: np.ndarray
+    steps: np.ndarray
+    length: float
+    segments: int
+
+
+def _skeleton(found: list[Placed], budget: Budget) -> tuple[Any, _Skeleton]:
+    """The element with ``id="symmetry"`` and its skeleton: a single open path, of
+    positive length within the schema's limit."""
+    skeletons = [f for f in found if f[0].attrib.get("id") == "symmetry"]
+    if not skeletons:
+        raise SvgImportError('no skeleton: the drawing needs a path with id="symmetry"')
+    if len(skeletons) > 1:
+        raise SvgImportError('more than one element has id="symmetry"')
+    parts = _placed_geometry(*skeletons[0], budget)
+    if len(parts) != 1 or parts[0].closed:
+        raise SvgImportError('the symmetry must be a single open path')
+    skel = parts[0].points
+    steps = np.hypot(*np.diff(skel, axis=0).T)
+    length = float(steps.sum())
+    if not length > 0:
+        raise SvgImportError("the symmetry has zero length")
+    if length > MAX_FORM_LENGTH:  # the schema's limit, before any line is projected
+        raise SvgImportError(
+            f"the symmetry is {length:g} long; the limit is {MAX_FORM_LENGTH:g}",
+            limit=MAX_FORM_LENGTH)
+    skeleton_segments = int(np.count_nonzero(steps > 1e-12))  # the ones _project keeps
+    if skeleton_segments == 0:
+        raise SvgImportError("the symmetry has zero length")
+    return skeletons[0][0], _Skeleton(skel, steps, length, skeleton_segments)
+
+
+def _is_exterior(el: Any, name: str) -> bool | None:
+    """Whether the element draws an exterior line (True) or an interior one (False);
+    None if it draws no line."""
+    kinds = set(el.attrib.get("class", "").split()) & {"exterior", "interior"}
+    if not kinds:
+        return None
+    if len(kinds) == 2:
+        raise SvgImportError(f"<{name}>: a line is either exterior or interior, not both")
+    return "exterior" in kinds
+
+
+def _label(el: Any) -> str | None:
+    """The element's ``id`` as its line's name, if it is a valid one (else the line is
+    kept without a name)."""
+    label = el.attrib.get("id")
+    return label if label is not None and _NAME.fullmatch(label) else None
+
+
+def _line_entries(sub: Subpath, skeleton: _Skeleton, name: str, label: str | None,
+                  exterior: bool, budget: Budget) -> Iterator[dict[str, Any]]:
+    """The genotype lines one drawn polyline makes: projected onto the skeleton, then one
+    closed line, or an open one per piece where its arc length runs one way."""
+    xy, closed, turn = sub
+    budget.spend_pairs(xy.shape[0], skeleton.segments)
+    s, d = project(skeleton.points, xy)
+    # A drawn outline naturally overshoots the symmetry's ends a little (a curved
+    # symmetry in particular): up to END_TOLERANCE of its length is clipped to the span.
+    length = skeleton.length
+    tol = END_TOLERANCE * length
+    if s.min() < -tol or s.max() > length + tol:
+        raise SvgImportError(
+            f"<{name}{' id=' + repr(label) if label else ''}>: the line reaches beyond "
+            f"the ends of the symmetry by more than {END_TOLERANCE:.0%} of its length"
+        )
+    s = np.clip(s, 0.0, length)
+    if closed:
+        yield from _closed_entry(xy, s, d, turn, exterior, label)
+    else:
+        yield from _open_entries(s, d, turn, exterior, label)
+
+
+def _closed_entry(xy: np.ndarray, s: np.ndarray, d: np.ndarray, turn: np.ndarray,
+                  exterior: bool, label: str | None) -> Iterator[dict[str, Any]]:
+    """The closed line (none from fewer than three points)."""
+    if np.allclose(xy[0], xy[-1]):  # the closing turn is counted at the first
+        s, d, turn = s[:-1], d[:-1], turn[:-1]
+    if s.shape[0] < 3:
+        return
+    ss, dd, cc = resample_closed(s, d, turn)
+    entry = {"s": ss, "d": dd, "exterior": exterior, "closed": True}
+    yield entry | ({"name": label} if label else {}) | ({"corners": cc} if cc else {})
+
+
+def _open_entries(s: np.ndarray, d: np.ndarray, turn: np.ndarray, exterior: bool,
+                  label: str | None) -> Iterator[dict[str, Any]]:
+    """The open line's pieces, each a function of s (named ``label-j`` if several)."""
+    pieces = monotone_pieces(s, d, turn)
+    for j, (ps, pd, pt) in enumerate(pieces):
+        ss, dd, cc = resample_open(ps, pd, pt)
+        entry = {"s": ss, "d": dd, "exterior": exterior}
+        if label:
+            entry["name"] = label if len(pieces) == 1 else f"{label}-{j}"
+        yield entry | ({"corners": cc} if cc else {})
+
+
+def _add_line(lines: list[dict[str, Any]], entry: dict[str, Any]) -> None:
+    if len(lines) >= MAX_LINES:  # the schema's limit, before more lines are projected
+        raise SvgImportError(
+            f"the drawing makes more than {MAX_LINES} lines; the limit is {MAX_LINES}",
+            limit=MAX_LINES)
+    lines.append(entry)
+
+
+def _segments(length: float, stretch: tuple[float, float] | None) -> list[dict[str, Any]]:
+    """The form's segmentation: one stretch segment, or a stretch between two rigid
+    ones (the empty ones left out)."""
+    if stretch is None:
+        return [{"start": 0.0, "end": length, "kind": "stretch", "name": "body"}]
+    a, b = (min(max(float(v), 0.0), length) for v in stretch)
+    return [g for g in (
+        {"start": 0.0, "end": a, "kind": "rigid"},
+        {"start": a, "end": b, "kind": "stretch"},
+        {"start": b, "end": length, "kind": "rigid"},
+    ) if g["end"] > g["start"]]
+
+
 def form_from_svg(
     text: str | bytes,
     max_bytes: int = 1_000_000,
@@ -188,89 +313,21 @@ def form_from_svg(
                              limit=max_bytes)
     found = geometry_elements(raw)
     budget = Budget()
-    skeletons = [f for f in found if f[0].attrib.get("id") == "symmetry"]
-    if not skeletons:
-        raise SvgImportError('no skeleton: the drawing needs a path with id="symmetry"')
-    if len(skeletons) > 1:
-        raise SvgImportError('more than one element has id="symmetry"')
-    parts = _placed_geometry(*skeletons[0], budget)
-    if len(parts) != 1 or parts[0].closed:
-        raise SvgImportError('the symmetry must be a single open path')
-    skel = parts[0].points
-    steps = np.hypot(*np.diff(skel, axis=0).T)
-    length = float(steps.sum())
-    if not length > 0:
-        raise SvgImportError("the symmetry has zero length")
-    if length > MAX_FORM_LENGTH:  # the schema's limit, before any line is projected
-        raise SvgImportError(
-            f"the symmetry is {length:g} long; the limit is {MAX_FORM_LENGTH:g}",
-            limit=MAX_FORM_LENGTH)
-    skeleton_segments = int(np.count_nonzero(steps > 1e-12))  # the ones _project keeps
-    if skeleton_segments == 0:
-        raise SvgImportError("the symmetry has zero length")
-    # A drawn outline naturally overshoots the symmetry's ends a little (a curved
-    # symmetry in particular): up to END_TOLERANCE of its length is clipped to the span.
-    tol = END_TOLERANCE * length
+    symmetry, skeleton = _skeleton(found, budget)
     lines: list[dict[str, Any]] = []
-
-    def add(entry: dict[str, Any]) -> None:
-        if len(lines) >= MAX_LINES:  # the schema's limit, before more lines are projected
-            raise SvgImportError(
-                f"the drawing makes more than {MAX_LINES} lines; the limit is {MAX_LINES}",
-                limit=MAX_LINES)
-        lines.append(entry)
-
     for el, nm, m in found:
-        if el is skeletons[0][0]:
+        exterior = None if el is symmetry else _is_exterior(el, nm)
+        if exterior is None:
             continue
-        classes = set(el.attrib.get("class", "").split())
-        kinds = classes & {"exterior", "interior"}
-        if not kinds:
-            continue
-        if len(kinds) == 2:
-            raise SvgImportError(f"<{nm}>: a line is either exterior or interior, not both")
-        exterior = "exterior" in kinds
-        label = el.attrib.get("id")
-        if label is not None and not _NAME.fullmatch(label):
-            label = None  # not a valid line name: keep the line, drop the name
-        for xy, closed, turn in _placed_geometry(el, nm, m, budget):
-            budget.spend_pairs(xy.shape[0], skeleton_segments)
-            s, d = project(skel, xy)
-            if s.min() < -tol or s.max() > length + tol:
-                raise SvgImportError(
-                    f"<{nm}{' id=' + repr(label) if label else ''}>: the line reaches beyond "
-                    f"the ends of the symmetry by more than {END_TOLERANCE:.0%} of its length"
-                )
-            s = np.clip(s, 0.0, length)
-            if closed:
-                if np.allclose(xy[0], xy[-1]):  # the closing turn is counted at the first
-                    s, d, turn = s[:-1], d[:-1], turn[:-1]
-                if s.shape[0] < 3:
-                    continue
-                ss, dd, cc = resample_closed(s, d, turn)
-                entry = {"s": ss, "d": dd, "exterior": exterior, "closed": True}
-                add(entry | ({"name": label} if label else {}) | ({"corners": cc} if cc else {}))
-                continue
-            pieces = monotone_pieces(s, d, turn)
-            for j, (ps, pd, pt) in enumerate(pieces):
-                ss, dd, cc = resample_open(ps, pd, pt)
-                entry = {"s": ss, "d": dd, "exterior": exterior}
-                if label:
-                    entry["name"] = label if len(pieces) == 1 else f"{label}-{j}"
-                add(entry | ({"corners": cc} if cc else {}))
+        label = _label(el)
+        for sub in _placed_geometry(el, nm, m, budget):
+            for entry in _line_entries(sub, skeleton, nm, label, exterior, budget):
+                _add_line(lines, entry)
     if not lines:
         raise SvgImportError('no lines: draw them with class="exterior" or class="interior"')
-    if stretch is None:
-        segments = [{"start": 0.0, "end": length, "kind": "stretch", "name": "body"}]
-    else:
-        a, b = (min(max(float(v), 0.0), length) for v in stretch)
-        segments = [g for g in (
-            {"start": 0.0, "end": a, "kind": "rigid"},
-            {"start": a, "end": b, "kind": "stretch"},
-            {"start": b, "end": length, "kind": "rigid"},
-        ) if g["end"] > g["start"]]
-    doc = {"name": name, "symmetry": _drawn_symmetry(skel, steps, length), "lines": lines,
-           "segments": segments, "pivots": []}
+    length = skeleton.length
+    doc = {"name": name, "symmetry": _drawn_symmetry(skeleton.points, skeleton.steps, length),
+           "lines": lines, "segments": _segments(length, stretch), "pivots": []}
     try:
         form_from_dict(doc)  # validate (sizes, ranges) and build every line
     except CelticError as exc:  # ElementError, or GeometryError (e.g. a degenerate loop)
