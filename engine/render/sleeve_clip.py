@@ -11,6 +11,7 @@ pieces shorter than half the cord width dropped; a mark is kept or dropped whole
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -83,36 +84,103 @@ def clip_lines(
     if run.loop:
         return [piece for xy, _, closed, _ in lines
                 for piece in _split(xy, np.ones(len(xy), bool), closed)]
+    lo, hi, ends = _span(run, cord, overs, clearance, cap)
+    gaps = _gaps(ends, run, cord, overs, clearance, cords, cap, w, half, fill)
+    kept = []
+    whole: dict[int, bool] = {}  # mark → every point of every line of it kept
+    for xy, sigma, _closed, mark in lines:
+        found = _kept(xy, sigma, cord.curve, lo, hi, gaps, cap)
+        keep = None if found is None else found[1]
+        if found is not None and mark is not None and fill is not None:
+            keep = _clear_of_tip_corner(xy, found, cord, fill, cap)
+        if mark is not None:
+            whole[mark] = whole.get(mark, True) and keep is not None and bool(keep.all())
+        kept.append(keep)
+    return _drawn(lines, kept, whole, w)
+
+
+def _drawn(lines: list[Placed], kept: list[np.ndarray | None], whole: dict[int, bool],
+           w: float) -> list[np.ndarray]:
+    """What is drawn of the lines: a line's stretches that are kept, each at least
+    half a cord width (``w``) long; a mark's lines whole, if all of them are kept."""
+    out = []
+    for (xy, _, closed, mark), keep in zip(lines, kept, strict=True):
+        if keep is None:
+            continue
+        if mark is None:
+            out.extend(p for p in _split(xy, keep, closed) if _length(p) >= _MIN_LINE * w)
+        elif whole[mark]:
+            out.append(np.vstack([xy, xy[:1]]) if closed else xy)
+    return out
+
+
+def _span(run: Run, cord: CordInput, overs: list[tuple[int, float] | None],
+          clearance: np.ndarray, cap: float
+          ) -> tuple[float, float, list[tuple[int, float]]]:
+    """``(lo, hi, ends)``: the σ span of the run the lines may fill, and its cut ends as
+    ``(cut, its crossing's σ as this run counts it)``, start first.
+
+    Where the run's fill is cut at a crossing with a known over-strand, the lines end
+    on the same gap boundary moved in by the stroke's cap (:func:`_gaps`), so the span
+    reaches the crossing; elsewhere — an open cord's end, a cut with no over-strand
+    (symmetric) — it ends at the same arc length as the fill, less the cap.
+    """
     curve, s = cord.curve, cord.crossing_s
-    length = float(curve.length)
-    # Where the run's fill is cut at a crossing with a known over-strand, the
-    # lines end on the same gap boundary moved in by the stroke's cap (the
-    # distance test below); elsewhere — an open cord's end, a cut with no
-    # over-strand (symmetric) — at the same arc length as the fill.
     lo = max(run.inner.left[0], run.inner.right[0]) + cap
     hi = min(run.inner.left[1], run.inner.right[1]) - cap
-    ends: list[tuple[int, float]] = []  # (cut, its crossing's σ as this run counts it)
+    ends: list[tuple[int, float]] = []
     if run.start_cut is not None:
         k = run.start_cut
         lo = float(s[k]) if overs[k] is not None else float(s[k] + clearance[k] + cap)
         ends.append((k, float(s[k])))
     if run.stop_cut is not None:
         k = run.stop_cut
-        shift = length if (curve.closed and run.start_cut is not None
-                           and s[k] <= s[run.start_cut]) else 0.0
+        shift = float(curve.length) if (curve.closed and run.start_cut is not None
+                                        and s[k] <= s[run.start_cut]) else 0.0
         at = float(s[k] + shift)
         hi = at if overs[k] is not None else float(at - clearance[k] - cap)
         ends.append((k, at))
-    # The gap of a cut is where this run's end passes under the over-strand: only
-    # the run's points near that end (within ``reach`` of the crossing along this
-    # cord) are measured, against only the over-strand's passage through the
-    # crossing (within ``reach`` of it along the over-cord). Farther on, the same
-    # over-cord may come back beside or under this run (a tight border loops
-    # round within a cell and a half), and measuring against it there cut the
-    # sleeve lines of a piece into dashes where the piece is itself above.
+    return lo, hi, ends
+
+
+@dataclass(frozen=True, eq=False)
+class _Gap:
+    """The gap of one cut end: the run's points within ``reach`` (along the cord) of the
+    crossing at σ ``at`` keep ``safe`` from the over-strand's passage (``over_line``,
+    its points) and the cap from the fill's ``border`` there."""
+
+    at: float
+    reach: float
+    over_line: cKDTree
+    safe: float
+    border: list[np.ndarray]
+
+
+def _gaps(
+    ends: list[tuple[int, float]],
+    run: Run,
+    cord: CordInput,
+    overs: list[tuple[int, float] | None],
+    clearance: np.ndarray,
+    cords: Sequence[CordInput],
+    cap: float,
+    w: float,
+    half: float | np.ndarray,
+    fill: RunPolygon | None,
+) -> list[_Gap]:
+    """The gap of every cut end with a known over-strand.
+
+    The gap of a cut is where this run's end passes under the over-strand: only the
+    run's points near that end (within ``reach`` of the crossing along this cord) are
+    measured, against only the over-strand's passage through the crossing (within
+    ``reach`` of it along the over-cord). Farther on, the same over-cord may come back
+    beside or under this run (a tight border loops round within a cell and a half),
+    and measuring against it there cut the sleeve lines of a piece into dashes where
+    the piece is itself above.
+    """
     gaps = []
     borders = _borders(fill, run, w + float(np.max(clearance, initial=0.0)))
-    for (k, at_s), corners, border in zip(ends, _corners(run, curve, half, ends), borders,
+    for (k, at_s), corners, border in zip(ends, _corners(run, cord.curve, half, ends), borders,
                                           strict=True):
         over = overs[k]
         if over is None:
@@ -129,52 +197,57 @@ def clip_lines(
         # stand a little farther from the over-cord than the clearance (hand-drawn
         # widths, a bending over-cord): the lines end clear of both corners.
         end = max(float(clearance[k]), float(over_line.query(corners)[0].max()))
-        gaps.append((at_s, reach, over_line, end + cap, border))
-    kept = []
-    whole: dict[int, bool] = {}  # mark → every point of every line of it kept
+        gaps.append(_Gap(at_s, reach, over_line, end + cap, border))
+    return gaps
+
+
+def _kept(xy: np.ndarray, sigma: np.ndarray, curve: Any, lo: float, hi: float,
+          gaps: list[_Gap], cap: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """σ of a line's points as the run counts them, and which points are kept: inside
+    the span ``[lo, hi]`` and clear of the ``gaps``. None: the line lies nowhere near."""
+    length = float(curve.length)
+    s0, s1 = float(sigma.min()), float(sigma.max())
     turns = (-length, 0.0, length) if curve.closed else (0.0,)
-    for xy, sigma, _closed, mark in lines:
-        s0, s1 = float(sigma.min()), float(sigma.max())
-        if not any(s0 + turn <= hi and s1 + turn >= lo for turn in turns):
-            kept.append(None)  # nowhere near this run
-            if mark is not None:
-                whole[mark] = False
-            continue
-        if curve.closed:
-            # σ of every point as this run counts it (the turn that puts it inside).
-            u = np.full(len(sigma), np.nan)
-            for turn in (-length, 0.0, length):
-                v = sigma + turn
-                u = np.where(np.isnan(u) & (v >= lo) & (v <= hi), v, u)
-            keep = ~np.isnan(u)
-        else:
-            u = sigma
-            keep = (sigma >= lo) & (sigma <= hi)
-        for at_s, reach, over_line, safe, border in gaps:
-            at = np.flatnonzero(keep & (np.abs(u - at_s) <= reach))
-            if at.size:
-                keep[at] = over_line.query(xy[at])[0] >= safe
-            for part in border:
-                at = np.flatnonzero(keep & (np.abs(u - at_s) <= reach))
-                if at.size and len(part) > 1:
-                    keep[at] = distance_to_polyline(xy[at], part) >= cap
-        if mark is not None and keep.all() and fill is not None and _near_tip(cord, u):
-            # Beside a pointed tip the fill turns a corner, whose inside a V on the leg
-            # can reach: the whole V keeps its cap inside the fill as drawn.
-            keep &= min(float(distance_to_polyline(xy, ring).min())
-                        for ring in _rings(fill)) >= cap
-        if mark is not None:
-            whole[mark] = whole.get(mark, True) and bool(keep.all())
-        kept.append(keep)
-    out = []
-    for (xy, _, closed, mark), keep in zip(lines, kept, strict=True):
-        if keep is None:
-            continue
-        if mark is None:
-            out.extend(p for p in _split(xy, keep, closed) if _length(p) >= _MIN_LINE * w)
-        elif whole[mark]:
-            out.append(np.vstack([xy, xy[:1]]) if closed else xy)
-    return out
+    if not any(s0 + turn <= hi and s1 + turn >= lo for turn in turns):
+        return None
+    if curve.closed:
+        # σ of every point as this run counts it (the turn that puts it inside).
+        u = np.full(len(sigma), np.nan)
+        for turn in (-length, 0.0, length):
+            v = sigma + turn
+            u = np.where(np.isnan(u) & (v >= lo) & (v <= hi), v, u)
+        keep = ~np.isnan(u)
+    else:
+        u = sigma
+        keep = (sigma >= lo) & (sigma <= hi)
+    for gap in gaps:
+        _clear_of_gap(gap, xy, u, keep, cap)
+    return u, keep
+
+
+def _clear_of_gap(gap: _Gap, xy: np.ndarray, u: np.ndarray, keep: np.ndarray,
+                  cap: float) -> None:
+    """Drop (in ``keep``) the points near the gap's crossing that lie in the gap or
+    within the cap of the fill's border there."""
+    at = np.flatnonzero(keep & (np.abs(u - gap.at) <= gap.reach))
+    if at.size:
+        keep[at] = gap.over_line.query(xy[at])[0] >= gap.safe
+    for part in gap.border:
+        at = np.flatnonzero(keep & (np.abs(u - gap.at) <= gap.reach))
+        if at.size and len(part) > 1:
+            keep[at] = distance_to_polyline(xy[at], part) >= cap
+
+
+def _clear_of_tip_corner(xy: np.ndarray, found: tuple[np.ndarray, np.ndarray],
+                         cord: CordInput, fill: RunPolygon, cap: float) -> np.ndarray:
+    """A mark's line kept whole only if it keeps its cap inside the fill as drawn, where
+    it lies beside a pointed tip: there the fill turns a corner, whose inside a V on the
+    leg can reach."""
+    u, keep = found
+    if keep.all() and _near_tip(cord, u):
+        keep &= min(float(distance_to_polyline(xy, ring).min())
+                    for ring in _rings(fill)) >= cap
+    return keep
 
 
 def _near_tip(cord: CordInput, u: np.ndarray) -> bool:
