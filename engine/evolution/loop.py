@@ -32,7 +32,7 @@ from schemas.evolution import JobSpec
 from . import terms as T
 from .evaluate import FAILED_COST, POPULATION_TERMS
 from .genome import Layout
-from .operators import vary
+from .operators import Child, vary
 
 __all__ = ["MAX_OBJECTIVES", "Choice", "Fitness", "Individual", "RunState", "run", "start",
            "step"]
@@ -226,42 +226,19 @@ def step(state: RunState, spec: JobSpec, layout: Layout, mapper: BatchMap, *,
     t0 = time.perf_counter()
     pop = state["population"]
     by_key = {r["key"]: r for r in pop}
-    picked = [by_key[k] for k in (choice or {}).get("parents", []) if k in by_key]
-    for key, rating in (choice or {}).get("ratings", {}).items():
-        if key in by_key:
-            by_key[key]["rating"] = float(min(max(rating, 1e-6), 1.0))
-    if picked:
-        pool = picked
-    elif spec.algorithm == "nsga2":
-        pool = pop
-    else:
-        pool = [ind.record for ind in tools.selTournament(
-            _individuals(pop, spec), len(pop), tournsize=spec.operators.tournament)]
+    picked = _guided(by_key, choice)
+    pool = picked or _selected_parents(pop, spec)
     children = vary([(r["key"], r["genome"]) for r in pool], spec.lambda_, layout,
                     spec.operators)
     offspring = [_record(f"g{gen}-{i}", c.genome, layout, gen, c.parents, c.operator)
                  for i, c in enumerate(children)]
     t1 = time.perf_counter()
-    # Reproduced children are copies: they keep their parent's costs, as DEAP keeps
-    # a valid fitness, and only the others are evaluated.
-    fresh = []
-    for child, rec in zip(children, offspring, strict=True):
-        if child.operator == "reproduction":
-            parent = by_key.get(child.parents[0]) or next(
-                r for r in pool if r["key"] == child.parents[0])
-            rec["costs"], rec["error"] = dict(parent["costs"]), parent.get("error")
-        else:
-            fresh.append(rec)
+    fresh = _not_reproduced(children, offspring, by_key, pool)
     _evaluate(fresh, layout, spec, state["context"], mapper, batches)
     t2 = time.perf_counter()
     everyone = (picked or pop) + offspring
     _population_terms(everyone, layout, spec)
-    inds = _individuals(everyone, spec)
-    if spec.algorithm == "nsga2":
-        survivors = tools.selNSGA2(inds, spec.mu)
-    else:
-        survivors = tools.selBest(inds, min(spec.mu, len(inds)))
-    state["population"] = [ind.record for ind in survivors]
+    state["population"] = _survivors(everyone, spec)
     state["generation"] = gen
     state["evaluations"] += len(fresh)
     _hall_of_fame(state, spec, offspring)
@@ -275,6 +252,51 @@ def step(state: RunState, spec: JobSpec, layout: Layout, mapper: BatchMap, *,
     tm["selection"] += t3 - t2
     state["offspring"] = [r["key"] for r in offspring]
     return state
+
+
+def _guided(by_key: dict[str, dict[str, Any]], choice: Choice | None) -> list[dict[str, Any]]:
+    """The designer's ``choice`` applied: its ratings recorded on the population (each
+    clamped to [1e-6, 1]), and the records of the parents it picks (unknown keys left out)."""
+    picked = [by_key[k] for k in (choice or {}).get("parents", []) if k in by_key]
+    for key, rating in (choice or {}).get("ratings", {}).items():
+        if key in by_key:
+            by_key[key]["rating"] = float(min(max(rating, 1e-6), 1.0))
+    return picked
+
+
+def _selected_parents(pop: list[dict[str, Any]], spec: JobSpec) -> list[dict[str, Any]]:
+    """The parents when the designer picks none: the whole population for NSGA-II,
+    else DEAP's tournament."""
+    if spec.algorithm == "nsga2":
+        return pop
+    return [ind.record for ind in tools.selTournament(
+        _individuals(pop, spec), len(pop), tournsize=spec.operators.tournament)]
+
+
+def _not_reproduced(children: Sequence[Child], offspring: list[dict[str, Any]],
+                    by_key: dict[str, dict[str, Any]], pool: list[dict[str, Any]]
+                    ) -> list[dict[str, Any]]:
+    """The offspring to evaluate. Reproduced children are copies: they keep their
+    parent's costs, as DEAP keeps a valid fitness, and only the others are evaluated."""
+    fresh = []
+    for child, rec in zip(children, offspring, strict=True):
+        if child.operator == "reproduction":
+            parent = by_key.get(child.parents[0]) or next(
+                r for r in pool if r["key"] == child.parents[0])
+            rec["costs"], rec["error"] = dict(parent["costs"]), parent.get("error")
+        else:
+            fresh.append(rec)
+    return fresh
+
+
+def _survivors(everyone: list[dict[str, Any]], spec: JobSpec) -> list[dict[str, Any]]:
+    """The μ records kept: DEAP's ``selNSGA2`` for several objectives, else ``selBest``."""
+    inds = _individuals(everyone, spec)
+    if spec.algorithm == "nsga2":
+        survivors = tools.selNSGA2(inds, spec.mu)
+    else:
+        survivors = tools.selBest(inds, min(spec.mu, len(inds)))
+    return [ind.record for ind in survivors]
 
 
 def run(spec: JobSpec, layout: Layout, initial: Sequence[dict[str, Any]], mapper: BatchMap,
