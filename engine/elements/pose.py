@@ -106,23 +106,30 @@ def outline_loops(lines: Iterable[PosedLine], tol: float = 1e-6
     scale = max([1.0] + [float(np.abs(p).max()) for p, _ in pool])
     tol = tol * scale
     while pool:
-        cx, cs = pool.pop(0)
-        while True:
+        chain: tuple[np.ndarray, np.ndarray] | None = pool.pop(0)
+        while chain is not None:
+            cx, cs = chain
             if len(cx) > 2 and np.linalg.norm(cx[-1] - cx[0]) <= tol:
                 loops.append((cx[:-1], cs[:-1]))
                 break
-            for i, (px, ps) in enumerate(pool):
-                if np.linalg.norm(px[0] - cx[-1]) <= tol:
-                    cx, cs = np.vstack([cx, px[1:]]), np.append(cs, ps[1:])
-                elif np.linalg.norm(px[-1] - cx[-1]) <= tol:
-                    cx, cs = np.vstack([cx, px[::-1][1:]]), np.append(cs, ps[::-1][1:])
-                else:
-                    continue
-                pool.pop(i)
-                break
-            else:
-                break
+            chain = _extended(cx, cs, pool, tol)
     return loops
+
+
+def _extended(cx: np.ndarray, cs: np.ndarray, pool: list[tuple[np.ndarray, np.ndarray]],
+              tol: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """The chain ``(cx, cs)`` extended by the first line of ``pool`` one of whose ends
+    meets its end (that line taken from ``pool``); None if none does."""
+    for i, (px, ps) in enumerate(pool):
+        if np.linalg.norm(px[0] - cx[-1]) <= tol:
+            grown = np.vstack([cx, px[1:]]), np.append(cs, ps[1:])
+        elif np.linalg.norm(px[-1] - cx[-1]) <= tol:
+            grown = np.vstack([cx, px[::-1][1:]]), np.append(cs, ps[::-1][1:])
+        else:
+            continue
+        pool.pop(i)
+        return grown
+    return None
 
 
 def pose(
@@ -156,6 +163,28 @@ def pose(
     form = form_from_dict(form)
     if not (scale > 0.0 and np.isfinite(scale)):
         raise GeometryError(f"scale must be positive, got {scale}")
+    s0, s1, tol = _portion(curve, s0, s1)
+    factor = _stretch_factor(form, s0, s1, scale, tol)
+    seg_len = np.array([
+        scale * g.length * (factor if g.kind == "stretch" else 1.0) for g in form.segments
+    ])
+    knots_s = form.bounds
+    knots_sigma = s0 + np.concatenate([[0.0], np.cumsum(seg_len)])
+    placed = _placed_lines(form, knots_s, knots_sigma, scale, spacing, spacing / max(1.0, factor))
+    narrow = narrowing(curve, [(q.sigma, q.d) for q in placed], s0, s1, form.name)
+    lines = []
+    for q in placed:
+        d = q.d if narrow is None else q.d * narrow(q.sigma)
+        p, _, n = curve_frame(curve, q.sigma)
+        lines.append(PosedLine(p + d[:, None] * n, q.s, q.sigma, d, q.exterior, q.closed,
+                               q.name))
+    return PosedForm(form, curve, s0, s1, scale, knots_s, knots_sigma, tuple(lines))
+
+
+def _portion(curve: SampledCurve, s0: float, s1: float | None) -> tuple[float, float, float]:
+    """``(s0, s1, tol)``: the portion of the curve to pose on (``s1`` by default the
+    curve's end, or a lap on a closed curve), checked to be non-empty and on the curve;
+    ``tol`` the arc-length tolerance of the checks."""
     if s1 is None:
         s1 = s0 + curve.length if curve.closed else curve.length
     s0, s1 = float(s0), float(s1)
@@ -171,6 +200,12 @@ def pose(
         raise GeometryError(
             f"the portion [{s0}, {s1}] lies outside the open curve [0, {curve.length:.6g}]"
         )
+    return s0, s1, tol
+
+
+def _stretch_factor(form: Form, s0: float, s1: float, scale: float, tol: float) -> float:
+    """How much the stretch segments stretch to fill the portion ``[s0, s1]`` with the
+    rigid ones at ``scale`` (0 for a form with none, which must fit in the portion)."""
     available = s1 - s0
     rigid = scale * form.rigid_length
     stretch = scale * form.stretch_length
@@ -180,21 +215,20 @@ def pose(
                 f"form {form.name!r} is rigid and {rigid:.6g} long, but the curve portion "
                 f"[{s0:.6g}, {s1:.6g}] is only {available:.6g}"
             )
-        factor = 0.0
-    else:
-        if available <= rigid + tol:
-            raise GeometryError(
-                f"the curve portion [{s0:.6g}, {s1:.6g}] is {available:.6g} long, shorter than "
-                f"the rigid segments of form {form.name!r} ({rigid:.6g}): nothing is left to "
-                "stretch"
-            )
-        factor = (available - rigid) / stretch
-    seg_len = np.array([
-        scale * g.length * (factor if g.kind == "stretch" else 1.0) for g in form.segments
-    ])
-    knots_s = form.bounds
-    knots_sigma = s0 + np.concatenate([[0.0], np.cumsum(seg_len)])
-    step = spacing / max(1.0, factor)
+        return 0.0
+    if available <= rigid + tol:
+        raise GeometryError(
+            f"the curve portion [{s0:.6g}, {s1:.6g}] is {available:.6g} long, shorter than "
+            f"the rigid segments of form {form.name!r} ({rigid:.6g}): nothing is left to "
+            "stretch"
+        )
+    return (available - rigid) / stretch
+
+
+def _placed_lines(form: Form, knots_s: np.ndarray, knots_sigma: np.ndarray, scale: float,
+                  spacing: float, step: float) -> list[_Placed]:
+    """Every line of the form placed on the guide's arc length (σ(s) through the knots),
+    sampled every ``step``; an ornament row's motifs repeated along it instead."""
     rows = {row.lines[0]: row for row in ornament_rows(form)}
     in_rows = {i for row in rows.values() for i in row.lines}
     placed: list[_Placed] = []
@@ -207,14 +241,7 @@ def pose(
         sig = np.interp(pts[:, 0], knots_s, knots_sigma)
         placed.append(_Placed(pts[:, 0], sig, scale * pts[:, 1], line.exterior, line.closed,
                               line.name))
-    factor = narrowing(curve, [(q.sigma, q.d) for q in placed], s0, s1, form.name)
-    lines = []
-    for q in placed:
-        d = q.d if factor is None else q.d * factor(q.sigma)
-        p, _, n = curve_frame(curve, q.sigma)
-        lines.append(PosedLine(p + d[:, None] * n, q.s, q.sigma, d, q.exterior, q.closed,
-                               q.name))
-    return PosedForm(form, curve, s0, s1, scale, knots_s, knots_sigma, tuple(lines))
+    return placed
 
 
 @dataclass(frozen=True, eq=False)
