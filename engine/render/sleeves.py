@@ -46,7 +46,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -89,46 +89,67 @@ def place_lines(
     no stroke pokes out of a narrow fill onto its outline. None: as fitted.
     """
     curve = cord.curve if moved is None else moved.curve
-    period = curve.length if curve.closed else None
     hand = moved is not None and width is not None
     placed: list[tuple[Any, np.ndarray, np.ndarray, Any]] = []
     for line in cord.sleeve_lines:
-        if getattr(line, "exterior", False):
-            continue
-        xy = np.asarray(line.xy, dtype=np.float64)
-        sigma = np.asarray(line.sigma, dtype=np.float64)
-        if len(xy) < 2:
-            continue
-        mark = getattr(line, "mark", None)
-        centre = getattr(line, "centre", None)
-        if mark is not None and centre is not None:
-            placed.append((line, sigma, *_glyph(cord, curve, xy, centre, width, w, room)))
-            continue
-        if hand or room is not None:
-            p, _, n = curve_frame(cord.curve, sigma)
-            d = np.einsum("ij,ij->i", xy - p, n)
-            if hand:
-                d = d * np.interp(sigma, curve.s, width, period=period) / w
-                p, _, n = curve_frame(curve, sigma)
-            if room is not None:
-                fit = np.interp(sigma, curve.s, room, period=period) if np.ndim(room) else room
-                d = np.sign(d) * np.minimum(np.abs(d), np.maximum(fit, 0.0))
-            xy = p + d[:, None] * n
-        placed.append((line, sigma, xy, None))
+        one = _laid(cord, curve, line, width, w, room, hand)
+        if one is not None:
+            placed.append(one)
     # One room for the whole cord: every mark narrowed alike, so all keep one size.
     shrinks = [g[5] for _, _, _, g in placed if g is not None]
     least = min(shrinks, default=1.0) if room is not None and not np.ndim(room) else None
-    out: list[Placed] = []
-    for line, sigma, xy, glyph in placed:
-        if glyph is not None:
-            (a, b, p, t, n), shrink = glyph[:5], glyph[5] if least is None else least
-            xy = p + a[:, None] * t + (b * shrink)[:, None] * n
-        mark = getattr(line, "mark", None)
-        if zones:
-            xy, sigma = sharpen_lines(curve, list(zones), xy, sigma,
-                                      getattr(line, "centre", None) if mark is not None else None)
-        out.append((xy, sigma, bool(line.closed), mark))
-    return out
+    return [_finished(curve, zones, line, sigma, xy, glyph, least)
+            for line, sigma, xy, glyph in placed]
+
+
+def _laid(
+    cord: CordInput,
+    curve: Any,
+    line: Any,
+    width: np.ndarray | None,
+    w: float,
+    room: float | np.ndarray | None,
+    hand: bool,
+) -> tuple[Any, np.ndarray, np.ndarray, Any] | None:
+    """``(line, sigma, xy, glyph)``: an interior line on the drawn centre line ``curve``,
+    a mark's as a glyph still to narrow (:func:`_glyph`), any other moved onto the
+    hand-drawn band and kept to the ``room``; None for an exterior line or a point."""
+    if getattr(line, "exterior", False):
+        return None
+    xy = np.asarray(line.xy, dtype=np.float64)
+    sigma = np.asarray(line.sigma, dtype=np.float64)
+    if len(xy) < 2:
+        return None
+    mark = getattr(line, "mark", None)
+    centre = getattr(line, "centre", None)
+    if mark is not None and centre is not None:
+        return (line, sigma, *_glyph(cord, curve, xy, centre, width, w, room))
+    if hand or room is not None:
+        period = curve.length if curve.closed else None
+        p, _, n = curve_frame(cord.curve, sigma)
+        d = np.einsum("ij,ij->i", xy - p, n)
+        if hand:
+            d = d * np.interp(sigma, curve.s, width, period=period) / w
+            p, _, n = curve_frame(curve, sigma)
+        if room is not None:
+            fit = np.interp(sigma, curve.s, room, period=period) if np.ndim(room) else room
+            d = np.sign(d) * np.minimum(np.abs(d), np.maximum(fit, 0.0))
+        xy = p + d[:, None] * n
+    return (line, sigma, xy, None)
+
+
+def _finished(curve: Any, zones: Sequence[TipZone], line: Any, sigma: np.ndarray,
+              xy: np.ndarray, glyph: Any, least: float | None) -> Placed:
+    """A laid line as placed: a mark's glyph narrowed (by its own shrink, or the cord's
+    ``least``), then moved onto the legs of the pointed tips (``zones``)."""
+    if glyph is not None:
+        (a, b, p, t, n), shrink = glyph[:5], glyph[5] if least is None else least
+        xy = p + a[:, None] * t + (b * shrink)[:, None] * n
+    mark = getattr(line, "mark", None)
+    if zones:
+        xy, sigma = sharpen_lines(curve, list(zones), xy, sigma,
+                                  getattr(line, "centre", None) if mark is not None else None)
+    return (xy, sigma, bool(line.closed), mark)
 
 
 def _glyph(
@@ -196,6 +217,48 @@ def _hidden(runs: Sequence[Run], curve: Any) -> np.ndarray:
     return np.array(before + between + after, dtype=np.float64).reshape(-1, 2)
 
 
+@dataclass(frozen=True, eq=False)
+class _DrawnCords:
+    """The cords as their bands are drawn, what the sleeve lines follow and keep inside.
+
+    Per cord: ``placed``, the cord as drawn (moved by a hand-drawn style's jitter);
+    ``moved`` and ``widths``, its hand-drawn centre line and widths (None: the exact
+    band); ``outlines``, the outline band's width; ``overs``, each crossing's
+    over-strand; ``clear``, per crossing how far from the over-cord the fill ends;
+    ``halves``, the fill's half-width (one value, or one per sample).
+    """
+
+    placed: list[CordInput]
+    moved: list[Any]
+    widths: list[Any]
+    outlines: list[Any]
+    overs: list[list[tuple[int, float] | None]]
+    clear: list[np.ndarray]
+    halves: list[Any]
+
+
+def _drawn_cords(cords: Sequence[CordInput], style: RenderStyle) -> _DrawnCords:
+    """:class:`_DrawnCords` for ``style``: its profiles if it is hand-drawn."""
+    w = style.cord_width
+    if style.hand_drawn:
+        prof = profiles(cords, style)
+        placed = [p.cord for p in prof]
+        overs = over_strands(placed, w, index_curves([c.curve for c in placed]))
+        inset = fill_inset(style, prof)
+        return _DrawnCords(
+            placed, list(placed), [p.width for p in prof], [p.width + p.outline for p in prof],
+            overs, [c + inset for c in local_clearances(prof, overs, style)],
+            [np.maximum(p.width - p.outline, 0.0) / 2 for p in prof])
+    placed = list(cords)
+    overs = over_strands(placed, w, index_curves([c.curve for c in placed]))
+    inset = fill_inset(style)
+    return _DrawnCords(
+        placed, [None] * len(cords), [None] * len(cords),
+        [w + style.outline_width] * len(cords), overs,
+        [np.full(c.crossing_s.shape, style.cut_half_length + inset) for c in placed],
+        [max(w - style.outline_width, 0.0) / 2] * len(cords))
+
+
 def sleeve_strokes(
     cords: Sequence[CordInput],
     style: RenderStyle,
@@ -213,35 +276,19 @@ def sleeve_strokes(
         return [[[] for _ in r] for r in runs]
     w = style.cord_width
     cap = style.sleeves.interior_width / 2
-    moved: list[Any] = [None] * len(cords)
-    widths: list[Any] = [None] * len(cords)
-    outlines: list[Any] = [w + style.outline_width] * len(cords)
-    if style.hand_drawn:
-        prof = profiles(cords, style)
-        placed = [p.cord for p in prof]
-        moved, widths = placed, [p.width for p in prof]
-        outlines = [p.width + p.outline for p in prof]
-        overs = over_strands(placed, w, index_curves([c.curve for c in placed]))
-        inset = fill_inset(style, prof)
-        clear = [c + inset for c in local_clearances(prof, overs, style)]
-        halves: list[Any] = [np.maximum(p.width - p.outline, 0.0) / 2 for p in prof]
-    else:
-        placed = list(cords)
-        overs = over_strands(placed, w, index_curves([c.curve for c in placed]))
-        inset = fill_inset(style)
-        clear = [np.full(c.crossing_s.shape, style.cut_half_length + inset) for c in placed]
-        halves = [max(w - style.outline_width, 0.0) / 2] * len(cords)
+    drawn = _drawn_cords(cords, style)
     out = []
     for i, cord in enumerate(cords):
         laid = laid_lines(cord, runs[i])
         if not laid:
             out.append([[] for _ in runs[i]])
             continue
-        zones = tip_zones(placed[i].curve, placed[i].tips, outlines[i])
-        lines = place_lines(replace(cord, sleeve_lines=laid), moved[i], widths[i], w, zones,
-                            room=halves[i] - cap - _ROOM_MARGIN)
+        placed = drawn.placed[i]
+        zones = tip_zones(placed.curve, placed.tips, drawn.outlines[i])
+        lines = place_lines(replace(cord, sleeve_lines=laid), drawn.moved[i], drawn.widths[i],
+                            w, zones, room=drawn.halves[i] - cap - _ROOM_MARGIN)
         fill_of = [None] * len(runs[i]) if fills is None else fills[i]
-        out.append([clip_lines(lines, run, placed[i], overs[i], clear[i], placed, cap, w, halves[i],
-                          fill)
+        out.append([clip_lines(lines, run, placed, drawn.overs[i], drawn.clear[i], drawn.placed,
+                               cap, w, drawn.halves[i], fill)
                     for run, fill in zip(runs[i], fill_of, strict=True)])
     return out
