@@ -222,6 +222,33 @@ def _conflict(exc: CrossingConflict, strands: Sequence[Strand], curves: Sequence
     cycle, and those whose crossings between the cycle's intersections make its
     parity odd.
     """
+    alone, rest = _causes(exc, strands, curves, found, inputs, flip)
+    parts = [*alone.values(), *([rest] if rest is not None else [])]
+    cycle = set().union(*(p.cycle for p in parts))
+    between = set().union(*(p.between for p in parts)) - cycle
+    on_cycle = set().union(*(p.curves for p in parts))
+    together = sorted({strands[c].element for c in rest.curves}.union(
+        *(_elements_at(strands, found, i) for i in rest.cycle | rest.between))
+    ) if rest is not None else []
+    elements = sorted(set(alone) | set(together))
+    sites = {e: [_point(found, i) for i in sorted(cycle | between)
+                 if e in _elements_at(strands, found, i)]
+             for e in elements}
+    cycle_l, between_l = sorted(cycle), sorted(between)
+    msg = (f"{'; '.join(_heads(alone, together))}: {_why(parts)} around intersections "
+           f"{_describe(strands, found, cycle_l)}")
+    if between_l:
+        msg += f", with intersections {_describe(strands, found, between_l)} between them"
+    return CompositionConflict(msg, cycle_l, sorted(on_cycle), elements, between_l,
+                               [_point(found, i) for i in cycle_l], alone=sorted(alone),
+                               sites=sites)
+
+
+def _causes(exc: CrossingConflict, strands: Sequence[Strand], curves: Sequence[SampledCurve],
+            found: Intersections, inputs: SolverInput, flip: bool
+            ) -> tuple[dict[int, _Conflict], _Conflict | None]:
+    """The conflict of every element that has no solution alone, and the conflict of the
+    rest without them (None if they solve); with none alone, the solver's own."""
     element_of = np.array([s.element for s in strands], dtype=np.int64)
     alone: dict[int, _Conflict] = {}
     for element in np.unique(element_of).tolist():
@@ -229,33 +256,19 @@ def _conflict(exc: CrossingConflict, strands: Sequence[Strand], curves: Sequence
                                       flip)
         if found_alone is not None:
             alone[element] = found_alone
-    if alone:
-        rest = _conflict_among(np.flatnonzero(~np.isin(element_of, list(alone))), curves,
-                               found, flip)
-    else:
-        rest = _restated(exc, inputs, found.ids, np.arange(len(curves)))
-    parts = [*alone.values(), *([rest] if rest is not None else [])]
-    cycle = set().union(*(p.cycle for p in parts))
-    between = set().union(*(p.between for p in parts)) - cycle
-    on_cycle = set().union(*(p.curves for p in parts))
+    if not alone:
+        return alone, _restated(exc, inputs, found.ids, np.arange(len(curves)))
+    return alone, _conflict_among(np.flatnonzero(~np.isin(element_of, list(alone))), curves,
+                                  found, flip)
 
-    def elements_at(i: int) -> set[int]:
-        return {strands[int(c)].element for c in found.curve[i]}
 
-    together = sorted({strands[c].element for c in rest.curves}.union(
-        *(elements_at(i) for i in rest.cycle | rest.between))) if rest is not None else []
-    elements = sorted(set(alone) | set(together))
-    sites = {e: [_point(found, i) for i in sorted(cycle | between) if e in elements_at(i)]
-             for e in elements}
+def _elements_at(strands: Sequence[Strand], found: Intersections, i: int) -> set[int]:
+    """The elements whose strands meet at intersection ``i``."""
+    return {strands[int(c)].element for c in found.curve[i]}
 
-    def describe(ids: Sequence[int]) -> str:
-        parts = []
-        for i in ids:
-            a, b = (strands[int(c)].element for c in found.curve[i])
-            x, y = found.point[i]
-            parts.append(f"{i} (elements {a} and {b} at ({x:.3g}, {y:.3g}))")
-        return ", ".join(parts)
 
+def _heads(alone: dict[int, _Conflict], together: list[int]) -> list[str]:
+    """The message's first part: which elements have no alternating solution."""
     heads = []
     if alone:
         heads.append(f"element {min(alone)} has no alternating solution on its own"
@@ -264,18 +277,25 @@ def _conflict(exc: CrossingConflict, strands: Sequence[Strand], curves: Sequence
     if together:
         heads.append(f"no alternating solution for the crossings of elements {together}"
                      + (" together" if alone else ""))
+    return heads
+
+
+def _why(parts: Sequence[_Conflict]) -> str:
+    """Why the states cannot alternate."""
     if any(p.closed_odd for p in parts):
-        why = ("a closed strand meets an odd number of crossings (another strand crosses it "
-               "an odd number of times), so its states cannot alternate,")
-    else:
-        why = "a needed reservation is already taken (an odd cycle of constraints)"
-    cycle_l, between_l = sorted(cycle), sorted(between)
-    msg = f"{'; '.join(heads)}: {why} around intersections {describe(cycle_l)}"
-    if between_l:
-        msg += f", with intersections {describe(between_l)} between them"
-    return CompositionConflict(msg, cycle_l, sorted(on_cycle), elements, between_l,
-                               [_point(found, i) for i in cycle_l], alone=sorted(alone),
-                               sites=sites)
+        return ("a closed strand meets an odd number of crossings (another strand crosses it "
+                "an odd number of times), so its states cannot alternate,")
+    return "a needed reservation is already taken (an odd cycle of constraints)"
+
+
+def _describe(strands: Sequence[Strand], found: Intersections, ids: Sequence[int]) -> str:
+    """The intersections ``ids``, each with the elements meeting there and its point."""
+    parts = []
+    for i in ids:
+        a, b = (strands[int(c)].element for c in found.curve[i])
+        x, y = found.point[i]
+        parts.append(f"{i} (elements {a} and {b} at ({x:.3g}, {y:.3g}))")
+    return ", ".join(parts)
 
 
 def _point(found: Intersections, i: int) -> tuple[float, float]:
