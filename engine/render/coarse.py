@@ -84,6 +84,20 @@ def coarse_png(cords: Sequence[CordInput], style: RenderStyle,
     pixels on its longer side, in the document's frame (the scene's view)."""
     import cairocffi as cairo  # here, not at import: commands that draw no PNG never load it
 
+    surface, ctx, scale = _canvas(cairo, style, bounds, size)
+    colours = [style.colour_of(i) for i in range(len(cords))]
+    _paint_cords(cairo, ctx, cords, style, colours)
+    _paint_over_stretches(cairo, ctx, cords, style, colours, scale)
+    out = io.BytesIO()
+    surface.write_to_png(out)
+    surface.finish()
+    return out.getvalue()
+
+
+def _canvas(cairo, style: RenderStyle, bounds: tuple[float, float, float, float], size: int):
+    """``(surface, context, scale)``: the picture's surface, its background painted, and
+    a context in the document's frame (cairosvg's view transform), ``scale`` pixels per
+    cell."""
     x0, y0, x1, y1 = (float(v) for v in bounds)
     m = style.margin
     vx, vy, vw, vh = x0 - m, -(y1 + m), x1 - x0 + 2 * m, y1 - y0 + 2 * m
@@ -98,9 +112,13 @@ def coarse_png(cords: Sequence[CordInput], style: RenderStyle,
     ctx.rectangle(vx, vy, vw, vh)
     ctx.fill()
     ctx.set_line_join(cairo.LINE_JOIN_ROUND)
+    return surface, ctx, scale
 
-    w, ow, gap = style.cord_width, style.outline_width, style.gap
-    colours = [style.colour_of(i) for i in range(len(cords))]
+
+def _paint_cords(cairo, ctx, cords: Sequence[CordInput], style: RenderStyle,
+                 colours: list[str]) -> None:
+    """Every cord whole, closed ones first: its outline, then its fill on top."""
+    w, ow = style.cord_width, style.outline_width
     ctx.set_line_cap(cairo.LINE_CAP_ROUND)  # the ends of open cords
     for closed in (True, False):
         mine = [i for i, c in enumerate(cords) if c.curve.closed == closed]
@@ -109,36 +127,37 @@ def coarse_png(cords: Sequence[CordInput], style: RenderStyle,
             _stroke(cairo, ctx, lines, style.outline, w + ow, closed)
         _stroke_by_colour(cairo, ctx, lines, [colours[i] for i in mine], w - ow, closed)
 
-    # The over-stretches: a halo covering the under band, then outline and fill,
-    # each longer by ``step`` at both ends (about a pixel, within the room before
-    # the cord's next crossing, √2/2 on).
+
+def _paint_over_stretches(cairo, ctx, cords: Sequence[CordInput], style: RenderStyle,
+                          colours: list[str], scale: float) -> None:
+    """The over-stretches: a halo covering the under band, then outline and fill,
+    each longer by ``step`` at both ends (about a pixel, within the room before
+    the cord's next crossing, √2/2 on)."""
+    w, ow, gap = style.cord_width, style.outline_width, style.gap
     halo = w + ow + gap
     room = np.sqrt(0.5) - (w + ow) / 2 - gap - halo / 2
     step = max(0.0, min(1.0 / scale, room / 2))
     ctx.set_line_cap(cairo.LINE_CAP_BUTT)
     over = [(i, s) for i, c in enumerate(cords) for s in c.crossing_s[c.above].tolist()]
-    if over:
-        owner = np.array([i for i, _ in over])
-        at = np.array([s for _, s in over])
-        _stroke(cairo, ctx, _stretches(cords, owner, at, halo), style.background,
-                w + ow + 2 * gap)
-        if ow > 0 and gap > 0:  # the rims across the under-strand's two cut ends
-            rim = (w + ow) / 2 + gap + ow / 2
-            across = _stretches(cords, owner, at, w + ow)
-            _stroke(cairo, ctx, np.concatenate([_offset(across, rim), _offset(across, -rim)]),
-                    style.outline, ow)
-        for length, colour, line_width in ((halo + 2 * step, style.outline, w + ow),
-                                           (halo + 4 * step, None, w - ow)):
-            stretches = _stretches(cords, owner, at, length)
-            if colour is None:
-                _stroke_by_colour(cairo, ctx, stretches, [colours[i] for i in owner.tolist()],
-                                  line_width)
-            elif ow > 0:
-                _stroke(cairo, ctx, stretches, colour, line_width)
-    out = io.BytesIO()
-    surface.write_to_png(out)
-    surface.finish()
-    return out.getvalue()
+    if not over:
+        return
+    owner = np.array([i for i, _ in over])
+    at = np.array([s for _, s in over])
+    _stroke(cairo, ctx, _stretches(cords, owner, at, halo), style.background,
+            w + ow + 2 * gap)
+    if ow > 0 and gap > 0:  # the rims across the under-strand's two cut ends
+        rim = (w + ow) / 2 + gap + ow / 2
+        across = _stretches(cords, owner, at, w + ow)
+        _stroke(cairo, ctx, np.concatenate([_offset(across, rim), _offset(across, -rim)]),
+                style.outline, ow)
+    for length, colour, line_width in ((halo + 2 * step, style.outline, w + ow),
+                                       (halo + 4 * step, None, w - ow)):
+        stretches = _stretches(cords, owner, at, length)
+        if colour is None:
+            _stroke_by_colour(cairo, ctx, stretches, [colours[i] for i in owner.tolist()],
+                              line_width)
+        elif ow > 0:
+            _stroke(cairo, ctx, stretches, colour, line_width)
 
 
 def _document(xy: np.ndarray) -> np.ndarray:

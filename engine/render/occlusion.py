@@ -111,23 +111,12 @@ def occlusion_cuts(
     Returns:
         Per cord, the (m, 2, 2) offsets of :func:`symmetric_cuts`.
     """
-    if local is None:
-        cuts = [symmetric_cuts(c, clearance) for c in cords]
-    else:
-        cuts = [
-            np.repeat(np.repeat(np.asarray(c, dtype=np.float64)[:, None, None], 2, 1), 2, 2)
-            for c in local
-        ]
+    cuts = _symmetric(cords, clearance, local)
     if index is None:
         index = index_curves([c.curve for c in cords])
     if overs is None:
         overs = over_strands(cords, width, index)
-    rows = [
-        (i, k, o[0], o[1])
-        for i, cord in enumerate(cords)
-        for k, o in enumerate(overs[i])
-        if o is not None and not cord.above[k]
-    ]
+    rows = _known_overs(cords, overs)
     if not rows:
         return cuts
     ii, ks, js = (np.array([r[n] for r in rows], dtype=np.int64) for n in range(3))
@@ -150,6 +139,30 @@ def occlusion_cuts(
             row = found[n]
             cuts[i][k] = np.where(np.isnan(row), cuts[i][k], row)
     return cuts
+
+
+def _symmetric(cords: Sequence[CordInput], clearance: float,
+               local: Sequence[np.ndarray] | None) -> list[np.ndarray]:
+    """Per cord, the symmetric cuts every crossing starts from: at ``clearance``, or at
+    each crossing's ``local`` clearance."""
+    if local is None:
+        return [symmetric_cuts(c, clearance) for c in cords]
+    return [
+        np.repeat(np.repeat(np.asarray(c, dtype=np.float64)[:, None, None], 2, 1), 2, 2)
+        for c in local
+    ]
+
+
+def _known_overs(cords: Sequence[CordInput], overs: list[list[tuple[int, float] | None]]
+                 ) -> list[tuple[int, int, int, float]]:
+    """``(cord, crossing, over-cord, its arc length)`` of every below crossing whose
+    over-strand is known."""
+    return [
+        (i, k, o[0], o[1])
+        for i, cord in enumerate(cords)
+        for k, o in enumerate(overs[i])
+        if o is not None and not cord.above[k]
+    ]
 
 
 def _reaches(clearance: float, width: float) -> tuple[float, float]:
