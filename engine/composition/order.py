@@ -237,38 +237,46 @@ def _pairs(comp: Composition, pieces: Sequence[Sequence[PieceGeometry]],
     flat = [p for row in pieces for p in row]
     ids = [(p.strand, k) for row in pieces for k, p in enumerate(row)]
     counts = [len(row) for row in pieces]
+    out = []
+    for u, v in _touching(flat):
+        a, b = ids[u], ids[v]
+        pair = _pair(comp, flat[u], flat[v], a, b, crossing_over.get(frozenset((a, b))), counts)
+        if pair is not None:
+            out.append(pair)
+    return out
+
+
+def _touching(flat: Sequence[PieceGeometry]) -> list[tuple[int, int]]:
+    """``(u, v)``, u < v, of every two pieces where one's halo meets the other's outline
+    (an STRtree over the halos), each once, in the order first proposed."""
     tree = shapely.STRtree([p.halo for p in flat])
     left, right = tree.query([p.outline for p in flat], predicate="intersects")
-    seen = set()
-    out = []
-    for u, v in zip(left.tolist(), right.tolist(), strict=True):
-        if u == v:
-            continue
-        key = (min(u, v), max(u, v))
-        if key in seen:
-            continue
-        seen.add(key)
-        a, b = ids[key[0]], ids[key[1]]
-        over = crossing_over.get(frozenset((a, b)))
-        pa, pb = flat[key[0]], flat[key[1]]
-        joint = over is None and _adjacent(comp, a, b, counts)
-        if joint and comp.strands[a[0]].kind != "form":
-            continue
-        region = shapely.union(pa.halo.intersection(pb.outline), pb.halo.intersection(pa.outline))
-        if joint:
-            # Neighbours of one form overlap where they join; anywhere else the form lies on
-            # itself (a head come round onto its own body) and that is ordered too.
-            region = _away_from_joint(comp, pa, pb, region)
-            if region.area < JOINT_AREA:
-                continue
-        area = float(region.area)
-        if area < AREA_EPS and over is None:
-            continue
-        pts = _region_points(region, pa.outline.intersection(pb.outline))
-        out.append(_Pair(a, b, region, area, _sigmas_near(comp, pa, pts),
-                         _sigmas_near(comp, pb, pts), over,
-                         (_tail_inside(comp, pa, pb), _tail_inside(comp, pb, pa))))
-    return out
+    return list(dict.fromkeys((min(u, v), max(u, v))
+                              for u, v in zip(left.tolist(), right.tolist(), strict=True)
+                              if u != v))
+
+
+def _pair(comp: Composition, pa: PieceGeometry, pb: PieceGeometry, a: PieceId, b: PieceId,
+          over: PieceId | None, counts: Sequence[int]) -> _Pair | None:
+    """The pieces ``a`` and ``b`` (``over``: the over piece of their crossing, if they
+    are one) as an interacting pair; None where they do not interact: neighbours of one
+    band, neighbours of a form that meet only at their join, or a negligible overlap."""
+    joint = over is None and _adjacent(comp, a, b, counts)
+    if joint and comp.strands[a[0]].kind != "form":
+        return None
+    region = shapely.union(pa.halo.intersection(pb.outline), pb.halo.intersection(pa.outline))
+    if joint:
+        # Neighbours of one form overlap where they join; anywhere else the form lies on
+        # itself (a head come round onto its own body) and that is ordered too.
+        region = _away_from_joint(comp, pa, pb, region)
+        if region.area < JOINT_AREA:
+            return None
+    area = float(region.area)
+    if area < AREA_EPS and over is None:
+        return None
+    pts = _region_points(region, pa.outline.intersection(pb.outline))
+    return _Pair(a, b, region, area, _sigmas_near(comp, pa, pts), _sigmas_near(comp, pb, pts),
+                 over, (_tail_inside(comp, pa, pb), _tail_inside(comp, pb, pa)))
 
 
 def _tail_inside(comp: Composition, piece: PieceGeometry, other: PieceGeometry) -> bool:
