@@ -118,33 +118,48 @@ class SleevePlan:
         """Each unit's lines (only its marks, only the others, or all: ``marks``
         True, False, None; only the interior ones if ``interior``), marks numbered
         along the cord; and whether each unit ends where the next one starts."""
-        curve, length = self.curve, float(self.curve.length)
-        chosen = {}
-        for name, sleeve in self.sleeves.items():
-            in_mark = _marks(sleeve)
-            chosen[name] = {i for i, ln in enumerate(sleeve.lines)
-                            if (marks is None or (i in in_mark) == marks)
-                            and not (interior and ln.exterior)}
+        chosen = {name: _chosen(sleeve, marks, interior) for name, sleeve in self.sleeves.items()}
         pieces: list[list[FittedLine]] = []
         count = 0
         for a, b, name, mark_length in units:
-            fitted = fit_sleeve(self.sleeves[name], curve, a, b, self.width,
+            fitted = fit_sleeve(self.sleeves[name], self.curve, a, b, self.width,
                                 spacing=self.spacing, mark_length=mark_length,
                                 only=chosen[name]) if chosen[name] else []
-            here = [ln.mark for ln in fitted if ln.mark is not None]
-            if here:
-                fitted = [replace(ln, mark=ln.mark + count) if ln.mark is not None else ln
-                          for ln in fitted]
-                count += max(here) + 1
+            fitted, count = _numbered(fitted, count)
             pieces.append(fitted)
-        meets = []
-        for k, (_, b, _, _) in enumerate(units):
-            gap = units[(k + 1) % len(units)][0] - b
-            if curve.closed:
-                gap = (gap + length / 2) % length - length / 2
-            meets.append(bool(curve.closed or k + 1 < len(units))
-                         and abs(gap) < 1e-9 * max(1.0, length))
-        return pieces, meets
+        return pieces, _meets(units, self.curve)
+
+
+def _chosen(sleeve: Sleeve, marks: bool | None, interior: bool) -> set[int]:
+    """The sleeve's lines to fit: only its marks', only the others, or all (``marks``
+    True, False, None); only the interior ones if ``interior``."""
+    in_mark = _marks(sleeve)
+    return {i for i, ln in enumerate(sleeve.lines)
+            if (marks is None or (i in in_mark) == marks) and not (interior and ln.exterior)}
+
+
+def _numbered(fitted: list[FittedLine], count: int) -> tuple[list[FittedLine], int]:
+    """A unit's lines with their marks numbered on from ``count``, and the next number."""
+    here = [ln.mark for ln in fitted if ln.mark is not None]
+    if not here:
+        return fitted, count
+    return ([replace(ln, mark=ln.mark + count) if ln.mark is not None else ln for ln in fitted],
+            count + max(here) + 1)
+
+
+def _meets(units: list[tuple[float, float, str, float | None]], curve: SampledCurve
+           ) -> list[bool]:
+    """Whether each unit ends where the next one starts (a closed cord's last unit: where
+    the first starts, a lap on)."""
+    length = float(curve.length)
+    meets = []
+    for k, (_, b, _, _) in enumerate(units):
+        gap = units[(k + 1) % len(units)][0] - b
+        if curve.closed:
+            gap = (gap + length / 2) % length - length / 2
+        meets.append(bool(curve.closed or k + 1 < len(units))
+                     and abs(gap) < 1e-9 * max(1.0, length))
+    return meets
 
 
 def sleeve_plan(
@@ -250,20 +265,10 @@ def _units(
     changes, less what is ``hidden``, each cut into equal units about ``period``
     long. A closed cord's portion may run across its start (σ1 then passes its
     length)."""
-    n = len(names)
     length = float(bounds[-1] - bounds[0])
     gaps = np.zeros((0, 2)) if hidden is None else np.asarray(hidden, dtype=np.float64)
     gaps = gaps.reshape(-1, 2)
-    starts = [b for b in range(n) if (b == 0 and not closed) or names[b] != names[b - 1]]
-    if not starts:  # a closed cord with one sleeve all round: from the end of a gap
-        a = float(gaps[0, 1]) if gaps.size else float(bounds[0])
-        spans = [(a, a + length, names[0])]
-    else:
-        ends = [*starts[1:], starts[0] + n if closed else n]
-        # bounds[n] is bounds[0] + length on a closed cord: past it, wrap round.
-        spans = [(float(bounds[a]),
-                  float(bounds[b]) if b <= n else float(bounds[b - n]) + length, names[a])
-                 for a, b in zip(starts, ends, strict=True)]
+    spans = _portions(bounds, names, closed, gaps)
     if closed:  # the gaps as seen from portions anywhere in [−length, 3·length)
         gaps = np.concatenate([gaps + turn * length for turn in (-1, 0, 1, 2)])
     gaps = gaps[np.argsort(gaps[:, 0])]
@@ -274,6 +279,24 @@ def _units(
             edges = np.linspace(u, v, m + 1)
             out.extend((float(x), float(y), name) for x, y in itertools.pairwise(edges))
     return out
+
+
+def _portions(bounds: np.ndarray, names: list[str], closed: bool, gaps: np.ndarray
+              ) -> list[tuple[float, float, str]]:
+    """``(σ0, σ1, sleeve)`` of the longest runs of consecutive segments with one sleeve
+    (a closed cord's last may run across its start; with one sleeve all round, from
+    the end of the first gap)."""
+    n = len(names)
+    length = float(bounds[-1] - bounds[0])
+    starts = [b for b in range(n) if (b == 0 and not closed) or names[b] != names[b - 1]]
+    if not starts:  # a closed cord with one sleeve all round: from the end of a gap
+        a = float(gaps[0, 1]) if gaps.size else float(bounds[0])
+        return [(a, a + length, names[0])]
+    ends = [*starts[1:], starts[0] + n if closed else n]
+    # bounds[n] is bounds[0] + length on a closed cord: past it, wrap round.
+    return [(float(bounds[a]),
+             float(bounds[b]) if b <= n else float(bounds[b - n]) + length, names[a])
+            for a, b in zip(starts, ends, strict=True)]
 
 
 def _visible(a: float, b: float, gaps: np.ndarray) -> list[tuple[float, float]]:

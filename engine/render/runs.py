@@ -569,23 +569,22 @@ def _layer_edges(
     ends = np.stack(
         [left[lo[1:] - 1], right[ro[1:] - 1], right[ro[:-1]], left[lo[:-1]]], axis=1
     ).reshape(-1, 2, 2)
-    over_of = [
-        overs[k] if k is not None else None
-        for r in arcs
-        for k in (runs[r].stop_cut, runs[r].start_cut)
-    ]
-    clear_of = (
-        []
-        if local is None
-        else [
-            float(local[k]) if k is not None else 0.0
-            for r in arcs
-            for k in (runs[r].stop_cut, runs[r].start_cut)
-        ]
-    )
+    over_of, clear_of = _end_cuts([runs[r] for r in arcs], overs, local)
     return _LayerEdges(
         layer, runs, band, left, lo.tolist(), right, ro.tolist(), ends, over_of, clear_of
     )
+
+
+def _end_cuts(
+    arcs: list[Run], overs: list[tuple[int, float] | None], local: np.ndarray | None
+) -> tuple[list[tuple[int, float] | None], list[float]]:
+    """Per end of the runs ``arcs`` (stop, then start): the over-strand its cut follows
+    and, with ``local`` clearances, its clearance (None and 0 at an open cord's end)."""
+    cut_of = [k for run in arcs for k in (run.stop_cut, run.start_cut)]
+    over_of = [overs[k] if k is not None else None for k in cut_of]
+    if local is None:
+        return over_of, []
+    return over_of, [float(local[k]) if k is not None else 0.0 for k in cut_of]
 
 
 def visible_runs(cord: CordInput, outer_cuts: np.ndarray, inner_cuts: np.ndarray) -> list[Run]:
@@ -607,27 +606,12 @@ def visible_runs(cord: CordInput, outer_cuts: np.ndarray, inner_cuts: np.ndarray
     whole = Span((0.0, length), (0.0, length))
     if not below:
         return [Run(whole, whole, True, None, None, loop=curve.closed)]
-    bounds: list[tuple[int | None, int | None, float]] = []  # (start, stop, shift of stop)
-    if curve.closed:
-        for n, k in enumerate(below):
-            nxt = below[(n + 1) % len(below)]
-            bounds.append((k, nxt, length if nxt <= k else 0.0))
-    else:
-        ends: list[int | None] = [None, *below, None]
-        bounds = [(a, b, 0.0) for a, b in pairwise(ends)]
     # Plain floats: one run costs a few additions, not numpy scalar arithmetic.
     at = s.tolist()
     edges = (outer_cuts.tolist(), inner_cuts.tolist())
     kept: list[tuple[Span, Span, int | None, int | None]] = []
-    for start, stop, shift in bounds:
-        spans = []
-        for cuts in edges:
-            side_spans = []
-            for side in (0, 1):
-                a = 0.0 if start is None else at[start] + cuts[start][side][1]
-                b = length if stop is None else at[stop] + shift - cuts[stop][side][0]
-                side_spans.append((a, b))
-            spans.append(Span(*side_spans))
+    for start, stop, shift in _run_bounds(below, curve.closed, length):
+        spans = [_edge_spans(cuts, at, start, stop, shift, length) for cuts in edges]
         if any(b - a <= _MIN_SPAN for sp in spans for a, b in (sp.left, sp.right)):
             continue
         kept.append((spans[0], spans[1], start, stop))
@@ -635,6 +619,32 @@ def visible_runs(cord: CordInput, outer_cuts: np.ndarray, inner_cuts: np.ndarray
     states = _states_at(cord, middles)
     return [Run(outer, inner, state, start, stop)
             for (outer, inner, start, stop), state in zip(kept, states, strict=True)]
+
+
+def _run_bounds(below: list[int], closed: bool, length: float
+                ) -> list[tuple[int | None, int | None, float]]:
+    """``(start, stop, shift of stop)`` of every run: the below crossings it lies between
+    (None at an open cord's end); a closed cord's last run ends past its length."""
+    if closed:
+        bounds: list[tuple[int | None, int | None, float]] = []
+        for n, k in enumerate(below):
+            nxt = below[(n + 1) % len(below)]
+            bounds.append((k, nxt, length if nxt <= k else 0.0))
+        return bounds
+    ends: list[int | None] = [None, *below, None]
+    return [(a, b, 0.0) for a, b in pairwise(ends)]
+
+
+def _edge_spans(cuts: list, at: list[float], start: int | None, stop: int | None,
+                shift: float, length: float) -> Span:
+    """A run's interval on each edge of one layer, from its start cut to its stop cut
+    (``cuts``: the layer's offsets per crossing, ``at``: the crossings' arc lengths)."""
+    side_spans = []
+    for side in (0, 1):
+        a = 0.0 if start is None else at[start] + cuts[start][side][1]
+        b = length if stop is None else at[stop] + shift - cuts[stop][side][0]
+        side_spans.append((a, b))
+    return Span(*side_spans)
 
 
 def _states_at(cord: CordInput, u: np.ndarray) -> list[bool]:
