@@ -364,12 +364,18 @@ def _decide(comp: Composition, pairs: Sequence[_Pair], zone: Sequence[int],
     (rule 1); a zone without one is decided as a whole by rules 2–6."""
     crossings = [i for i in zone if pairs[i].crossing is not None]
     rest = [i for i in zone if pairs[i].crossing is None]
-    out = [Edge(pairs[i].crossing, _crossing_under(pairs[i]), "crossing") for i in crossings]
+    out = [_crossing_edge(pairs[i]) for i in crossings]
     if not rest:
         return out
     if crossings:
         return out + [_zone_edge(pairs, i, crossings) for i in rest]
     return _overlap_edges(comp, [pairs[i] for i in rest], depth_tol)
+
+
+def _crossing_edge(pair: _Pair) -> Edge:
+    """A crossing pair's edge: its over piece over the other."""
+    assert pair.crossing is not None
+    return Edge(pair.crossing, _crossing_under(pair), "crossing")
 
 
 def _crossing_under(pair: _Pair) -> PieceId:

@@ -393,7 +393,7 @@ def _cord_edges(
 ) -> list[tuple[int, _LayerEdges]]:
     """``(cord, edges)`` of every layer of every cord's runs (runs below first), the
     runs found between the outline band's cuts and the innermost layer's."""
-    pending = []
+    pending: list[tuple[int, _LayerEdges]] = []
     for i, cord in enumerate(cords):
         runs = sorted(visible_runs(cord, cuts[0][i], cuts[-1][i]), key=lambda r: r.above)
         mine = None if local is None else local[i]

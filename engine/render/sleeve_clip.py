@@ -103,7 +103,7 @@ def _drawn(lines: list[Placed], kept: list[np.ndarray | None], whole: dict[int, 
            w: float) -> list[np.ndarray]:
     """What is drawn of the lines: a line's stretches that are kept, each at least
     half a cord width (``w``) long; a mark's lines whole, if all of them are kept."""
-    out = []
+    out: list[np.ndarray] = []
     for (xy, _, closed, mark), keep in zip(lines, kept, strict=True):
         if keep is None:
             continue

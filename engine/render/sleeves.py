@@ -277,7 +277,7 @@ def sleeve_strokes(
     w = style.cord_width
     cap = style.sleeves.interior_width / 2
     drawn = _drawn_cords(cords, style)
-    out = []
+    out: list[list[list[np.ndarray]]] = []
     for i, cord in enumerate(cords):
         laid = laid_lines(cord, runs[i])
         if not laid:
