@@ -120,33 +120,48 @@ class SleevePlan:
         """Each unit's lines (only its marks, only the others, or all: ``marks``
         True, False, None; only the interior ones if ``interior``), marks numbered
         along the cord; and whether each unit ends where the next one starts."""
-        curve, length = self.curve, float(self.curve.length)
-        chosen = {}
-        for name, sleeve in self.sleeves.items():
-            in_mark = _marks(sleeve)
-            chosen[name] = {i for i, ln in enumerate(sleeve.lines)
-                            if (marks is None or (i in in_mark) == marks)
-                            and not (interior and ln.exterior)}
+        chosen = {name: _chosen(sleeve, marks, interior) for name, sleeve in self.sleeves.items()}
         pieces: list[list[FittedLine]] = []
         count = 0
         for a, b, name, mark_length in units:
-            fitted = fit_sleeve(self.sleeves[name], curve, a, b, self.width,
+            fitted = fit_sleeve(self.sleeves[name], self.curve, a, b, self.width,
                                 spacing=self.spacing, mark_length=mark_length,
                                 only=chosen[name]) if chosen[name] else []
-            here = [ln.mark for ln in fitted if ln.mark is not None]
-            if here:
-                fitted = [replace(ln, mark=ln.mark + count) if ln.mark is not None else ln
-                          for ln in fitted]
-                count += max(here) + 1
+            fitted, count = _numbered(fitted, count)
             pieces.append(fitted)
-        meets = []
-        for k, (_, b, _, _) in enumerate(units):
-            gap = units[(k + 1) % len(units)][0] - b
-            if curve.closed:
-                gap = (gap + length / 2) % length - length / 2
-            meets.append(bool(curve.closed or k + 1 < len(units))
-                         and abs(gap) < 1e-9 * max(1.0, length))
-        return pieces, meets
+        return pieces, _meets(units, self.curve)
+
+
+def _chosen(sleeve: Sleeve, marks: bool | None, interior: bool) -> set[int]:
+    """The sleeve's lines to fit: only its marks', only the others, or all (``marks``
+    True, False, None); only the interior ones if ``interior``."""
+    in_mark = _marks(sleeve)
+    return {i for i, ln in enumerate(sleeve.lines)
+            if (marks is None or (i in in_mark) == marks) and not (interior and ln.exterior)}
+
+
+def _numbered(fitted: list[FittedLine], count: int) -> tuple[list[FittedLine], int]:
+    """A unit's lines with their marks numbered on from ``count``, and the next number."""
+    here = [ln.mark for ln in fitted if ln.mark is not None]
+    if not here:
+        return fitted, count
+    return ([replace(ln, mark=ln.mark + count) if ln.mark is not None else ln for ln in fitted],
+            count + max(here) + 1)
+
+
+def _meets(units: list[tuple[float, float, str, float | None]], curve: SampledCurve
+           ) -> list[bool]:
+    """Whether each unit ends where the next one starts (a closed cord's last unit: where
+    the first starts, a lap on)."""
+    length = float(curve.length)
+    meets = []
+    for k, (_, b, _, _) in enumerate(units):
+        gap = units[(k + 1) % len(units)][0] - b
+        if curve.closed:
+            gap = (gap + length / 2) % length - length / 2
+        meets.append(bool(curve.closed or k + 1 < len(units))
+                     and abs(gap) < 1e-9 * max(1.0, length))
+    return meets
 
 
 def sleeve_plan(
@@ -250,20 +265,10 @@ def _units(
     changes, less what is ``hidden``, each cut into equal units about ``period``
     long. A closed cord's portion may run across its start (σ1 then passes its
     length)."""
-    n = len(names)
     length = float(bounds[-1] - bounds[0])
     gaps = np.zeros((0, 2)) if hidden is None else np.asarray(hidden, dtype=np.float64)
     gaps = gaps.reshape(-1, 2)
-    starts = [b for b in range(n) if (b == 0 and not closed) or names[b] != names[b - 1]]
-    if not starts:  # a closed cord with one sleeve all round: from the end of a gap
-        a = float(gaps[0, 1]) if gaps.size else float(bounds[0])
-        spans = [(a, a + length, names[0])]
-    else:
-        ends = [*starts[1:], starts[0] + n if closed else n]
-        # bounds[n] is bounds[0] + length on a closed cord: past it, wrap round.
-        spans = [(float(bounds[a]),
-                  float(bounds[b]) if b <= n else float(bounds[b - n]) + length, names[a])
-                 for a, b in zip(starts, ends, strict=True)]
+    spans = _portions(bounds, names, closed, gaps)
     if closed:  # the gaps as seen from portions anywhere in [−length, 3·length)
         gaps = np.concatenate([gaps + turn * length for turn in (-1, 0, 1, 2)])
     gaps = gaps[np.argsort(gaps[:, 0])]
@@ -274,6 +279,24 @@ def _units(
             edges = np.linspace(u, v, m + 1)
             out.extend((float(x), float(y), name) for x, y in itertools.pairwise(edges))
     return out
+
+
+def _portions(bounds: np.ndarray, names: list[str], closed: bool, gaps: np.ndarray
+              ) -> list[tuple[float, float, str]]:
+    """``(σ0, σ1, sleeve)`` of the longest runs of consecutive segments with one sleeve
+    (a closed cord's last may run across its start; with one sleeve all round, from
+    the end of the first gap)."""
+    n = len(names)
+    length = float(bounds[-1] - bounds[0])
+    starts = [b for b in range(n) if (b == 0 and not closed) or names[b] != names[b - 1]]
+    if not starts:  # a closed cord with one sleeve all round: from the end of a gap
+        a = float(gaps[0, 1]) if gaps.size else float(bounds[0])
+        return [(a, a + length, names[0])]
+    ends = [*starts[1:], starts[0] + n if closed else n]
+    # bounds[n] is bounds[0] + length on a closed cord: past it, wrap round.
+    return [(float(bounds[a]),
+             float(bounds[b]) if b <= n else float(bounds[b - n]) + length, names[a])
+            for a, b in zip(starts, ends, strict=True)]
 
 
 def _visible(a: float, b: float, gaps: np.ndarray) -> list[tuple[float, float]]:
@@ -291,23 +314,37 @@ def _join(pieces: list[list[FittedLine]], meets: list[bool]) -> list[FittedLine]
     """Chain the through lines of consecutive units (same flag, same end offset)
     where unit k ends where the next one starts (``meets[k]``; the last unit of a
     closed cord is followed by the first)."""
+    through = [[j for j, ln in enumerate(lines) if ln.ends is not None] for lines in pieces]
+    singles = [ln for lines in pieces for ln in lines if ln.ends is None]
+    nxt = _links(pieces, through, meets)
+    out: list[FittedLine] = []
+    seen: set[tuple[int, int]] = set()
+    for head in _heads(through, set(nxt.values())):
+        if head in seen:
+            continue
+        chain, loop = _chain(head, nxt, seen)
+        out.append(_chained([pieces[k][j] for k, j in chain], loop))
+    return out + singles
+
+
+def _heads(through: list[list[int]], taken: set[tuple[int, int]]) -> list[tuple[int, int]]:
+    """Where chains start: every through line no other continues, in order, then (for
+    the loops) every one that is continued."""
+    lines = [(k, j) for k, idx in enumerate(through) for j in idx]
+    return [h for h in lines if h not in taken] + [h for h in lines if h in taken]
+
+
+def _end_offset(ln: FittedLine, at_end: bool) -> tuple[bool, float]:
+    """A through line's flag and its offset at its segment's end (or start)."""
+    assert ln.ends is not None
+    return ln.exterior, ln.ends[1 if at_end else 0]
+
+
+def _links(pieces: list[list[FittedLine]], through: list[list[int]], meets: list[bool]
+           ) -> dict[tuple[int, int], tuple[int, int]]:
+    """Each through line ``(unit, line)`` → the one it continues as in the next unit:
+    the first there, not yet taken, with its flag and starting at its end offset."""
     n = len(pieces)
-    through: list[list[int]] = []
-    singles: list[FittedLine] = []
-    for lines in pieces:
-        idx = []
-        for j, ln in enumerate(lines):
-            if ln.ends is not None:
-                idx.append(j)
-            else:
-                singles.append(ln)
-        through.append(idx)
-
-    def end_offset(k: int, j: int, at_end: bool) -> tuple[bool, float]:
-        ln = pieces[k][j]
-        assert ln.ends is not None
-        return ln.exterior, ln.ends[1 if at_end else 0]
-
     nxt: dict[tuple[int, int], tuple[int, int]] = {}
     taken: set[tuple[int, int]] = set()
     for k in range(n):
@@ -315,40 +352,41 @@ def _join(pieces: list[list[FittedLine]], meets: list[bool]) -> list[FittedLine]
         if not meets[k]:
             continue
         for j in through[k]:
-            want = end_offset(k, j, True)
+            want = _end_offset(pieces[k][j], True)
             for j2 in through[k2]:
-                if (k2, j2) in taken:
-                    continue
-                got = end_offset(k2, j2, False)
-                if got[0] == want[0] and abs(got[1] - want[1]) < 1e-6:
+                got = _end_offset(pieces[k2][j2], False)
+                if ((k2, j2) not in taken and got[0] == want[0]
+                        and abs(got[1] - want[1]) < 1e-6):
                     nxt[(k, j)] = (k2, j2)
                     taken.add((k2, j2))
                     break
-    out: list[FittedLine] = []
-    seen: set[tuple[int, int]] = set()
-    starts = [(k, j) for k in range(n) for j in through[k] if (k, j) not in taken]
-    cycles = [(k, j) for k in range(n) for j in through[k] if (k, j) in taken]
-    for head in starts + cycles:
-        if head in seen:
-            continue
-        chain = [head]
-        seen.add(head)
-        node = head
-        loop = False
-        while node in nxt:
-            node = nxt[node]
-            if node == head:
-                loop = True
-                break
-            if node in seen:
-                break
-            chain.append(node)
-            seen.add(node)
-        parts = [pieces[k][j] for k, j in chain]
-        xy = [parts[0].xy] + [p.xy[1:] for p in parts[1:]]
-        sg = [parts[0].sigma] + [p.sigma[1:] for p in parts[1:]]
-        xy_all, sg_all = np.vstack(xy), np.concatenate(sg)
-        if loop:
-            xy_all, sg_all = xy_all[:-1], sg_all[:-1]
-        out.append(FittedLine(xy_all, sg_all, parts[0].exterior, loop, parts[0].name))
-    return out + singles
+    return nxt
+
+
+def _chain(head: tuple[int, int], nxt: dict[tuple[int, int], tuple[int, int]],
+           seen: set[tuple[int, int]]) -> tuple[list[tuple[int, int]], bool]:
+    """The lines linked from ``head`` on, up to one already ``seen`` (marked seen as
+    they are taken), and whether they come round to ``head``: a loop."""
+    chain = [head]
+    seen.add(head)
+    node = head
+    while node in nxt:
+        node = nxt[node]
+        if node == head:
+            return chain, True
+        if node in seen:
+            break
+        chain.append(node)
+        seen.add(node)
+    return chain, False
+
+
+def _chained(parts: list[FittedLine], loop: bool) -> FittedLine:
+    """One line through ``parts`` (each starting where the last ends: the shared point
+    kept once); a loop drops the last point, the first again."""
+    xy = [parts[0].xy] + [p.xy[1:] for p in parts[1:]]
+    sg = [parts[0].sigma] + [p.sigma[1:] for p in parts[1:]]
+    xy_all, sg_all = np.vstack(xy), np.concatenate(sg)
+    if loop:
+        xy_all, sg_all = xy_all[:-1], sg_all[:-1]
+    return FittedLine(xy_all, sg_all, parts[0].exterior, loop, parts[0].name)
