@@ -26,10 +26,11 @@ from uuid import UUID
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from schemas import defaults as D
 from schemas.design import DesignGenotype
 from schemas.form import FormGenotype
 from schemas.guide import MAX_COORDINATE, MAX_GUIDE_LENGTH, GuideCurveGenotype
-from schemas.style import DEFAULT_PALETTE, Artifacts, Colour, Depth
+from schemas.style import Artifacts, Colour, Depth
 
 __all__ = [
     "MAX_ELEMENTS",
@@ -145,21 +146,21 @@ class CompositionStyle(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     output: Literal["filled", "lines"] = "filled"
-    background: Colour = "#f4ecd8"
-    ink: Colour = "#1d1a16"
+    background: Colour = D.BACKGROUND
+    ink: Colour = D.INK
     paper: Colour = "#efe2c0"
-    palette: list[Colour] = Field(default_factory=lambda: list(DEFAULT_PALETTE), min_length=1,
+    palette: list[Colour] = Field(default_factory=lambda: list(D.PALETTE), min_length=1,
                                   max_length=16)
     form_fill: Literal["paper", "palette"] = "paper"
     cord_width: float | None = Field(default=None, ge=0.05, le=2.0, allow_inf_nan=False,
                                      description="every band's width; default each element's")
-    outline_width: float = Field(default=0.04, ge=0.005, le=0.2, allow_inf_nan=False,
+    outline_width: float = Field(default=D.OUTLINE_WIDTH, ge=0.005, le=0.2, allow_inf_nan=False,
                                  description="band edges and form exterior lines")
-    interior_width: float = Field(default=0.025, ge=0.005, le=0.2, allow_inf_nan=False,
+    interior_width: float = Field(default=D.INTERIOR_WIDTH, ge=0.005, le=0.2, allow_inf_nan=False,
                                   description="form interior lines")
-    gap: float = Field(default=0.08, ge=0.0, le=0.5, allow_inf_nan=False,
+    gap: float = Field(default=D.GAP, ge=0.0, le=0.5, allow_inf_nan=False,
                        description="clear gap around an above element")
-    margin: float = Field(default=0.5, ge=0.0, le=10.0, allow_inf_nan=False)
+    margin: float = Field(default=D.MARGIN, ge=0.0, le=10.0, allow_inf_nan=False)
     artifacts: Artifacts | None = Field(
         default=None, description="hand-drawn noise on bands and forms; off if absent")
     depth: Depth | None = Field(default=None, description="depth cue at crossings; off if absent")

@@ -6,15 +6,14 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, model_validator
 
+from schemas import defaults as D
+
 __all__ = ["GAP_WEIGHT", "MAX_CORNER_SUM", "MAX_PASSING_SUM", "STORED", "STYLE_RULES",
            "Artifacts",
            "Colour", "Depth", "SleeveName", "Sleeves", "Style"]
 
 #: A colour as ``#rrggbb``; nothing else reaches the SVG.
 Colour = Annotated[str, Field(pattern=r"^#[0-9a-fA-F]{6}$", examples=["#2f6f4f"])]
-
-# An insular manuscript palette: verdigris, orpiment, red lead, lapis, folium, kermes.
-DEFAULT_PALETTE = ("#2f7d62", "#d9a521", "#c2452d", "#2c4f8a", "#6b3f7a", "#8f2d3b")
 
 
 class Artifacts(BaseModel):
@@ -25,16 +24,17 @@ class Artifacts(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
     amplitude: float = Field(
-        default=0.02, ge=0.0, le=0.1, description="typical width variation, cells"
+        default=D.AMPLITUDE, ge=0.0, le=0.1, description="typical width variation, cells"
     )
-    rate: float = Field(default=3.0, ge=0.0, le=20.0, description="arrivals per cell")
+    rate: float = Field(default=D.RATE, ge=0.0, le=20.0, description="arrivals per cell")
     loop_length: float = Field(
-        default=4.0, ge=0.5, le=20.0, description="length of the looped noise function, cells"
+        default=D.LOOP_LENGTH, ge=0.5, le=20.0,
+        description="length of the looped noise function, cells"
     )
     jitter: float = Field(
-        default=0.01, ge=0.0, le=0.05, description="typical displacement of the line, cells"
+        default=D.JITTER, ge=0.0, le=0.05, description="typical displacement of the line, cells"
     )
-    seed: int = Field(default=0, ge=0, le=2**63 - 1, description="seed of the noise")
+    seed: int = Field(default=D.NOISE_SEED, ge=0, le=2**63 - 1, description="seed of the noise")
 
 
 class Depth(BaseModel):
@@ -44,10 +44,10 @@ class Depth(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    reach: float = Field(default=0.6, gt=0.0, le=1.0, description="cells before a crossing")
-    above_scale: float = Field(default=1.1, ge=0.5, le=1.5)
-    below_scale: float = Field(default=0.85, ge=0.5, le=1.5)
-    line_weight: float = Field(default=0.3, ge=0.0, le=1.0)
+    reach: float = Field(default=D.REACH, gt=0.0, le=1.0, description="cells before a crossing")
+    above_scale: float = Field(default=D.ABOVE_SCALE, ge=0.5, le=1.5)
+    below_scale: float = Field(default=D.BELOW_SCALE, ge=0.5, le=1.5)
+    line_weight: float = Field(default=D.LINE_WEIGHT, ge=0.0, le=1.0)
 
 
 #: The built-in sleeves (``engine/elements/data``), by name.
@@ -61,10 +61,10 @@ class Sleeves(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    straight: SleeveName = "plain-cord"
-    left: SleeveName = "chevron-left"
-    right: SleeveName = "chevron-right"
-    interior_width: float = Field(default=0.025, ge=0.012, le=0.06,
+    straight: SleeveName = D.SLEEVE_STRAIGHT
+    left: SleeveName = D.SLEEVE_LEFT
+    right: SleeveName = D.SLEEVE_RIGHT
+    interior_width: float = Field(default=D.INTERIOR_WIDTH, ge=0.012, le=0.06,
                                   description="stroke width of the interior lines, cells")
 
 
@@ -107,15 +107,15 @@ class Style(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True,
                               json_schema_extra={"x-constraints": STYLE_RULES})
 
-    cord_width: float = Field(default=0.36, ge=0.05, le=0.45)
-    outline_width: float = Field(default=0.04, ge=0.0, le=0.1)
-    gap: float = Field(default=0.08, ge=0.0, le=0.2)
-    corner: Literal["rounded", "pointed"] = "rounded"
-    palette: list[Colour] = Field(default_factory=lambda: list(DEFAULT_PALETTE), min_length=1,
+    cord_width: float = Field(default=D.CORD_WIDTH, ge=0.05, le=0.45)
+    outline_width: float = Field(default=D.OUTLINE_WIDTH, ge=0.0, le=0.1)
+    gap: float = Field(default=D.GAP, ge=0.0, le=0.2)
+    corner: Literal["rounded", "pointed"] = D.CORNER
+    palette: list[Colour] = Field(default_factory=lambda: list(D.PALETTE), min_length=1,
                                   max_length=16)
-    outline: Colour = "#1d1a16"
-    background: Colour = "#f4ecd8"
-    margin: float = Field(default=0.5, ge=0.0, le=5.0, description="cells around the grid")
+    outline: Colour = D.INK
+    background: Colour = D.BACKGROUND
+    margin: float = Field(default=D.MARGIN, ge=0.0, le=5.0, description="cells around the grid")
     artifacts: Artifacts | None = Field(default=None, description="hand-drawn noise; off if absent")
     depth: Depth | None = Field(default=None, description="depth cue at crossings; off if absent")
     sleeves: Sleeves | None = Field(

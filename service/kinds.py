@@ -299,7 +299,10 @@ def _guide_svg(guide: GuideCurveGenotype) -> str:
     from engine.render import RenderStyle
 
     w = _guide_width(guide)
-    style = RenderStyle(cord_width=w, outline_width=min(0.04, w / 8), gap=min(0.08, w / 4))
+    # Verdigris, as a guide has always been drawn (the engine's own default palette's
+    # first colour, before its defaults became the documents').
+    style = RenderStyle(cord_width=w, outline_width=min(0.04, w / 8), gap=min(0.08, w / 4),
+                        palette=("#3d8a6c",))
     return interlace_svg(interlace([_guide_curve(guide)]), style)
 
 

@@ -20,6 +20,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from engine import defaults as D
 from engine.curves.anchors import anchor_classes, blocked_tips, cyclic_neighbours
 from engine.curves.dynamics import Segment
 from engine.curves.sampled import SampledCurve
@@ -181,10 +182,10 @@ def cord_curve(
     cord: Cord,
     *,
     grid: Grid | None = None,
-    cord_width: float = 0.36,
-    outline_width: float = 0.04,
-    gap: float = 0.08,
-    corner: str = "rounded",
+    cord_width: float = D.CORD_WIDTH,
+    outline_width: float = D.OUTLINE_WIDTH,
+    gap: float = D.GAP,
+    corner: str = D.CORNER,
     spacing: float = 0.02,
     tip_length: float = 0.12,
 ) -> CordCurve:
@@ -213,10 +214,10 @@ def cord_curve(
 def cord_curves(
     trace: Trace,
     *,
-    cord_width: float = 0.36,
-    outline_width: float = 0.04,
-    gap: float = 0.08,
-    corner: str = "rounded",
+    cord_width: float = D.CORD_WIDTH,
+    outline_width: float = D.OUTLINE_WIDTH,
+    gap: float = D.GAP,
+    corner: str = D.CORNER,
     spacing: float = 0.02,
     tip_length: float = 0.12,
 ) -> list[CordCurve]:
@@ -231,10 +232,10 @@ def cord_segments(
     cord: Cord,
     *,
     grid: Grid | None = None,
-    cord_width: float = 0.36,
-    outline_width: float = 0.04,
-    gap: float = 0.08,
-    corner: str = "rounded",
+    cord_width: float = D.CORD_WIDTH,
+    outline_width: float = D.OUTLINE_WIDTH,
+    gap: float = D.GAP,
+    corner: str = D.CORNER,
     tip_length: float = 0.12,
 ) -> list[Segment]:
     """The standard segments of ``cord`` placed in the plane, one per step.

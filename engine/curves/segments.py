@@ -52,6 +52,7 @@ from functools import cached_property, lru_cache
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from engine import defaults as D
 from engine.curves.dynamics import Pose, Segment, fit_segment, wrap_angle
 from engine.errors import GeometryError
 
@@ -200,10 +201,10 @@ class SegmentStyle:
             (cell units): the tip's apex keeps ``h + tip_length`` from its mirror.
     """
 
-    cord_width: float = 0.36
-    outline_width: float = 0.04
-    gap: float = 0.08
-    corner: str = "rounded"
+    cord_width: float = D.CORD_WIDTH
+    outline_width: float = D.OUTLINE_WIDTH
+    gap: float = D.GAP
+    corner: str = D.CORNER
     tip_length: float = 0.12
 
     def __post_init__(self) -> None:

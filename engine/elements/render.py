@@ -24,6 +24,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
+from engine import defaults as D
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 
@@ -51,7 +52,7 @@ class ElementStyle:
 
     exterior_width: float = 0.055
     interior_width: float = 0.028
-    ink: str = "#1d1a16"
+    ink: str = D.INK
     fill: str = "#f1e4c4"
     background: str = "#faf6ec"
     margin: float = 0.4
@@ -248,7 +249,7 @@ def render_sleeved_cord(
     cord_curves: Sequence[Any],
     cords: Sequence[Any] | None = None,
     mapping: Mapping[str, str] | None = None,
-    width: float = 0.36,
+    width: float = D.CORD_WIDTH,
     *,
     style: ElementStyle | None = None,
     sleeves: Mapping[str, Any] | None = None,

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 from pydantic import ValidationError
 
+from engine import defaults as D
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 from schemas.sleeve import SleeveGenotype
@@ -49,9 +50,9 @@ __all__ = [
 
 #: Which sleeve a cell segment gets from its turn (seed §3: cord, left or right chevron).
 DEFAULT_SLEEVE_MAPPING: dict[str, str] = {
-    "straight": "plain-cord",
-    "left": "chevron-left",
-    "right": "chevron-right",
+    "straight": D.SLEEVE_STRAIGHT,
+    "left": D.SLEEVE_LEFT,
+    "right": D.SLEEVE_RIGHT,
 }
 _ENDS = 1e-9  # a line covering [0, 1] to within this runs through the segment
 

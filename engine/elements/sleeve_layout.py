@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from engine import defaults as D
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 
@@ -151,7 +152,7 @@ def sleeve_plan(
     cord_curve: Any,
     cord: Any = None,
     mapping: Mapping[str, str] | None = None,
-    width: float = 0.36,
+    width: float = D.CORD_WIDTH,
     *,
     sleeves: Mapping[str, Sleeve | Mapping[str, Any]] | None = None,
     spacing: float = 0.01,
@@ -192,7 +193,7 @@ def sleeve_lines(
     cord_curve: Any,
     cord: Any = None,
     mapping: Mapping[str, str] | None = None,
-    width: float = 0.36,
+    width: float = D.CORD_WIDTH,
     *,
     sleeves: Mapping[str, Sleeve | Mapping[str, Any]] | None = None,
     spacing: float = 0.01,

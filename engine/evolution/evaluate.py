@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from engine import defaults as D
 from engine.curves.sampled import SampledCurve
 from engine.errors import CelticError, CompositionConflict
 from engine.guides.resample import resample_points
@@ -137,7 +138,7 @@ def _guide(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[str, flo
 
 #: Drawing scale of a sleeve or form line for its curvature terms: one unit of s is
 #: one cell along, one unit of d is one default cord width across.
-LINE_WIDTH_SCALE = 0.36
+LINE_WIDTH_SCALE = D.CORD_WIDTH
 
 
 def _line_curves(doc: dict[str, Any], along: float) -> list[SampledCurve]:

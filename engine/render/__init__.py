@@ -28,7 +28,6 @@ from .runs import (
 from .scene import Scene, design_scene
 from .sleeves import laid_lines, place_lines, sleeve_strokes
 from .style import (
-    INSULAR_PALETTE,
     SLEEVE_TURNS,
     ArtifactStyle,
     DepthStyle,
@@ -38,7 +37,6 @@ from .style import (
 from .svg import render_svg, scene_svg
 
 __all__ = [
-    "INSULAR_PALETTE",
     "MAX_PNG_SIDE",
     "MAX_PNG_WIDTH",
     "PIECE_OVERLAP",

@@ -2,34 +2,27 @@
 
 All lengths are in cell units (one unit = one grid cell), so a style means the
 same picture at any output size.
+
+These are the engine's drawing parameters, plain values: a document's style is
+checked once, by its schema (:class:`schemas.style.Style`), and turned into these
+by :mod:`engine.adapters.from_schemas`; the defaults are the documents' own
+(:mod:`engine.defaults`), so an engine call that leaves a value out draws what a
+document that leaves it out does.
 """
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
-from engine.errors import CelticError
+from engine import defaults as D
 
 __all__ = [
-    "INSULAR_PALETTE",
     "SLEEVE_TURNS",
     "ArtifactStyle",
     "DepthStyle",
     "RenderStyle",
     "SleeveStyle",
 ]
-
-#: Pigments of the insular gospel books (Lindisfarne, Kells), as flat colours.
-INSULAR_PALETTE: tuple[str, ...] = (
-    "#3d8a6c",  # verdigris green
-    "#e2b03c",  # orpiment yellow
-    "#c5502e",  # red lead (minium)
-    "#2f5b9a",  # lapis blue
-    "#7d4b78",  # folium purple
-)
-
-_HEX = re.compile(r"^#[0-9a-fA-F]{6}$")
 
 
 @dataclass(frozen=True)
@@ -48,21 +41,11 @@ class ArtifactStyle:
         seed: seed of the noise; cord i draws from ``default_rng([seed, i])``.
     """
 
-    amplitude: float = 0.02
-    rate: float = 3.0
-    loop_length: float = 4.0
-    jitter: float = 0.01
-    seed: int = 0
-
-    def __post_init__(self) -> None:
-        if not self.amplitude >= 0 or not self.jitter >= 0:
-            raise CelticError("artifact amplitude and jitter must be >= 0")
-        if not self.rate >= 0:
-            raise CelticError(f"artifact rate must be >= 0, got {self.rate}")
-        if not self.loop_length > 0:
-            raise CelticError(f"artifact loop_length must be > 0, got {self.loop_length}")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise CelticError(f"artifact seed must be an int >= 0, got {self.seed!r}")
+    amplitude: float = D.AMPLITUDE
+    rate: float = D.RATE
+    loop_length: float = D.LOOP_LENGTH
+    jitter: float = D.JITTER
+    seed: int = D.NOISE_SEED
 
 
 @dataclass(frozen=True)
@@ -78,18 +61,10 @@ class DepthStyle:
             a crossing (0: none, 1: twice as thick), eased like the width.
     """
 
-    reach: float = 0.6
-    above_scale: float = 1.1
-    below_scale: float = 0.85
-    line_weight: float = 0.3
-
-    def __post_init__(self) -> None:
-        if not self.reach > 0:
-            raise CelticError(f"depth reach must be > 0, got {self.reach}")
-        if not (self.above_scale > 0 and self.below_scale > 0):
-            raise CelticError("depth scales must be > 0")
-        if not self.line_weight >= 0:
-            raise CelticError(f"depth line_weight must be >= 0, got {self.line_weight}")
+    reach: float = D.REACH
+    above_scale: float = D.ABOVE_SCALE
+    below_scale: float = D.BELOW_SCALE
+    line_weight: float = D.LINE_WEIGHT
 
 
 #: The turns a cell segment of a cord can take, each mapped to a sleeve.
@@ -107,18 +82,10 @@ class SleeveStyle:
             exterior lines are the band's own outlines).
     """
 
-    straight: str = "plain-cord"
-    left: str = "chevron-left"
-    right: str = "chevron-right"
-    interior_width: float = 0.025
-
-    def __post_init__(self) -> None:
-        if not self.interior_width > 0:
-            raise CelticError(f"sleeve interior_width must be > 0, got {self.interior_width}")
-        for turn in SLEEVE_TURNS:
-            name = getattr(self, turn)
-            if not isinstance(name, str) or not name:
-                raise CelticError(f"the sleeve for {turn!r} turns must be a name, got {name!r}")
+    straight: str = D.SLEEVE_STRAIGHT
+    left: str = D.SLEEVE_LEFT
+    right: str = D.SLEEVE_RIGHT
+    interior_width: float = D.INTERIOR_WIDTH
 
     @property
     def mapping(self) -> dict[str, str]:
@@ -149,45 +116,21 @@ class RenderStyle:
         sleeves: how the cords' sleeve lines (``CordInput.sleeve_lines``) are
             stroked; None (the default) draws none.
 
-    Raises:
-        CelticError: on a non-positive width, a negative gap or margin, an
-            unknown corner style or a colour that is not ``#rrggbb``.
+    The values are not checked here: :class:`schemas.style.Style` holds the rules
+    (ranges, ``#rrggbb`` colours, the corner styles, the two cross-field rules).
     """
 
-    cord_width: float = 0.36
-    outline_width: float = 0.04
-    gap: float = 0.08
-    corner: str = "rounded"
-    palette: tuple[str, ...] = INSULAR_PALETTE
-    outline: str = "#1d1a16"
-    background: str = "#f4ecd8"
-    margin: float = 0.5
+    cord_width: float = D.CORD_WIDTH
+    outline_width: float = D.OUTLINE_WIDTH
+    gap: float = D.GAP
+    corner: str = D.CORNER
+    palette: tuple[str, ...] = D.PALETTE
+    outline: str = D.INK
+    background: str = D.BACKGROUND
+    margin: float = D.MARGIN
     artifacts: ArtifactStyle | None = None
     depth: DepthStyle | None = None
     sleeves: SleeveStyle | None = None
-
-    def __post_init__(self) -> None:
-        if not self.cord_width > 0:
-            raise CelticError(f"cord_width must be > 0, got {self.cord_width}")
-        if not self.outline_width >= 0:
-            raise CelticError(f"outline_width must be >= 0, got {self.outline_width}")
-        if not self.gap >= 0:
-            raise CelticError(f"gap must be >= 0, got {self.gap}")
-        if not self.margin >= 0:
-            raise CelticError(f"margin must be >= 0, got {self.margin}")
-        if self.corner not in ("rounded", "pointed"):
-            raise CelticError(f"corner must be 'rounded' or 'pointed', got {self.corner!r}")
-        if self.artifacts is not None and not isinstance(self.artifacts, ArtifactStyle):
-            raise CelticError("artifacts must be an ArtifactStyle or None")
-        if self.depth is not None and not isinstance(self.depth, DepthStyle):
-            raise CelticError("depth must be a DepthStyle or None")
-        if self.sleeves is not None and not isinstance(self.sleeves, SleeveStyle):
-            raise CelticError("sleeves must be a SleeveStyle or None")
-        if not self.palette:
-            raise CelticError("palette must hold at least one colour")
-        for colour in (*self.palette, self.outline, self.background):
-            if not isinstance(colour, str) or not _HEX.match(colour):
-                raise CelticError(f"colours must be '#rrggbb', got {colour!r}")
 
     @property
     def cut_half_length(self) -> float:

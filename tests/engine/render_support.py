@@ -11,7 +11,11 @@ import numpy as np
 from engine.render import CordInput, RenderStyle
 from tests.golden.scenes import crossing_lines_scene, figure_eight_scene, two_circles_scene
 
-STYLE = RenderStyle()
+#: The palette the synthetic scenes' golden references (tests/golden/references:
+#: two-circles, figure-eight) are drawn in — the engine's own default palette when they
+#: were recorded, before the engine's defaults became the documents' (schemas.defaults).
+GOLDEN_PALETTE = ("#3d8a6c", "#e2b03c", "#c5502e", "#2f5b9a", "#7d4b78")
+STYLE = RenderStyle(palette=GOLDEN_PALETTE)
 #: No crossings: a free loop's ``crossing_s`` and ``above``.
 NONE = (np.array([]), np.array([], dtype=bool))
 

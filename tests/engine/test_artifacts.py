@@ -253,10 +253,18 @@ def test_render_style_maps_artifacts_and_depth():
     "bad", [{"amplitude": -1}, {"rate": -1}, {"loop_length": 0}, {"seed": -2}, {"seed": 1.5}]
 )
 def test_artifact_style_rejects_bad_values(bad):
-    from engine.errors import CelticError
+    # Checked once, by the document's schema (the engine's ArtifactStyle is made from it).
+    with pytest.raises(ValidationError):
+        Style.model_validate({"artifacts": bad})
 
-    with pytest.raises(CelticError):
-        ArtifactStyle(**bad)
+
+def test_engine_artifact_and_depth_defaults_are_the_documents():
+    from engine.render import SleeveStyle
+    from schemas.style import Artifacts, Depth, Sleeves
+
+    assert ArtifactStyle(**Artifacts().model_dump()) == ArtifactStyle()
+    assert DepthStyle(**Depth().model_dump()) == DepthStyle()
+    assert SleeveStyle(**Sleeves().model_dump()) == SleeveStyle()
 
 
 # --- determinism and defaults --------------------------------------------------------------

@@ -7,6 +7,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
+from pydantic import ValidationError
 
 from engine.errors import CelticError
 from engine.render import (
@@ -17,6 +18,7 @@ from engine.render import (
     render_svg,
     run_polygons,
 )
+from schemas.style import Style
 from tests.engine.render_support import CROSSING_SCENES, NONE, STYLE
 from tests.golden.compare import assert_png_matches, assert_svg_matches, canonical_svg, png_rms
 from tests.golden.scenes import circle, figure_eight_scene, two_circles_scene
@@ -108,8 +110,20 @@ def test_svg_rejects_empty_bounds():
     [{"cord_width": 0}, {"gap": -0.1}, {"palette": ()}, {"outline": "black"}, {"corner": "x"}],
 )
 def test_style_rejects_bad_values(bad):
-    with pytest.raises(CelticError):
-        RenderStyle(**bad)
+    # A style is checked once, by the document's schema; the engine's RenderStyle is
+    # made from a checked one (engine.adapters.from_schemas.render_style).
+    with pytest.raises(ValidationError):
+        Style(**bad)
+
+
+def test_render_style_defaults_are_the_documents():
+    # One source of defaults (schemas.defaults): an engine call that leaves the style
+    # out draws what a document that leaves it out does.
+    from engine.knotwork import _render_style
+    from schemas.design import DesignGenotype
+
+    design = DesignGenotype.model_validate({"grid": {"width": 1, "height": 1}})
+    assert RenderStyle() == _render_style(design)
 
 
 # --- PNG -----------------------------------------------------------------------------------
