@@ -1,7 +1,9 @@
 """Knotwork designs end to end: genotype → trace → crossings → cords → picture.
 
 This is the engine's facade for grid designs (seed §4 steps 1, 2, 4 and 5): the
-service and the command line call these functions and nothing deeper.
+service and the command line call these functions and nothing deeper. It takes the
+validated document and turns it into engine values through
+:mod:`engine.adapters.from_schemas`.
 """
 
 from __future__ import annotations
@@ -13,13 +15,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from engine.adapters import from_schemas
 from engine.crossings import CrossingSolution
-from engine.grid import Grid
 from engine.grid_crossings import solve_grid
 from engine.pd import pd_array
 from engine.tracer import Trace, trace
 from schemas.design import DesignGenotype
-from schemas.grid import GridGenotype
 
 # The smooth curves (scipy.optimize) and the renderer (cairo) are imported where they
 # are used: `celtic info` traces and solves, and starts in a fraction of the time.
@@ -27,12 +28,7 @@ if TYPE_CHECKING:
     from engine.curves import CordCurve
     from engine.render import CordInput, RenderStyle, Scene
 
-__all__ = ["Knotwork", "build", "grid_from_genotype", "render_design_png", "render_design_svg"]
-
-
-def grid_from_genotype(genotype: GridGenotype) -> Grid:
-    """The engine grid of a validated grid genotype."""
-    return Grid(genotype.width, genotype.height, {tuple(b.at): b.kind for b in genotype.breaks})
+__all__ = ["Knotwork", "build", "design_info", "render_design_png", "render_design_svg"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,29 +141,18 @@ def _half_segments(curve: CordCurve, cord: Any) -> tuple[SimpleNamespace, Simple
 
 def build(design: DesignGenotype) -> Knotwork:
     """Trace the design's grid and solve its crossings."""
-    traced = trace(grid_from_genotype(design.grid))
+    traced = trace(from_schemas.grid(design.grid))
     return Knotwork(design=design, trace=traced, solution=solve_grid(traced, flip=design.flip))
 
 
-def _render_style(design: DesignGenotype) -> RenderStyle:
-    from engine.render import ArtifactStyle, DepthStyle, RenderStyle, SleeveStyle
+def design_info(design: DesignGenotype) -> dict[str, Any]:
+    """:meth:`Knotwork.info` as JSON (the PD code as lists): the ``/info`` summary."""
+    info = build(design).info(with_pd=True)
+    return {**info, "pd": info["pd"].tolist()}  # the service's grid limit keeps it small
 
-    st = design.style
-    art, depth, sleeves = st.artifacts, st.depth, st.sleeves
-    return RenderStyle(
-        cord_width=st.cord_width,
-        outline_width=st.outline_width,
-        gap=st.gap,
-        corner=st.corner,
-        palette=tuple(st.palette),
-        outline=st.outline,
-        background=st.background,
-        margin=st.margin,
-        # The schema's nested objects carry exactly the engine styles' fields.
-        artifacts=None if art is None else ArtifactStyle(**art.model_dump()),
-        depth=None if depth is None else DepthStyle(**depth.model_dump()),
-        sleeves=None if sleeves is None else SleeveStyle(**sleeves.model_dump()),
-    )
+
+def _render_style(design: DesignGenotype) -> RenderStyle:
+    return from_schemas.render_style(design.style)
 
 
 def render_design_svg(design: DesignGenotype, knot: Knotwork | None = None) -> str:

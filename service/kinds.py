@@ -111,10 +111,9 @@ def _design_check(design: DesignGenotype) -> None:
 
 
 def _design_info(design: DesignGenotype) -> dict[str, Any]:
-    from engine.knotwork import build
+    from engine.knotwork import design_info
 
-    info = build(design).info(with_pd=True)
-    return {**info, "pd": info["pd"].tolist()}  # JSON; the service's grid limit keeps it small
+    return design_info(design)
 
 
 def _design_svg(design: DesignGenotype) -> str:
@@ -152,76 +151,67 @@ DESIGNS = Kind(
 BUILTIN_NAMESPACE = uuid.UUID("6f1c3a52-3c0e-4b55-9d8e-2f1d7c4e9a10")
 
 
-def _builtins(kind: str) -> Callable[[], list[Any]]:
+def _builtins(kind: str, genotypes: str) -> Callable[[], list[Any]]:
     def load() -> list[Any]:
-        from engine.elements.builtins import builtin_documents
+        from engine.elements import builtins
         from service.store import Document
 
         now = datetime.now(UTC)
         out = []
-        for doc in builtin_documents():
-            if doc["kind"] != kind:
-                continue
-            name = doc["genotype"]["name"]
+        for name, genotype in sorted(getattr(builtins, genotypes)().items()):
             id_ = str(uuid.uuid5(BUILTIN_NAMESPACE, f"{kind}/{name}"))
-            out.append(Document(id_, kind, name, ["builtin"], doc["genotype"], now, now, 1, True))
+            out.append(Document(id_, kind, name, ["builtin"], genotype, now, now, 1, True))
         return out
 
     return load
 
 
-def _element_info(element: Any, length: float, segments: list[Any], pivots: int) -> dict[str, Any]:
-    rigid = sum(s.end - s.start for s in segments if s.kind == "rigid")
-    stretch = sum(s.end - s.start for s in segments if s.kind == "stretch")
-    ext = sum(1 for ln in element.lines if ln.exterior)
-    return {
-        "name": element.name, "length": float(length), "lines": len(element.lines),
-        "exterior": ext, "interior": len(element.lines) - ext,
-        "rigid_length": float(rigid), "stretch_length": float(stretch), "pivots": pivots,
-    }
-
-
 def _sleeve_check(sleeve: SleeveGenotype) -> None:
-    from engine.elements.sleeve import sleeve_from_dict
+    from engine.line_art import check_sleeve
 
-    sleeve_from_dict(sleeve)
+    check_sleeve(sleeve)
 
 
 def _sleeve_info(sleeve: SleeveGenotype) -> dict[str, Any]:
-    from engine.elements.sleeve import sleeve_from_dict
+    from engine.line_art import sleeve_info
 
-    return _element_info(sleeve_from_dict(sleeve), 1.0, [], 0)
+    return sleeve_info(sleeve)
 
 
 def _sleeve_svg(sleeve: SleeveGenotype) -> str:
-    from engine.elements.render import render_sleeve_svg
+    from engine.line_art import sleeve_svg
 
-    return render_sleeve_svg(sleeve)
+    return sleeve_svg(sleeve)
 
 
-def _svg_png(svg: str, size: int) -> bytes:
-    from engine.render import render_png
+def _sleeve_png(sleeve: SleeveGenotype, size: int) -> bytes:
+    from engine.line_art import sleeve_png
 
-    return render_png(svg, size)
+    return sleeve_png(sleeve, size)
 
 
 def _form_check(form: FormGenotype) -> None:
-    from engine.elements.form import form_from_dict
+    from engine.line_art import check_form
 
-    form_from_dict(form)
+    check_form(form)
 
 
 def _form_info(form: FormGenotype) -> dict[str, Any]:
-    from engine.elements.form import form_from_dict
+    from engine.line_art import form_info
 
-    f = form_from_dict(form)
-    return _element_info(f, f.length, list(f.segments), len(f.pivots))
+    return form_info(form)
 
 
 def _form_svg(form: FormGenotype) -> str:
-    from engine.elements.render import render_form_svg
+    from engine.line_art import form_svg
 
-    return render_form_svg(form)
+    return form_svg(form)
+
+
+def _form_png(form: FormGenotype, size: int) -> bytes:
+    from engine.line_art import form_png
+
+    return form_png(form, size)
 
 
 SLEEVES = Kind(
@@ -237,8 +227,8 @@ SLEEVES = Kind(
     check=_sleeve_check,
     info=_sleeve_info,
     render_svg=_sleeve_svg,
-    render_png=lambda sleeve, size: _svg_png(_sleeve_svg(sleeve), size),
-    builtins=_builtins("sleeves"),
+    render_png=_sleeve_png,
+    builtins=_builtins("sleeves", "builtin_sleeves"),
 )
 
 FORMS = Kind(
@@ -254,56 +244,35 @@ FORMS = Kind(
     check=_form_check,
     info=_form_info,
     render_svg=_form_svg,
-    render_png=lambda form, size: _svg_png(_form_svg(form), size),
-    builtins=_builtins("forms"),
+    render_png=_form_png,
+    builtins=_builtins("forms", "builtin_forms"),
 )
 
 # ---- guide curves -------------------------------------------------------------------
 
 
-def _guide_curve(guide: GuideCurveGenotype) -> Any:
-    from engine.guides import build_guide
-
-    return build_guide(guide)
-
-
-def _guide_width(guide: GuideCurveGenotype) -> float:
-    g = guide.root
-    return float(getattr(g, "cord_width", None) or g.width)
-
-
 def _guide_check(guide: GuideCurveGenotype) -> None:
-    # Only that the curve can be built: an open curve may cross itself in a way no
-    # alternating assignment fits (a tangle) and is still a guide to pose forms on;
-    # drawing it as a band then answers 422 naming the conflict.
-    _guide_curve(guide)
+    from engine.guide_curves import guide_curve
+
+    guide_curve(guide)
 
 
 def _guide_info(guide: GuideCurveGenotype) -> dict[str, Any]:
-    import numpy as np
+    from engine.guide_curves import guide_info
 
-    from engine.intersect import find_intersections
-
-    curve = _guide_curve(guide)
-    kappa = np.abs(curve.kappa)
-    return {
-        "type": guide.root.type, "closed": bool(curve.closed), "length": float(curve.length),
-        "samples": len(curve), "crossings": int(find_intersections([curve]).ids.shape[0]),
-        "min_radius": float(1 / kappa.max()) if kappa.max() > 0 else None,
-        "depth": curve.depth is not None, "width": _guide_width(guide),
-    }
+    return guide_info(guide)
 
 
 def _guide_svg(guide: GuideCurveGenotype) -> str:
-    from engine.bands import interlace, interlace_svg
-    from engine.render import RenderStyle
+    from engine.guide_curves import guide_svg
 
-    w = _guide_width(guide)
-    # Verdigris, as a guide has always been drawn (the engine's own default palette's
-    # first colour, before its defaults became the documents').
-    style = RenderStyle(cord_width=w, outline_width=min(0.04, w / 8), gap=min(0.08, w / 4),
-                        palette=("#3d8a6c",))
-    return interlace_svg(interlace([_guide_curve(guide)]), style)
+    return guide_svg(guide)
+
+
+def _guide_png(guide: GuideCurveGenotype, size: int) -> bytes:
+    from engine.guide_curves import guide_png
+
+    return guide_png(guide, size)
 
 
 def _guide_prepare(
@@ -337,7 +306,7 @@ GUIDES = Kind(
     check=_guide_check,
     info=_guide_info,
     render_svg=_guide_svg,
-    render_png=lambda guide, size: _svg_png(_guide_svg(guide), size),
+    render_png=_guide_png,
     prepare=_guide_prepare,
 )
 
@@ -378,9 +347,9 @@ def _composition_check(comp: CompositionGenotype) -> None:
 
 
 def _composition_info(comp: CompositionGenotype) -> dict[str, Any]:
-    from engine.composition import build_composition
+    from engine.composition import composition_info
 
-    return build_composition(comp).info()
+    return composition_info(comp)
 
 
 def _composition_svg(comp: CompositionGenotype) -> str:

@@ -6,7 +6,7 @@
 * :mod:`.render` — filled (two passes, painter's order) or line art with hidden lines cut
 """
 
-from .build import Composition, build_composition, composition_from_dict
+from .build import Composition, build_composition, composition_info
 from .pieces import PieceGeometry, clip_polyline, clip_ring, piece_intervals, strand_pieces
 from .render import cut_lines, render_composition_png, render_composition_svg
 from .strands import Strand, curve_portion, gather_strands
@@ -18,7 +18,7 @@ __all__ = [
     "build_composition",
     "clip_polyline",
     "clip_ring",
-    "composition_from_dict",
+    "composition_info",
     "curve_portion",
     "cut_lines",
     "gather_strands",

@@ -23,12 +23,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from pydantic import ValidationError
 
+from engine.adapters.from_schemas import composition_from_dict
 from engine.bands import Interlace, solve_with_depth
 from engine.curves.sampled import SampledCurve
-from engine.elements.lines import validation_message
-from engine.errors import CelticError, CompositionConflict, CrossingConflict
+from engine.errors import CompositionConflict, CrossingConflict
 from engine.intersect import Intersections, SolverInput, find_intersections, solver_input
 from schemas.composition import CompositionGenotype
 
@@ -36,7 +35,7 @@ from .clashes import check_overlaps
 from .ends import without_tips
 from .strands import Strand, gather_strands
 
-__all__ = ["Composition", "build_composition", "composition_from_dict"]
+__all__ = ["Composition", "build_composition", "composition_info"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,22 +83,11 @@ class Composition:
         }
 
 
-def composition_from_dict(doc: Mapping[str, Any] | CompositionGenotype) -> CompositionGenotype:
-    """Validate a composition document.
-
-    Raises:
-        CelticError: naming the field and the rule broken.
-    """
-    if isinstance(doc, CompositionGenotype):
-        return doc
-    try:
-        return CompositionGenotype.model_validate(doc)
-    except ValidationError as exc:
-        raise CelticError(validation_message(exc, "composition", doc)) from None
-
-
 def build_composition(genotype: Mapping[str, Any] | CompositionGenotype) -> Composition:
     """Gather the strands of every element and solve their crossings together.
+
+    ``genotype``: the validated document, or its JSON (validated here, through
+    :func:`engine.adapters.from_schemas.composition_from_dict`).
 
     Raises:
         CompositionConflict: when no alternating solution exists and the genotype's
@@ -108,7 +96,8 @@ def build_composition(genotype: Mapping[str, Any] | CompositionGenotype) -> Comp
             a head, a form on itself within one piece: :mod:`.clashes`).
         CelticError: when an element cannot be built (named) or a reference is unresolved.
     """
-    genotype = composition_from_dict(genotype)
+    if not isinstance(genotype, CompositionGenotype):
+        genotype = composition_from_dict(genotype)
     strands = tuple(gather_strands(genotype))
     curves = [s.curve for s in strands]
     found = without_tips(_crossings(curves), strands,
@@ -128,6 +117,11 @@ def build_composition(genotype: Mapping[str, Any] | CompositionGenotype) -> Comp
                      solved.depth_overrides, solved.minimal)
     check_overlaps(strands, knot.crossing_s, genotype.style.gap)
     return Composition(genotype, strands, knot)
+
+
+def composition_info(genotype: CompositionGenotype) -> dict[str, Any]:
+    """The ``/info`` summary of a validated composition (:meth:`Composition.info`)."""
+    return build_composition(genotype).info()
 
 
 def _solvable(curves: Sequence[SampledCurve], found: Intersections, flip: bool) -> bool:

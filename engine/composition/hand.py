@@ -40,18 +40,7 @@ from .build import Composition
 from .pieces import half_width
 from .strands import Strand
 
-__all__ = ["hand_drawn", "style_options"]
-
-
-def style_options(style: object) -> tuple[ArtifactStyle | None, DepthStyle | None]:
-    """The artifacts and depth cue a composition style asks for, as engine styles.
-
-    Reads ``style.artifacts`` / ``style.depth`` (the design style's ``Artifacts`` /
-    ``Depth`` models) where the style has them; a style without them asks for none.
-    """
-    art, dep = getattr(style, "artifacts", None), getattr(style, "depth", None)
-    return (None if art is None else ArtifactStyle(**art.model_dump()),
-            None if dep is None else DepthStyle(**dep.model_dump()))
+__all__ = ["hand_drawn"]
 
 
 def hand_drawn(comp: Composition, *, outline_width: float, gap: float,

@@ -30,13 +30,14 @@ import shapely
 from shapely.geometry import LineString, MultiLineString
 from shapely.geometry.base import BaseGeometry
 
+from engine.adapters import from_schemas
 from engine.errors import CelticError
 from engine.render import render_png
 from engine.render.style import ArtifactStyle, DepthStyle
 from schemas.composition import CompositionGenotype
 
 from .build import Composition, build_composition
-from .hand import hand_drawn, style_options
+from .hand import hand_drawn
 from .order import PaintOrder, over_pieces, paint_order
 from .pieces import PIECE_OVERLAP, Line, PieceGeometry, half_width, strand_halos, strand_pieces
 
@@ -378,7 +379,8 @@ def render_composition_svg(genotype: Mapping[str, Any] | CompositionGenotype | C
     comp = genotype if isinstance(genotype, Composition) else build_composition(genotype)
     st = comp.genotype.style
     if artifacts is None and depth is None:
-        artifacts, depth = style_options(st)
+        artifacts = from_schemas.artifact_style(st.artifacts)
+        depth = from_schemas.depth_style(st.depth)
     comp = hand_drawn(comp, outline_width=st.outline_width, gap=st.gap, artifacts=artifacts,
                       depth=depth)
     if st.output == "lines":

@@ -12,13 +12,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from engine.adapters import from_schemas
 from engine.curves.sampled import SampledCurve
-from engine.elements.form import form_from_dict
 from engine.elements.frame import curve_frame
 from engine.elements.narrowing import fold_error
 from engine.elements.pose import PosedForm, pose
 from engine.errors import CelticError, FormFoldError, GeometryError
-from engine.guides.build import build_guide
 from engine.knotwork import build as build_design
 from schemas.composition import (
     CompositionGenotype,
@@ -154,7 +153,7 @@ def _element_strands(i: int, el: object, style: CompositionStyle,
     if isinstance(el, GuideElement):
         if el.guide is None:
             raise _unresolved(i, "guide_id")
-        curve = translated(build_guide(el.guide), el.offset)
+        curve = translated(from_schemas.build_guide(el.guide), el.offset)
         width = style.cord_width or el.width or el.guide.root.width
         return [Strand(i, 0, "band", curve, width, None, palette[i % len(palette)])]
     if isinstance(el, FormElement):
@@ -162,13 +161,13 @@ def _element_strands(i: int, el: object, style: CompositionStyle,
             raise _unresolved(i, "form_id")
         if el.guide is None:
             raise _unresolved(i, "guide_id")
-        guide = translated(build_guide(el.guide), el.offset)
+        guide = translated(from_schemas.build_guide(el.guide), el.offset)
         end = el.end
         if end is None:
             end = el.start + guide.length if guide.closed else guide.length
         portion = curve_portion(guide, el.start, end)
         try:
-            posed = pose(form_from_dict(el.form), portion, 0.0, portion.length, scale=el.scale)
+            posed = pose(from_schemas.form(el.form), portion, 0.0, portion.length, scale=el.scale)
         except FormFoldError as exc:
             # Restated on the element's guide: the arc lengths a designer sets start/end by.
             spans = [(el.start + a, el.start + b) for a, b in exc.spans]

@@ -13,7 +13,7 @@
 """
 
 from .builtins import builtin_form, builtin_forms, builtin_sleeve, builtin_sleeves
-from .form import Form, form_from_dict, form_to_dict
+from .form import Form, form_to_dict
 from .lines import ElementError, Line
 from .pose import PosedForm, PosedLine, pose
 from .render import (
@@ -28,7 +28,6 @@ from .sleeve import (
     Sleeve,
     fit_sleeve,
     segment_turns,
-    sleeve_from_dict,
 )
 from .sleeve_layout import SleevePlan, sleeve_lines, sleeve_plan
 from .svg_import import SvgImportError, form_from_svg
@@ -49,7 +48,6 @@ __all__ = [
     "builtin_sleeve",
     "builtin_sleeves",
     "fit_sleeve",
-    "form_from_dict",
     "form_from_svg",
     "form_to_dict",
     "form_to_svg",
@@ -58,7 +56,6 @@ __all__ = [
     "render_form_svg",
     "render_sleeved_cord",
     "segment_turns",
-    "sleeve_from_dict",
     "sleeve_lines",
     "sleeve_plan",
 ]

@@ -2,7 +2,9 @@
 
 Each ``data/*.json`` file is ``{"kind": "sleeves" | "forms", "genotype": {...}}``
 — the same document ``POST /v1/render`` accepts. They are read once, validated
-by the schemas, and handed out as fresh copies (so callers may mutate them).
+by the schemas, and handed out as fresh copies (so callers may mutate them), or
+as engine objects (:func:`builtin_sleeve`, :func:`builtin_form`), made through
+:mod:`engine.adapters.from_schemas`.
 """
 
 from __future__ import annotations
@@ -13,18 +15,19 @@ from functools import cache
 from importlib import resources
 from typing import Any
 
+from engine.adapters.from_schemas import form_from_dict, sleeve_from_dict
 from schemas.form import FormGenotype
 from schemas.sleeve import SleeveGenotype
 
-from .form import Form, form_from_dict
+from .form import Form
 from .lines import ElementError
-from .sleeve import Sleeve, sleeve_from_dict
+from .sleeve import Sleeve
 
 __all__ = [
-    "builtin_documents",
     "builtin_form",
     "builtin_forms",
     "builtin_sleeve",
+    "builtin_sleeve_objects",
     "builtin_sleeves",
 ]
 
@@ -45,13 +48,6 @@ def _load() -> dict[str, dict[str, dict[str, Any]]]:
     return out
 
 
-def builtin_documents() -> list[dict[str, Any]]:
-    """Every built-in as ``{"kind", "genotype"}``, sleeves then forms, by name."""
-    docs = _load()
-    return [{"kind": k, "genotype": copy.deepcopy(g)}
-            for k in ("sleeves", "forms") for _, g in sorted(docs[k].items())]
-
-
 def builtin_sleeves() -> dict[str, dict[str, Any]]:
     """name → sleeve genotype (fresh copies)."""
     return copy.deepcopy(_load()["sleeves"])
@@ -67,6 +63,13 @@ def builtin_sleeve(name: str) -> Sleeve:
     if name not in _load()["sleeves"]:
         raise ElementError(f"there is no built-in sleeve {name!r}")
     return sleeve_from_dict(_load()["sleeves"][name])
+
+
+@cache
+def builtin_sleeve_objects() -> dict[str, Sleeve]:
+    """name → every built-in sleeve as an engine :class:`Sleeve`, made once (a sleeve
+    is a value: fitting it changes nothing)."""
+    return {name: sleeve_from_dict(doc) for name, doc in _load()["sleeves"].items()}
 
 
 def builtin_form(name: str) -> Form:

@@ -1,8 +1,9 @@
 """Forms: zoomorphs and plants as line art along a skeleton (seed §3, Figure 5).
 
-:class:`Form` is the engine side of :class:`schemas.form.FormGenotype`:
-anatomy (:class:`engine.elements.lines.Line`\\ s), the symmetry's length
-(and, for an imported drawing, its shape as drawn: ``drawn``), segmentation
+:class:`Form` is the engine side of :class:`schemas.form.FormGenotype` (made from
+one by :func:`engine.adapters.from_schemas.form`): anatomy
+(:class:`engine.elements.lines.Line`\\ s), the symmetry's length (and, for an
+imported drawing, its shape as drawn: ``drawn``), segmentation
 (rigid / stretch intervals covering ``[0, L]``) and pivots.
 
 **Repeating rows.** A stretch segment may carry a *row* of ornaments — the
@@ -21,23 +22,12 @@ posed segment at the period instead of stretching it.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from pydantic import ValidationError
 
-from schemas.form import FormGenotype
-
-from .lines import (
-    ElementError,
-    Line,
-    line_from_dict,
-    line_to_dict,
-    overlap_groups,
-    validation_message,
-)
+from .lines import ElementError, Line, line_to_dict, overlap_groups
 
 __all__ = [
     "MIN_ROW_MOTIFS",
@@ -47,7 +37,6 @@ __all__ = [
     "Motif",
     "OrnamentRow",
     "Pivot",
-    "form_from_dict",
     "form_to_dict",
     "ornament_rows",
 ]
@@ -128,34 +117,6 @@ class Form:
             if g.name == name:
                 return g
         raise ElementError(f"form {self.name!r} has no segment named {name!r}")
-
-
-def form_from_dict(doc: Mapping[str, Any] | FormGenotype | Form) -> Form:
-    """A :class:`Form` from its JSON genotype, validated by :class:`FormGenotype`.
-
-    Raises:
-        ElementError: naming the field and the rule broken.
-    """
-    if isinstance(doc, Form):
-        return doc
-    if not isinstance(doc, FormGenotype):
-        try:
-            doc = FormGenotype.model_validate(doc)
-        except ValidationError as exc:
-            raise ElementError(validation_message(exc, "form")) from None
-    g = doc.model_dump()
-    return Form(
-        name=g["name"],
-        length=float(g["symmetry"]["length"]),
-        lines=tuple(line_from_dict(ln) for ln in g["lines"]),
-        segments=tuple(FormSegment(x["start"], x["end"], x["kind"], x.get("name"))
-                       for x in g["segments"]),
-        pivots=tuple(Pivot(p["s"], p["min_angle"], p["max_angle"], p.get("name"))
-                     for p in g["pivots"]),
-        description=g.get("description", ""),
-        drawn=(None if g["symmetry"].get("points") is None
-               else np.asarray(g["symmetry"]["points"], dtype=np.float64)),
-    )
 
 
 def form_to_dict(form: Form, decimals: int = 5) -> dict[str, Any]:

@@ -29,11 +29,9 @@ from itertools import pairwise
 from typing import Any
 
 import numpy as np
-from pydantic import ValidationError
 from scipy.interpolate import CubicSpline, PchipInterpolator, PPoly
 
 from engine.errors import CelticError, GeometryError
-from schemas.errors import error_line
 
 __all__ = [
     "ElementError",
@@ -41,19 +39,11 @@ __all__ = [
     "line_from_dict",
     "line_to_dict",
     "overlap_groups",
-    "validation_message",
 ]
 
 
 class ElementError(CelticError):
     """A sleeve or form genotype that is not well formed (names the field and the rule)."""
-
-
-def validation_message(exc: ValidationError, document: str, data: Any = None) -> str:
-    """The first error of a schema validation as ``"/json/pointer: message"``; an error
-    of the whole document is named ``document``. With the validated ``data`` the
-    pointer leaves the tags of tagged unions out."""
-    return error_line(exc.errors(include_input=False)[0], document, data)
 
 
 Span = tuple[float, float, int]

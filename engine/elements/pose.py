@@ -39,16 +39,15 @@ form that would lose more than half its width is refused instead
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 
-from .form import Form, OrnamentRow, form_from_dict, ornament_rows
+from .form import Form, OrnamentRow, ornament_rows
 from .frame import curve_frame
 from .lines import Line
 from .narrowing import narrowing
@@ -126,7 +125,7 @@ def outline_loops(lines: Iterable[PosedLine], tol: float = 1e-6
 
 
 def pose(
-    form: Form | Mapping[str, Any],
+    form: Form,
     curve: SampledCurve,
     s0: float = 0.0,
     s1: float | None = None,
@@ -137,7 +136,8 @@ def pose(
     """Pose ``form`` on the portion ``[s0, s1]`` of ``curve`` (default: to its end).
 
     Args:
-        form: a :class:`Form` or its JSON genotype.
+        form: the form (a genotype becomes one through
+            :func:`engine.adapters.from_schemas.form`).
         curve: the guide curve; a closed curve's arc length wraps, so ``s1`` may
             exceed its length (at most one lap).
         s0, s1: the portion of the curve the symmetry covers.
@@ -153,7 +153,6 @@ def pose(
         FormFoldError: where the curve turns so tightly that the form would have
             to narrow below half its width (the arc lengths, radius and half-width).
     """
-    form = form_from_dict(form)
     if not (scale > 0.0 and np.isfinite(scale)):
         raise GeometryError(f"scale must be positive, got {scale}")
     if s1 is None:

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
@@ -28,8 +28,11 @@ from engine import defaults as D
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 
-from .form import Form, form_from_dict
+from .form import Form
 from .pose import PosedForm, outline_loops, pose
+
+if TYPE_CHECKING:
+    from .sleeve import Sleeve
 
 __all__ = [
     "ElementStyle",
@@ -179,7 +182,7 @@ def _document(body: Sequence[str], points: np.ndarray, style: ElementStyle) -> s
 
 
 def render_form_svg(
-    form: Form | Mapping[str, Any],
+    form: Form,
     curve: SampledCurve | str | None = None,
     *,
     style: ElementStyle | None = None,
@@ -195,7 +198,6 @@ def render_form_svg(
             ``stretch`` times the form's length (× scale); the drawn one is the drawing
             ``scale × stretch`` times its size, and the form covers all of it.
     """
-    form = form_from_dict(form)
     style = style or _style_for_length(form.length * scale)
     length = form.length * scale * stretch
     if curve is None and form.drawn is not None:
@@ -223,7 +225,7 @@ def _sleeve_line_path(ln: Any, style: ElementStyle) -> str:
 
 
 def render_sleeve_svg(
-    sleeve: Any,
+    sleeve: Sleeve,
     *,
     length: float = 3.0,
     width: float = 0.6,
@@ -252,7 +254,7 @@ def render_sleeved_cord(
     width: float = D.CORD_WIDTH,
     *,
     style: ElementStyle | None = None,
-    sleeves: Mapping[str, Any] | None = None,
+    sleeves: Mapping[str, Sleeve] | None = None,
 ) -> str:
     """Knotwork cords drawn with their sleeves as line art (no crossings cut).
 
@@ -281,13 +283,12 @@ def render_sleeved_cord(
     return _document(body, np.vstack(allpts), style)
 
 
-def form_to_svg(form: Form | Mapping[str, Any], spacing: float = 0.01) -> str:
+def form_to_svg(form: Form, spacing: float = 0.01) -> str:
     """The form's genotype as designer's line art: straight skeleton, lines as paths.
 
     The skeleton is ``<path id="symmetry">`` from (0, 0) to (L, 0); each line's
     points ``(s, d)`` are drawn at ``(x, y) = (s, d)`` (y up, so SVG y = −d).
     """
-    form = form_from_dict(form)
     pts = [np.array([[0.0, 0.0], [form.length, 0.0]])]
     body = [f'<path id="symmetry" d="{_path_d(pts[0], False)}" fill="none" stroke="#c2452d" '
             'stroke-width="0.01"/>']

@@ -24,20 +24,18 @@ a cord) so a renderer can keep or drop a mark whole.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Collection, Mapping
+from collections.abc import Collection
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from pydantic import ValidationError
 
 from engine import defaults as D
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
-from schemas.sleeve import SleeveGenotype
 
 from .frame import curve_frame
-from .lines import ElementError, Line, line_from_dict, overlap_groups, validation_message
+from .lines import Line, overlap_groups
 
 __all__ = [
     "DEFAULT_SLEEVE_MAPPING",
@@ -45,7 +43,6 @@ __all__ = [
     "Sleeve",
     "fit_sleeve",
     "segment_turns",
-    "sleeve_from_dict",
 ]
 
 #: Which sleeve a cell segment gets from its turn (seed §3: cord, left or right chevron).
@@ -59,7 +56,8 @@ _ENDS = 1e-9  # a line covering [0, 1] to within this runs through the segment
 
 @dataclass(frozen=True, eq=False)
 class Sleeve:
-    """A sleeve: its name and lines (s ∈ [0, 1], d in cord widths)."""
+    """A sleeve: its name and lines (s ∈ [0, 1], d in cord widths); made from a sleeve
+    genotype by :func:`engine.adapters.from_schemas.sleeve`."""
 
     name: str
     lines: tuple[Line, ...]
@@ -87,22 +85,8 @@ class FittedLine:
     centre: float | None = None
 
 
-def sleeve_from_dict(doc: Mapping[str, Any] | SleeveGenotype | Sleeve) -> Sleeve:
-    """A :class:`Sleeve` from its JSON genotype, validated by :class:`SleeveGenotype`."""
-    if isinstance(doc, Sleeve):
-        return doc
-    if not isinstance(doc, SleeveGenotype):
-        try:
-            doc = SleeveGenotype.model_validate(doc)
-        except ValidationError as exc:
-            raise ElementError(validation_message(exc, "sleeve")) from None
-    g = doc.model_dump()
-    return Sleeve(g["name"], tuple(line_from_dict(ln) for ln in g["lines"]),
-                  g.get("description", ""))
-
-
 def fit_sleeve(
-    sleeve: Sleeve | Mapping[str, Any],
+    sleeve: Sleeve,
     curve: SampledCurve,
     s0: float,
     s1: float,
@@ -121,7 +105,6 @@ def fit_sleeve(
     size whatever portion it sits on. ``only``: the indices of the lines to fit
     (default all).
     """
-    sleeve = sleeve_from_dict(sleeve)
     if not s1 > s0:
         raise GeometryError(f"a sleeve needs a portion with s1 > s0, got [{s0}, {s1}]")
     if not width > 0.0:

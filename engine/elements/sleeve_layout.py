@@ -44,7 +44,6 @@ from .sleeve import (
     _marks,
     fit_sleeve,
     segment_turns,
-    sleeve_from_dict,
 )
 
 __all__ = ["SleevePlan", "sleeve_lines", "sleeve_plan"]
@@ -154,7 +153,7 @@ def sleeve_plan(
     mapping: Mapping[str, str] | None = None,
     width: float = D.CORD_WIDTH,
     *,
-    sleeves: Mapping[str, Sleeve | Mapping[str, Any]] | None = None,
+    sleeves: Mapping[str, Sleeve] | None = None,
     spacing: float = 0.01,
     period: float | None = None,
     joints: Any = None,
@@ -162,9 +161,9 @@ def sleeve_plan(
     """The sleeves of a knotwork cord, chosen segment by segment (arguments as
     :func:`sleeve_lines`), not yet fitted."""
     if sleeves is None:
-        from .builtins import builtin_sleeves
+        from .builtins import builtin_sleeve_objects
 
-        sleeves = builtin_sleeves()
+        sleeves = builtin_sleeve_objects()
     mapping = dict(DEFAULT_SLEEVE_MAPPING if mapping is None else mapping)
     resolved: dict[str, Sleeve] = {}
     for turn in ("straight", "left", "right"):
@@ -173,7 +172,7 @@ def sleeve_plan(
             raise ElementError(f"the sleeve mapping has no entry for {turn!r} turns")
         if name not in sleeves:
             raise ElementError(f"sleeve {name!r} (for {turn!r} turns) is not known")
-        resolved[name] = sleeve_from_dict(sleeves[name])
+        resolved[name] = sleeves[name]
     if period is not None and not period > 0.0:
         raise GeometryError(f"the sleeve period must be positive, got {period}")
     names = tuple(mapping[turn] for turn in segment_turns(cord_curve, cord))
@@ -195,7 +194,7 @@ def sleeve_lines(
     mapping: Mapping[str, str] | None = None,
     width: float = D.CORD_WIDTH,
     *,
-    sleeves: Mapping[str, Sleeve | Mapping[str, Any]] | None = None,
+    sleeves: Mapping[str, Sleeve] | None = None,
     spacing: float = 0.01,
     period: float | None = None,
     hidden: Any = None,

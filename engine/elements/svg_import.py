@@ -59,11 +59,11 @@ from typing import Any
 
 import numpy as np
 
+from engine.adapters.from_schemas import form_from_dict
 from engine.errors import CelticError
 from schemas.form import MAX_FORM_LENGTH, MAX_SYMMETRY_POINTS, SYMMETRY_LENGTH_TOLERANCE
 from schemas.sleeve import MAX_LINES
 
-from .form import form_from_dict
 from .svg_limits import (
     MAX_ELEMENT_POINTS,
     Budget,

@@ -128,7 +128,7 @@ def _free_curves(curves: Sequence[SampledCurve], width: float, wanted: set[str],
 
 
 def _guide(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[str, float]:
-    from engine.guides.build import build_guide
+    from engine.adapters.from_schemas import build_guide
     from schemas.guide import GuideCurveGenotype
 
     g = GuideCurveGenotype.model_validate(doc)

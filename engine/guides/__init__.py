@@ -4,10 +4,10 @@ One module per concept: ``resample`` (arc-length resampling), ``curvature``
 (plane curves from κ, space curves by Frenet–Serret), ``spline`` (B-spline,
 centripetal Catmull–Rom), ``polyline`` (smoothed freehand points), ``lattice``
 (lattice-gas walks with random moves), ``spiral`` (golden spiral, triskele),
-``mirror`` (a cord of a knotwork design) and ``build`` (the dispatcher).
+``mirror`` (a cord of a knotwork design). A guide-curve genotype becomes its curve in
+:func:`engine.adapters.from_schemas.build_guide`, the dispatcher over these builders.
 """
 
-from engine.guides.build import DesignResolver, build_guide
 from engine.guides.curvature import (
     FrenetCurve,
     frenet_serret,
@@ -37,12 +37,10 @@ __all__ = [
     "DEFAULT_SPACING",
     "GOLDEN_B",
     "PHI",
-    "DesignResolver",
     "FrenetCurve",
     "LatticeWalk",
     "ParametricCurve",
     "bspline_curve",
-    "build_guide",
     "catmull_rom_curve",
     "catmull_rom_spline",
     "dedupe",

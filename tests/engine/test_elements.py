@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
+from engine.adapters.from_schemas import form_from_dict
 from engine.curves.assemble import cord_curves
 from engine.curves.sampled import SampledCurve
 from engine.elements import (
@@ -18,7 +19,6 @@ from engine.elements import (
     builtin_sleeve,
     builtin_sleeves,
     fit_sleeve,
-    form_from_dict,
     form_to_dict,
     pose,
     render_form_svg,

@@ -11,11 +11,11 @@ from hypothesis import strategies as st
 from pydantic import ValidationError
 from scipy.special import fresnel
 
+from engine.adapters.from_schemas import build_guide
 from engine.errors import GeometryError
 from engine.guides import (
     GOLDEN_B,
     PHI,
-    build_guide,
     catmull_rom_spline,
     frenet_serret,
     lattice_walk,

@@ -16,10 +16,10 @@ import pytest
 from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 
+from engine.adapters.from_schemas import form_from_dict
 from engine.elements import (
     SvgImportError,
     builtin_form,
-    form_from_dict,
     form_from_svg,
     form_to_svg,
     svg_limits,
@@ -438,7 +438,7 @@ def test_an_imported_forms_preview_scales_its_strokes_and_margin_with_it():
     fish = form_from_svg((defects / "23-imported-fish.svg").read_bytes(), name="fish")
     k = fish["symmetry"]["length"] / PREVIEW_LENGTH
     widths = {float(w) for w in re.findall(r'class="exterior"[^>]*stroke-width="([0-9.]+)"',
-                                           render_form_svg(fish))}
+                                           render_form_svg(form_from_dict(fish)))}
     assert widths and all(abs(w - 0.055 * k) < 1e-3 for w in widths)
     bird = render_form_svg(builtin_form("bird"))
     assert set(re.findall(r'class="exterior"[^>]*stroke-width="([0-9.]+)"', bird)) == {"0.055"}
@@ -468,10 +468,10 @@ def _as_the_service_stores_it(doc: dict) -> FormGenotype:
 
 
 def _fish_preview() -> tuple[FormGenotype, dict[str, list[np.ndarray]]]:
-    from engine.elements.render import render_form_svg
+    from engine.line_art import form_svg
 
     fish = _as_the_service_stores_it(form_from_svg(FISH.read_bytes(), name="fish"))
-    return fish, preview_lines(render_form_svg(fish))  # what GET …/render.svg draws
+    return fish, preview_lines(form_svg(fish))  # what GET …/render.svg draws
 
 
 def test_a_lens_on_a_straight_spine_is_previewed_symmetric_about_a_straight_line():
@@ -518,11 +518,11 @@ def test_a_curved_symmetry_is_previewed_on_its_own_curve():
            + "".join(f'<polyline class="{c}" points="{pts(xy)}"/>'
                      for c, xy in zip(("exterior", "exterior", "interior"), drawn, strict=True))
            + "</svg>")
-    from engine.elements.render import render_form_svg
+    from engine.line_art import form_svg
 
     form = _as_the_service_stores_it(form_from_svg(svg))
     assert form.symmetry.points is not None and form.symmetry.points[0] == (0.0, 0.0)
-    lines = preview_lines(render_form_svg(form))
+    lines = preview_lines(form_svg(form))
     got = [*lines["exterior"], *lines["interior"]]
     length = form.symmetry.length
     for xy, line in zip(drawn, got, strict=True):
@@ -554,7 +554,7 @@ def test_imported_polylines_keep_their_corners(xy, element):
     # and the posed, rendered line keeps them: every drawn vertex is on it, sharp
     from engine.elements.render import render_form_svg
 
-    (drawn,) = preview_lines(render_form_svg(doc))["interior"]
+    (drawn,) = preview_lines(render_form_svg(form_from_dict(doc)))["interior"]
     assert distance_to_polyline(drawn, src * [1, -1]).max() < 1e-3
 
 
