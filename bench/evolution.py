@@ -34,7 +34,7 @@ def spec(population: int, generations: int) -> JobSpec:
 
 
 def timed(job: JobSpec, mapper, batches: int) -> tuple[float, int, str, dict]:
-    layout = layout_for(job.kind, job.init, None)
+    layout = layout_for("design", job.init, None)  # the spec's kind, by the engine's name
     t0 = time.perf_counter()
     *_, last = run(job, layout, [], mapper, batches=batches)
     dt = time.perf_counter() - t0

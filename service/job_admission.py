@@ -91,7 +91,7 @@ def fit_layout(spec: JobSpec, docs: list[dict[str, Any]]) -> Layout:
         # layout walks it.
         if not docs and spec.kind != "designs":
             kind.schema.model_validate(spec.init.template)
-        layout = layout_for(spec.kind, spec.init, docs[0] if docs else None)
+        layout = layout_for(kind.engine.name, spec.init, docs[0] if docs else None)
         if not docs:
             kind.schema.model_validate(layout.template)
     except GenomeError as exc:

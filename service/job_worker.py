@@ -151,7 +151,7 @@ def main(config_text: str) -> None:
         spec = JobSpec.model_validate(job["spec"])
         kind = KINDS[spec.kind]
         docs = job["initial_docs"]
-        layout = layout_for(spec.kind, spec.init, docs[0] if docs else None)
+        layout = layout_for(kind.engine.name, spec.init, docs[0] if docs else None)
 
         def check() -> None:
             if jobs.cancel_requested(job_id):

@@ -2,7 +2,8 @@
 
 What runs in the workers. Input and output are JSON-able (the batch entry point
 takes and returns JSON text), so nothing but strings crosses a process or
-machine boundary. Each kind supplies its curves and its grid (or frame); the
+machine boundary. Each kind supplies its curves and its grid (or frame) — its
+``*_costs`` function here, named by its entry in :mod:`engine.kinds` — and the
 terms of :mod:`.terms` do the rest.
 
 Composite terms: ``grid_fit`` = endpoint + clearance + fill; ``curvature`` =
@@ -26,10 +27,12 @@ from engine import defaults as D
 from engine.curves.sampled import SampledCurve
 from engine.errors import CelticError, CompositionConflict
 from engine.guides.resample import resample_points
+from engine.kinds import kind_named
 
 from . import terms as T
 
-__all__ = ["FAILED_COST", "POPULATION_TERMS", "Context", "evaluate", "evaluate_batch"]
+__all__ = ["FAILED_COST", "POPULATION_TERMS", "Context", "composition_costs", "design_costs",
+           "evaluate", "evaluate_batch", "form_costs", "guide_costs", "sleeve_costs"]
 
 #: The cost of a term on an individual that cannot be built.
 FAILED_COST = 99.0
@@ -60,7 +63,8 @@ def _band_terms(curves: Sequence[SampledCurve], width: float,
     return out
 
 
-def _design(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[str, float]:
+def design_costs(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[str, float]:
+    """The costs of a design: its cords' curves and bands on its grid."""
     from engine.knotwork import build
     from schemas.design import DesignGenotype
 
@@ -127,7 +131,8 @@ def _free_curves(curves: Sequence[SampledCurve], width: float, wanted: set[str],
     return out
 
 
-def _guide(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[str, float]:
+def guide_costs(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[str, float]:
+    """The costs of a guide curve, fitted to the job's frame."""
     from engine.adapters.from_schemas import build_guide
     from schemas.guide import GuideCurveGenotype
 
@@ -183,7 +188,20 @@ def _lines(doc: dict[str, Any], wanted: set[str], ctx: Context, *, sleeve: bool
     return out
 
 
-def _composition(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[str, float]:
+def sleeve_costs(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[str, float]:
+    """The costs of a sleeve's lines: smooth, seamless from one copy to the next, inside
+    the cord."""
+    return _lines(doc, wanted, ctx, sleeve=True)
+
+
+def form_costs(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[str, float]:
+    """The costs of a form's lines along its symmetry."""
+    return _lines(doc, wanted, ctx, sleeve=False)
+
+
+def composition_costs(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[str, float]:
+    """The costs of a composition: every strand as a free curve; unsolvable crossings
+    cost ``solvable`` and fail the rest."""
     from engine.composition import build_composition
 
     try:
@@ -197,25 +215,22 @@ def _composition(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[st
     return out
 
 
-_KINDS = {
-    "designs": _design,
-    "guide-curves": _guide,
-    "sleeves": lambda d, w, c: _lines(d, w, c, sleeve=True),
-    "forms": lambda d, w, c: _lines(d, w, c, sleeve=False),
-    "compositions": _composition,
-}
-
-
 def evaluate(kind: str, doc: dict[str, Any], wanted: Sequence[str],
              ctx: Context | None = None) -> dict[str, Any]:
-    """Costs of the ``wanted`` terms (population terms excepted) of one document.
+    """Costs of the ``wanted`` terms (population terms excepted) of one document of the
+    kind called ``kind`` (the engine's name: :data:`engine.kinds.KINDS`).
 
     Returns ``{"costs": {term: cost}, "error": str | None}``; the costs may carry
     parts of the composites and facts (``cords``) besides the wanted terms.
+
+    Raises:
+        UnknownKind: for a kind the engine does not know (a job's fault, not an
+            individual's).
     """
     want = set(wanted) - POPULATION_TERMS
+    costs_of = kind_named(kind).costs
     try:
-        costs = _KINDS[kind](doc, want, ctx or {})
+        costs = costs_of(doc, want, ctx or {})
         error = None
     except (CelticError, ValueError) as exc:  # pydantic's ValidationError is a ValueError
         costs = {t: FAILED_COST for t in want}

@@ -74,6 +74,8 @@ class Layout:
     Attributes:
         template: the document every decoded genome starts from (deep-copied).
         genes: the genes, in genome order.
+        kind: the engine's name of the documents' kind (:data:`engine.kinds.KINDS`),
+            which their evaluation is asked for.
         to_doc: writes a genome into a copy of the template (default: each gene at its path).
         from_doc: reads a genome from a document of this shape (default: each path).
         repair: restores rules between genes, in place on a decoded document.
@@ -84,6 +86,7 @@ class Layout:
 
     template: dict[str, Any]
     genes: tuple[Gene, ...]
+    kind: str
     to_doc: Callable[[Layout, Sequence[float]], dict[str, Any]] | None = None
     from_doc: Callable[[Layout, dict[str, Any]], list[float]] | None = None
     repair: Callable[[dict[str, Any]], None] | None = None

@@ -1,11 +1,12 @@
-"""The genome layout of each kind (see :mod:`.genome`).
+"""The genome layout of each kind (see :mod:`.genome`): a ``*_layout(init, template)``
+function per kind, named by its entry in :mod:`engine.kinds`.
 
 * **designs** — one choice gene per internal site of the grid: 0 no break,
   1 a break along the site's edge (the usual one), 2 a break across it; then
   the style numbers the spec leaves free (cord width, gap; corner style and the
   over/under phase as choices). Repair keeps ``2·cord_width + outline + gap``
   within a cell (the style's own rule) by narrowing the gap, then the cord.
-* **guide-curves** — the shaping numbers of the curve: curvature and torsion
+* **guide curves** — the shaping numbers of the curve: curvature and torsion
   samples and the length; spline and polyline points; spiral turns, scale and
   rotation; a lattice walk's seed and share of random moves.
 * **sleeves** — the interior lines' distances d(s) (inside the cord, |d| ≤ ½);
@@ -18,29 +19,23 @@
 from __future__ import annotations
 
 import copy
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
-from schemas.composition import CompositionGenotype
-from schemas.design import DesignGenotype
+from engine.kinds import UnknownKind, kind_named
 from schemas.evolution import Init
-from schemas.form import FormGenotype
-from schemas.guide import MAX_CURVATURE, MAX_GUIDE_LENGTH, GuideCurveGenotype
-from schemas.sleeve import SleeveGenotype
+from schemas.guide import MAX_CURVATURE, MAX_GUIDE_LENGTH
 from schemas.style import GAP_WEIGHT, MAX_CORNER_SUM, MAX_PASSING_SUM, Style
 
 from .genome import Gene, GenomeError, Layout, Path, get_path
 
-__all__ = ["design_layout", "internal_sites", "layout_for", "normalizer"]
-
-_SCHEMAS = {"designs": DesignGenotype, "guide-curves": GuideCurveGenotype,
-            "sleeves": SleeveGenotype, "forms": FormGenotype,
-            "compositions": CompositionGenotype}
+__all__ = ["composition_layout", "design_layout", "form_layout", "guide_layout",
+           "internal_sites", "layout_for", "normalizer", "sleeve_layout"]
 
 
-def normalizer(kind: str):
+def normalizer(kind: str) -> Callable[[dict[str, Any]], dict[str, Any]]:
     """The kind's canonical form of a document: validated, defaults filled in, None dropped."""
-    schema = _SCHEMAS[kind]
+    schema = kind_named(kind).schema
 
     def normalize(doc: dict[str, Any]) -> dict[str, Any]:
         return schema.model_validate(doc).model_dump(mode="json", exclude_none=True)
@@ -86,7 +81,7 @@ def design_layout(init: Init, template: dict[str, Any] | None = None) -> Layout:
                              "breaks": list(grid.get("breaks", []))},
                     "style": Style(**style).model_dump(mode="json", exclude_none=True),
                     "flip": False}
-    template = normalizer("designs")(template)
+    template = normalizer("design")(template)
     w, h = template["grid"]["width"], template["grid"]["height"]
     sites = internal_sites(w, h)
     fixed = set((init.style or {}).keys())
@@ -153,8 +148,8 @@ def design_layout(init: Init, template: dict[str, Any] | None = None) -> Layout:
                     w_ = round(w_ - step, 9)
         st["cord_width"], st["gap"] = round(w_, 6), round(g_, 6)
 
-    return Layout(template=template, genes=tuple(genes), to_doc=to_doc, from_doc=from_doc,
-                  repair=repair, normalize=normalizer("designs"),
+    return Layout(template=template, genes=tuple(genes), kind="design", to_doc=to_doc,
+                  from_doc=from_doc, repair=repair, normalize=normalizer("design"),
                   signature=lambda d: (d["grid"]["width"], d["grid"]["height"]))
 
 
@@ -244,36 +239,57 @@ def _repair_composition(doc: dict[str, Any]) -> None:
 
 
 def layout_for(kind: str, init: Init, template: dict[str, Any] | None) -> Layout:
-    """The layout of a job: ``template`` is the first initial individual, or None."""
-    if kind == "designs":
-        return design_layout(init, template)
+    """The layout of a job of the kind called ``kind`` (the engine's name:
+    :data:`engine.kinds.KINDS`): ``template`` is the first initial individual, or None."""
+    try:
+        layout_of = kind_named(kind).layout
+    except UnknownKind as exc:
+        raise GenomeError(f"kind {kind!r} cannot evolve") from exc
+    return layout_of(init, template)
+
+
+def _template_layout(kind: str, init: Init, template: dict[str, Any] | None,
+                     genes_of: Callable[[dict[str, Any]], list[Gene]],
+                     repair: Callable[[dict[str, Any]], None] | None = None) -> Layout:
+    """The layout of the numbers ``genes_of`` finds in the template document (the first
+    initial individual, else the spec's ``init.template``), in its canonical form."""
     doc = template if template is not None else init.template
     if doc is None:
         raise GenomeError("init.template: give a template document or initial ids")
+    title = kind_named(kind).title
     try:
         doc = normalizer(kind)(doc)
     except ValueError as exc:  # a pydantic ValidationError
-        raise GenomeError(f"init.template: not a valid {kind} document: "
+        raise GenomeError(f"init.template: not a valid {title} document: "
                           f"{str(exc).splitlines()[0]}") from exc
-    if kind == "guide-curves":
-        genes = _guide_genes(doc, init)
-        repair = None
-    elif kind == "sleeves":
-        genes = _line_genes(doc, interior_only=True, bound=0.5)
-        repair = None
-    elif kind == "forms":
-        genes = _line_genes(doc, interior_only=False, bound=None)
-        repair = None
-    elif kind == "compositions":
-        genes = _composition_genes(doc)
-        repair = _repair_composition
-    else:
-        raise GenomeError(f"kind {kind!r} cannot evolve")
+    genes = genes_of(doc)
     if not genes:
-        raise GenomeError(f"nothing to evolve: this {kind} document has no evolvable numbers")
-
-    return Layout(template=doc, genes=tuple(genes), repair=repair, signature=_shape,
+        raise GenomeError(f"nothing to evolve: this {title} document has no evolvable numbers")
+    return Layout(template=doc, genes=tuple(genes), kind=kind, repair=repair, signature=_shape,
                   normalize=normalizer(kind))
+
+
+def guide_layout(init: Init, template: dict[str, Any] | None) -> Layout:
+    """A guide curve's shaping numbers (module docstring)."""
+    return _template_layout("guide", init, template, lambda doc: _guide_genes(doc, init))
+
+
+def sleeve_layout(init: Init, template: dict[str, Any] | None) -> Layout:
+    """A sleeve's interior distances, inside the cord (|d| ≤ ½)."""
+    return _template_layout("sleeve", init, template,
+                            lambda doc: _line_genes(doc, interior_only=True, bound=0.5))
+
+
+def form_layout(init: Init, template: dict[str, Any] | None) -> Layout:
+    """Every distance of a form, near the template's."""
+    return _template_layout("form", init, template,
+                            lambda doc: _line_genes(doc, interior_only=False, bound=None))
+
+
+def composition_layout(init: Init, template: dict[str, Any] | None) -> Layout:
+    """A composition's pose: offsets, a form's start and scale."""
+    return _template_layout("composition", init, template, _composition_genes,
+                            _repair_composition)
 
 
 def _shape(doc: Any) -> Any:

@@ -118,7 +118,7 @@ def _evaluate(records: list[dict[str, Any]], layout: Layout, spec: JobSpec,
     terms = sorted(set(spec.fitness) - POPULATION_TERMS)
     size = max(1, math.ceil(len(records) / max(1, batches)))
     chunks = [records[i:i + size] for i in range(0, len(records), size)]
-    payloads = [json.dumps({"kind": spec.kind, "terms": terms, "context": dict(context),
+    payloads = [json.dumps({"kind": layout.kind, "terms": terms, "context": dict(context),
                             "docs": [r["doc"] for r in chunk]}, sort_keys=True)
                 for chunk in chunks]
     # The map may draw from the global generators in this process (a Dask

@@ -31,8 +31,8 @@ def _doc(name: str) -> dict:
     return json.loads((DATA / f"{name}.json").read_text())["genotype"]
 
 
-TEMPLATES = {
-    "guide-curves": [
+TEMPLATES = {  # by the engine's names of the kinds (engine.kinds)
+    "guide": [
         {"type": "curvature", "kappa": [0.0, 0.8, -0.6, 0.3], "length": 6.0},
         {"type": "curvature", "kappa": [0.5, 0.9, 0.4], "torsion": [0.2, -0.1, 0.0],
          "length": 5.0},
@@ -40,18 +40,18 @@ TEMPLATES = {
         {"type": "spiral", "form": "triskele"},
         {"type": "lattice", "width": 5, "height": 4, "steps": 30, "seed": 3},
     ],
-    "sleeves": [_doc("chevron-left"), _doc("double-line")],
-    "forms": [_doc("serpent"), _doc("bird")],
-    "compositions": [json.loads((GALLERY / "03-serpent-on-a-mirror-curve.json").read_text())
+    "sleeve": [_doc("chevron-left"), _doc("double-line")],
+    "form": [_doc("serpent"), _doc("bird")],
+    "composition": [json.loads((GALLERY / "03-serpent-on-a-mirror-curve.json").read_text())
                      ["genotype"]],
 }
-SCHEMA = {"designs": DesignGenotype, "guide-curves": GuideCurveGenotype,
-          "sleeves": SleeveGenotype, "forms": FormGenotype, "compositions": CompositionGenotype}
-CASES = [("designs", None)] + [(k, i) for k, ts in TEMPLATES.items() for i in range(len(ts))]
+SCHEMA = {"design": DesignGenotype, "guide": GuideCurveGenotype,
+          "sleeve": SleeveGenotype, "form": FormGenotype, "composition": CompositionGenotype}
+CASES = [("design", None)] + [(k, i) for k, ts in TEMPLATES.items() for i in range(len(ts))]
 
 
 def _layout(kind: str, index: int | None):
-    if kind == "designs":
+    if kind == "design":
         return layout_for(kind, Init(grid={"width": 4, "height": 3}), None)
     return layout_for(kind, Init(template=TEMPLATES[kind][index]), None)
 
@@ -78,7 +78,7 @@ def test_random_crossed_and_mutated_genomes_decode_to_valid_genotypes(kind, inde
 @settings(max_examples=examples(0.3))
 @given(seed=st.integers(0, 2**32 - 1))
 def test_design_genomes_round_trip(seed):
-    layout = _layout("designs", None)
+    layout = _layout("design", None)
     g = layout.random(np.random.default_rng(seed), 1.0)
     doc = layout.decode(g)  # repaired: the genome of the document may differ from g
     assert layout.decode(layout.encode(doc)) == doc
@@ -86,18 +86,18 @@ def test_design_genomes_round_trip(seed):
 
 
 def test_design_layout_has_a_gene_per_internal_site_and_style_genes():
-    layout = layout_for("designs", Init(grid={"width": 6, "height": 6}), None)
+    layout = layout_for("design", Init(grid={"width": 6, "height": 6}), None)
     assert len(internal_sites(6, 6)) == 2 * 6 * 6 - 6 - 6
     assert len(layout) == len(internal_sites(6, 6)) + 4  # width, gap, corner, flip
-    fixed = layout_for("designs", Init(grid={"width": 6, "height": 6},
-                                       style={"cord_width": 0.3, "corner": "pointed"}), None)
+    fixed = layout_for("design", Init(grid={"width": 6, "height": 6},
+                                      style={"cord_width": 0.3, "corner": "pointed"}), None)
     assert len(fixed) == len(layout) - 2
     doc = fixed.decode(fixed.random(np.random.default_rng(0), 1.0))
     assert doc["style"]["cord_width"] == 0.3 and doc["style"]["corner"] == "pointed"
 
 
 def test_repair_keeps_the_style_within_its_rules():
-    layout = _layout("designs", None)
+    layout = _layout("design", None)
     g = layout.encode(layout.template)
     names = [gene.path for gene in layout.genes]
     g[names.index(("style", "cord_width"))] = 0.42
@@ -108,16 +108,16 @@ def test_repair_keeps_the_style_within_its_rules():
 
 
 def test_documents_of_another_shape_are_refused():
-    layout = _layout("designs", None)
+    layout = _layout("design", None)
     with pytest.raises(GenomeError, match="shape"):
         layout.encode({"grid": {"width": 5, "height": 3}, "style": {}})
     with pytest.raises(GenomeError, match="nothing to evolve"):
-        layout_for("guide-curves", Init(template={"type": "mirror", "design": {
+        layout_for("guide", Init(template={"type": "mirror", "design": {
             "grid": {"width": 2, "height": 2}}}), None)
 
 
 def test_vary_records_parents_and_operators():
-    layout = _layout("designs", None)
+    layout = _layout("design", None)
     rng = np.random.default_rng(1)
     random.seed(1)
     parents = [(f"p{i}", layout.random(rng, 1.0)) for i in range(5)]

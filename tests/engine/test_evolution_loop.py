@@ -24,8 +24,12 @@ def _spec(**over) -> JobSpec:
     return JobSpec.model_validate(base | over)
 
 
+#: The engine's name of each kind a spec names (what service.kinds maps it to).
+ENGINE_KIND = {"designs": "design", "guide-curves": "guide"}
+
+
 def _final(spec: JobSpec, **kw) -> dict:
-    layout = layout_for(spec.kind, spec.init, None)
+    layout = layout_for(ENGINE_KIND[spec.kind], spec.init, None)
     *_, last = run(spec, layout, [], SerialMap(), **kw)
     return last
 
@@ -57,7 +61,7 @@ def test_same_seed_same_result_other_seed_other_result():
 
 def test_resuming_from_a_json_checkpoint_gives_the_uninterrupted_result():
     spec = _spec(generations=4)
-    layout = layout_for(spec.kind, spec.init, None)
+    layout = layout_for(ENGINE_KIND[spec.kind], spec.init, None)
     whole = _final(spec)
     states = run(spec, layout, [], SerialMap())
     next(states), next(states)
@@ -96,7 +100,7 @@ def test_nsga2_keeps_a_pareto_front_of_the_population():
 
 def test_the_designers_pick_is_the_only_parents():
     spec = _spec(interactive=True, fitness={"grid_fit": 1.0, "designer": 1.0})
-    layout = layout_for(spec.kind, spec.init, None)
+    layout = layout_for(ENGINE_KIND[spec.kind], spec.init, None)
     s0 = start(spec, layout, [], SerialMap())
     picked = [s0["population"][3]["key"], s0["population"][5]["key"]]
     s1 = step(s0, spec, layout, SerialMap(), choice={"parents": picked,
@@ -112,7 +116,7 @@ def test_the_designers_pick_is_the_only_parents():
 def test_initial_documents_seed_the_population():
     spec = _spec()
     doc = {"grid": {"width": 4, "height": 3, "breaks": [{"at": [3, 2]}]}}
-    layout = layout_for(spec.kind, spec.init, doc)
+    layout = layout_for(ENGINE_KIND[spec.kind], spec.init, doc)
     s0 = start(spec, layout, [doc], SerialMap())
     first = s0["population"][0]
     assert first["operator"] == "initial"

@@ -18,7 +18,7 @@ SPEC = JobSpec.model_validate({
 
 
 def _result(mapper, batches: int) -> str:
-    layout = layout_for(SPEC.kind, SPEC.init, None)
+    layout = layout_for("design", SPEC.init, None)  # SPEC's kind, by the engine's name
     *_, last = run(SPEC, layout, [], mapper, batches=batches)
     return json.dumps(result(last), sort_keys=True)
 

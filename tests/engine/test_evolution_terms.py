@@ -120,7 +120,7 @@ def test_plain_grids_hit_their_sites_and_count_gcd_cords(p, q):
     pos, ang = T.site_errors(knot.curves, knot.trace.cords)
     assert pos.size == 2 * (2 * p * q - p - q)  # two passes through every crossing
     assert pos.max() < 1e-9 and ang.max() < 1e-9
-    costs = evaluate("designs", design.model_dump(mode="json"),
+    costs = evaluate("design", design.model_dump(mode="json"),
                      ["single_cord", "grid_fit", "symmetry"])["costs"]
     assert costs["single_cord"] == math.gcd(p, q) - 1
     assert costs["clearance"] == 0.0
@@ -146,6 +146,6 @@ def test_mirror_segments_of_a_break_and_the_border():
 
 
 def test_a_failed_build_costs_the_most_and_says_why():
-    res = evaluate("guide-curves", {"type": "spline", "points": [[0, 0], [0, 0]]}, ["curvature"])
+    res = evaluate("guide", {"type": "spline", "points": [[0, 0], [0, 0]]}, ["curvature"])
     assert res["error"]
     assert res["costs"]["curvature"] > 10

@@ -81,9 +81,10 @@ def engine_result(spec_doc: dict[str, Any]) -> dict[str, Any]:
     from engine.evolution.maps import SerialMap
     from schemas.evolution import JobSpec
     from service.job_worker import run_context
+    from service.kinds import KINDS
 
     spec = JobSpec.model_validate(spec_doc)
-    layout = layout_for(spec.kind, spec.init, None)
+    layout = layout_for(KINDS[spec.kind].engine.name, spec.init, None)
     states = list(loop.run(spec, layout, [], SerialMap(), context=run_context(spec)))
     return loop.result(states[-1])
 
