@@ -1,24 +1,116 @@
 """Guide curves end to end: genotype → curve → ``/info`` summary and picture.
 
 The facade for the guide-curve kind, as :mod:`engine.knotwork` is for designs:
-the curve is built by :func:`engine.adapters.from_schemas.build_guide`, and drawn
-as one band interlacing with itself (:mod:`engine.bands`). The renderer and the
-intersection finder are imported where they are used.
+:func:`build_guide` dispatches a genotype to its builder in :mod:`engine.guides`
+(a mirror guide's design traced by :func:`engine.knotwork.build`), and the curve is
+drawn as one band interlacing with itself (:mod:`engine.bands`). The builders, the
+renderer and the intersection finder are imported where they are used.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from typing import Any
+from uuid import UUID
 
-from engine.adapters.from_schemas import build_guide, guide_width
+from engine.adapters.from_schemas import guide_width
 from engine.curves.sampled import SampledCurve
-from schemas.guide import GuideCurveGenotype
+from engine.errors import GeometryError
+from schemas.design import DesignGenotype
+from schemas.guide import (
+    CurvatureGuide,
+    GuideCurveGenotype,
+    LatticeGuide,
+    MirrorGuide,
+    PolylineGuide,
+    SpiralGuide,
+    SplineGuide,
+)
 
-__all__ = ["GUIDE_COLOUR", "guide_curve", "guide_info", "guide_png", "guide_svg"]
+__all__ = ["GUIDE_COLOUR", "DesignResolver", "GuideMember", "build_guide", "guide_curve",
+           "guide_info", "guide_png", "guide_svg"]
+
+#: One member of the guide-curve union (what ``GuideCurveGenotype.root`` holds).
+GuideMember = (CurvatureGuide | SplineGuide | PolylineGuide | MirrorGuide | LatticeGuide
+               | SpiralGuide)
+#: Looks up a stored design by id (the service supplies one for ``design_id``).
+DesignResolver = Callable[[UUID], DesignGenotype]
 
 #: The colour of a guide's band: verdigris, as a guide has always been drawn (the
 #: first colour of the engine's own palette before its defaults became the documents').
 GUIDE_COLOUR = "#3d8a6c"
+
+
+def build_guide(
+    genotype: GuideCurveGenotype | GuideMember,
+    *,
+    spacing: float | None = None,
+    resolve: DesignResolver | None = None,
+) -> SampledCurve:
+    """The guide curve of a validated genotype, sampled by arc length at ≤ ``spacing``.
+
+    Args:
+        genotype: a :class:`schemas.guide.GuideCurveGenotype` or one of its members.
+        spacing: largest arc-length spacing (default
+            :data:`engine.guides.resample.DEFAULT_SPACING`; mirror curves keep the
+            assembly's own).
+        resolve: resolves ``design_id`` of a mirror guide.
+
+    Raises:
+        GeometryError: when the curve cannot be built (see each builder).
+    """
+    from engine.guides.resample import DEFAULT_SPACING
+
+    g = genotype.root if isinstance(genotype, GuideCurveGenotype) else genotype
+    step = DEFAULT_SPACING if spacing is None else spacing
+    if isinstance(g, CurvatureGuide):
+        from engine.guides.curvature import plane_from_curvature, space_from_curvature
+
+        heading = math.radians(g.heading)
+        if g.torsion is not None:
+            return space_from_curvature(g.kappa, g.torsion, g.length, start=g.start,
+                                        heading=heading, closed=g.closed, spacing=step)
+        return plane_from_curvature(g.kappa, g.length, start=g.start, heading=heading,
+                                    closed=g.closed, spacing=step)
+    if isinstance(g, SplineGuide):
+        import numpy as np
+
+        from engine.guides.spline import bspline_curve, catmull_rom_curve
+
+        pts = np.array([tuple(p) for p in g.points], dtype=np.float64)
+        if g.method == "catmull-rom":
+            return catmull_rom_curve(pts, closed=g.closed, spacing=step)
+        return bspline_curve(pts, g.degree, closed=g.closed, spacing=step)
+    if isinstance(g, PolylineGuide):
+        import numpy as np
+
+        from engine.guides.polyline import smooth_polyline
+
+        pts = np.array([tuple(p) for p in g.points], dtype=np.float64)
+        return smooth_polyline(pts, g.smoothing, closed=g.closed, spacing=step)
+    if isinstance(g, MirrorGuide):
+        from engine.guides.mirror import mirror_curve
+        from engine.knotwork import build
+
+        design = g.design
+        if design is None:
+            if resolve is None or g.design_id is None:
+                raise GeometryError("design_id: a referenced design must be resolved first")
+            design = resolve(g.design_id)
+        return mirror_curve(build(design), g.cord)
+    if isinstance(g, LatticeGuide):
+        from engine.guides.lattice import lattice_curve
+
+        return lattice_curve(g.width, g.height, g.steps, g.seed, random_moves=g.random_moves,
+                             closed=g.closed, start=g.start, spacing=step)
+    if isinstance(g, SpiralGuide):
+        from engine.guides.spiral import golden_spiral, triskele
+
+        fn = golden_spiral if g.form == "golden" else triskele
+        return fn(g.turns, g.scale, center=g.center, rotation=math.radians(g.rotation),
+                  spacing=step)
+    raise GeometryError(f"unknown guide curve genotype {type(g).__name__}")
 
 
 def guide_curve(guide: GuideCurveGenotype) -> SampledCurve:

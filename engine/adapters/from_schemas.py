@@ -2,11 +2,11 @@
 
 The engine's drawing, curve and element code takes engine types only (``Grid``,
 ``RenderStyle``, ``Sleeve``, ``Form``, ``SampledCurve``); the facades
-(:mod:`engine.knotwork`, :mod:`engine.composition`, :mod:`engine.kinds`) take the
-validated documents and turn them into those here. Each function takes a
-*validated* model, except the ``*_from_dict`` ones, which take a JSON document
-(a mapping), validate it by its schema and refuse it with the first error as
-``"/json/pointer: message"``.
+(:mod:`engine.knotwork`, :mod:`engine.guide_curves`, :mod:`engine.line_art`,
+:mod:`engine.composition`) take the validated documents and turn them into those
+here. Each function takes a *validated* model, except the ``*_from_dict`` ones,
+which take a JSON document (a mapping), validate it by its schema and refuse it
+with the first error as ``"/json/pointer: message"``.
 
 The engine modules each conversion needs are imported where it runs: importing
 this module costs the schemas and :mod:`engine.grid`, not the curve fitter or the
@@ -15,43 +15,28 @@ element package (``celtic info`` starts in a fraction of a second).
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
-from uuid import UUID
 
 from pydantic import ValidationError
 
-from engine.errors import CelticError, GeometryError
+from engine.errors import CelticError
 from engine.grid import Grid
 from schemas.composition import CompositionGenotype
-from schemas.design import DesignGenotype
 from schemas.errors import error_line
 from schemas.form import FormGenotype
 from schemas.grid import GridGenotype
-from schemas.guide import (
-    CurvatureGuide,
-    GuideCurveGenotype,
-    LatticeGuide,
-    MirrorGuide,
-    PolylineGuide,
-    SpiralGuide,
-    SplineGuide,
-)
+from schemas.guide import GuideCurveGenotype
 from schemas.sleeve import SleeveGenotype
 from schemas.style import Artifacts, Depth, Sleeves, Style
 
 if TYPE_CHECKING:
-    from engine.curves.sampled import SampledCurve
     from engine.elements.form import Form
     from engine.elements.sleeve import Sleeve
     from engine.render.style import ArtifactStyle, DepthStyle, RenderStyle, SleeveStyle
 
 __all__ = [
-    "DesignResolver",
-    "GuideMember",
     "artifact_style",
-    "build_guide",
     "composition_from_dict",
     "depth_style",
     "form",
@@ -64,13 +49,6 @@ __all__ = [
     "sleeve_style",
     "validation_message",
 ]
-
-#: One member of the guide-curve union (what ``GuideCurveGenotype.root`` holds).
-GuideMember = (CurvatureGuide | SplineGuide | PolylineGuide | MirrorGuide | LatticeGuide
-               | SpiralGuide)
-#: Looks up a stored design by id (the service supplies one for ``design_id``).
-DesignResolver = Callable[[UUID], DesignGenotype]
-
 
 def validation_message(exc: ValidationError, document: str, data: Any = None) -> str:
     """The first error of a schema validation as ``"/json/pointer: message"``; an error
@@ -209,6 +187,8 @@ def composition_from_dict(doc: Mapping[str, Any]) -> CompositionGenotype:
 
 
 # ---- guide curves ------------------------------------------------------------------
+# A guide's curve is built by the guide facade (engine.guide_curves.build_guide): a
+# mirror guide needs its design traced, which is the design facade's work.
 
 
 def guide_width(genotype: GuideCurveGenotype) -> float:
@@ -216,74 +196,3 @@ def guide_width(genotype: GuideCurveGenotype) -> float:
     ``cord_width``, its ``width`` being the columns of its grid)."""
     g = genotype.root
     return float(getattr(g, "cord_width", None) or g.width)
-
-
-def build_guide(
-    genotype: GuideCurveGenotype | GuideMember,
-    *,
-    spacing: float | None = None,
-    resolve: DesignResolver | None = None,
-) -> SampledCurve:
-    """The guide curve of a validated genotype, sampled by arc length at ≤ ``spacing``.
-
-    Args:
-        genotype: a :class:`schemas.guide.GuideCurveGenotype` or one of its members.
-        spacing: largest arc-length spacing (default
-            :data:`engine.guides.resample.DEFAULT_SPACING`; mirror curves keep the
-            assembly's own).
-        resolve: resolves ``design_id`` of a mirror guide.
-
-    Raises:
-        GeometryError: when the curve cannot be built (see each builder).
-    """
-    from engine.guides.resample import DEFAULT_SPACING
-
-    g = genotype.root if isinstance(genotype, GuideCurveGenotype) else genotype
-    step = DEFAULT_SPACING if spacing is None else spacing
-    if isinstance(g, CurvatureGuide):
-        from engine.guides.curvature import plane_from_curvature, space_from_curvature
-
-        heading = math.radians(g.heading)
-        if g.torsion is not None:
-            return space_from_curvature(g.kappa, g.torsion, g.length, start=g.start,
-                                        heading=heading, closed=g.closed, spacing=step)
-        return plane_from_curvature(g.kappa, g.length, start=g.start, heading=heading,
-                                    closed=g.closed, spacing=step)
-    if isinstance(g, SplineGuide):
-        import numpy as np
-
-        from engine.guides.spline import bspline_curve, catmull_rom_curve
-
-        pts = np.array([tuple(p) for p in g.points], dtype=np.float64)
-        if g.method == "catmull-rom":
-            return catmull_rom_curve(pts, closed=g.closed, spacing=step)
-        return bspline_curve(pts, g.degree, closed=g.closed, spacing=step)
-    if isinstance(g, PolylineGuide):
-        import numpy as np
-
-        from engine.guides.polyline import smooth_polyline
-
-        pts = np.array([tuple(p) for p in g.points], dtype=np.float64)
-        return smooth_polyline(pts, g.smoothing, closed=g.closed, spacing=step)
-    if isinstance(g, MirrorGuide):
-        from engine.guides.mirror import mirror_curve
-        from engine.knotwork import build
-
-        design = g.design
-        if design is None:
-            if resolve is None or g.design_id is None:
-                raise GeometryError("design_id: a referenced design must be resolved first")
-            design = resolve(g.design_id)
-        return mirror_curve(build(design), g.cord)
-    if isinstance(g, LatticeGuide):
-        from engine.guides.lattice import lattice_curve
-
-        return lattice_curve(g.width, g.height, g.steps, g.seed, random_moves=g.random_moves,
-                             closed=g.closed, start=g.start, spacing=step)
-    if isinstance(g, SpiralGuide):
-        from engine.guides.spiral import golden_spiral, triskele
-
-        fn = golden_spiral if g.form == "golden" else triskele
-        return fn(g.turns, g.scale, center=g.center, rotation=math.radians(g.rotation),
-                  spacing=step)
-    raise GeometryError(f"unknown guide curve genotype {type(g).__name__}")

@@ -18,6 +18,7 @@ from engine.elements.frame import curve_frame
 from engine.elements.narrowing import fold_error
 from engine.elements.pose import PosedForm, pose
 from engine.errors import CelticError, FormFoldError, GeometryError
+from engine.guide_curves import build_guide
 from engine.knotwork import build as build_design
 from schemas.composition import (
     CompositionGenotype,
@@ -153,7 +154,7 @@ def _element_strands(i: int, el: object, style: CompositionStyle,
     if isinstance(el, GuideElement):
         if el.guide is None:
             raise _unresolved(i, "guide_id")
-        curve = translated(from_schemas.build_guide(el.guide), el.offset)
+        curve = translated(build_guide(el.guide), el.offset)
         width = style.cord_width or el.width or el.guide.root.width
         return [Strand(i, 0, "band", curve, width, None, palette[i % len(palette)])]
     if isinstance(el, FormElement):
@@ -161,7 +162,7 @@ def _element_strands(i: int, el: object, style: CompositionStyle,
             raise _unresolved(i, "form_id")
         if el.guide is None:
             raise _unresolved(i, "guide_id")
-        guide = translated(from_schemas.build_guide(el.guide), el.offset)
+        guide = translated(build_guide(el.guide), el.offset)
         end = el.end
         if end is None:
             end = el.start + guide.length if guide.closed else guide.length

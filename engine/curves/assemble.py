@@ -20,7 +20,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from engine import defaults as D
+import engine.defaults as D
 from engine.curves.anchors import anchor_classes, blocked_tips, cyclic_neighbours
 from engine.curves.dynamics import Segment
 from engine.curves.sampled import SampledCurve

@@ -52,7 +52,7 @@ from functools import cached_property, lru_cache
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from engine import defaults as D
+import engine.defaults as D
 from engine.curves.dynamics import Pose, Segment, fit_segment, wrap_angle
 from engine.errors import GeometryError
 

@@ -24,7 +24,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
-from engine import defaults as D
+import engine.defaults as D
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from engine import defaults as D
+import engine.defaults as D
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from engine import defaults as D
+import engine.defaults as D
 from engine.curves.sampled import SampledCurve
 from engine.errors import CelticError, CompositionConflict
 from engine.guides.resample import resample_points
@@ -133,7 +133,7 @@ def _free_curves(curves: Sequence[SampledCurve], width: float, wanted: set[str],
 
 def guide_costs(doc: dict[str, Any], wanted: set[str], ctx: Context) -> dict[str, float]:
     """The costs of a guide curve, fitted to the job's frame."""
-    from engine.adapters.from_schemas import build_guide
+    from engine.guide_curves import build_guide
     from schemas.guide import GuideCurveGenotype
 
     g = GuideCurveGenotype.model_validate(doc)

@@ -5,7 +5,7 @@ One module per concept: ``resample`` (arc-length resampling), ``curvature``
 centripetal Catmull–Rom), ``polyline`` (smoothed freehand points), ``lattice``
 (lattice-gas walks with random moves), ``spiral`` (golden spiral, triskele),
 ``mirror`` (a cord of a knotwork design). A guide-curve genotype becomes its curve in
-:func:`engine.adapters.from_schemas.build_guide`, the dispatcher over these builders.
+:func:`engine.guide_curves.build_guide`, the dispatcher over these builders.
 """
 
 from engine.guides.curvature import (

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from engine import defaults as D
+import engine.defaults as D
 
 __all__ = [
     "SLEEVE_TURNS",

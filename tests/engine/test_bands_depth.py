@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from engine.adapters.from_schemas import build_guide
 from engine.bands import interlace, interlace_svg
 from engine.composition import build_composition
 from engine.errors import CompositionConflict
+from engine.guide_curves import build_guide
 from engine.render import RenderStyle
 from schemas.guide import GuideCurveGenotype
 

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from engine.adapters.from_schemas import build_guide
 from engine.bands import interlace, interlace_svg
 from engine.composition import build_composition, render_composition_svg, strand_pieces
 from engine.composition.hand import hand_drawn
 from engine.elements import builtin_form
 from engine.elements.form import form_to_dict
+from engine.guide_curves import build_guide
 from engine.render.noise import CLIP
 from engine.render.style import ArtifactStyle, DepthStyle, RenderStyle
 from schemas.guide import GuideCurveGenotype

@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 from pydantic import ValidationError
 from scipy.special import fresnel
 
-from engine.adapters.from_schemas import build_guide
 from engine.errors import GeometryError
+from engine.guide_curves import build_guide
 from engine.guides import (
     GOLDEN_B,
     PHI,
