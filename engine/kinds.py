@@ -45,7 +45,8 @@ class Deferred:
 
     def resolve(self) -> Callable[..., Any]:
         """The function itself (importing its module)."""
-        return getattr(importlib.import_module(self.module), self.name)
+        fn: Callable[..., Any] = getattr(importlib.import_module(self.module), self.name)
+        return fn
 
     def __call__(self, *args: Any, **kwargs: Any) -> Any:
         return self.resolve()(*args, **kwargs)

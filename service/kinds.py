@@ -56,7 +56,7 @@ from schemas.api import (
     SleevesPublic,
 )
 from schemas.composition import CompositionGenotype
-from schemas.guide import GuideCurveGenotype
+from schemas.guide import GuideCurveGenotype, MirrorGuide
 
 if TYPE_CHECKING:  # the store (SQLAlchemy) is the server's; workers never open it
     from service.store import Document
@@ -164,7 +164,7 @@ def _guide_prepare(guide: GuideCurveGenotype, lookup: Lookup,
     ``design_id``, or the reference that brought a stored guide in.
     """
     g = guide.root
-    if getattr(g, "type", None) != "mirror" or g.design_id is None:
+    if not isinstance(g, MirrorGuide) or g.design_id is None:
         return guide
     design = lookup("designs", str(g.design_id), where)
     return GuideCurveGenotype.model_validate(

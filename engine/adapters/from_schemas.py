@@ -62,7 +62,8 @@ def validation_message(exc: ValidationError, document: str, data: Any = None) ->
 
 def grid(genotype: GridGenotype) -> Grid:
     """The engine grid of a grid genotype: its size and its breaks' mirrors."""
-    return Grid(genotype.width, genotype.height, {tuple(b.at): b.kind for b in genotype.breaks})
+    return Grid(genotype.width, genotype.height,
+                {(b.at[0], b.at[1]): b.kind for b in genotype.breaks})
 
 
 def artifact_style(artifacts: Artifacts | None) -> ArtifactStyle | None:
