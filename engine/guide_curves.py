@@ -63,54 +63,80 @@ def build_guide(
     from engine.guides.resample import DEFAULT_SPACING
 
     g = genotype.root if isinstance(genotype, GuideCurveGenotype) else genotype
-    step = DEFAULT_SPACING if spacing is None else spacing
-    if isinstance(g, CurvatureGuide):
-        from engine.guides.curvature import plane_from_curvature, space_from_curvature
+    builder = _BUILDERS.get(type(g))
+    if builder is None:
+        raise GeometryError(f"unknown guide curve genotype {type(g).__name__}")
+    return builder(g, DEFAULT_SPACING if spacing is None else spacing, resolve)
 
-        heading = math.radians(g.heading)
-        if g.torsion is not None:
-            return space_from_curvature(g.kappa, g.torsion, g.length, start=g.start,
-                                        heading=heading, closed=g.closed, spacing=step)
-        return plane_from_curvature(g.kappa, g.length, start=g.start, heading=heading,
-                                    closed=g.closed, spacing=step)
-    if isinstance(g, SplineGuide):
-        import numpy as np
 
-        from engine.guides.spline import bspline_curve, catmull_rom_curve
+# One builder per member of the union: (member, spacing, resolve) → curve. Each imports
+# its module of engine.guides where it runs.
 
-        pts = np.array([tuple(p) for p in g.points], dtype=np.float64)
-        if g.method == "catmull-rom":
-            return catmull_rom_curve(pts, closed=g.closed, spacing=step)
-        return bspline_curve(pts, g.degree, closed=g.closed, spacing=step)
-    if isinstance(g, PolylineGuide):
-        import numpy as np
 
-        from engine.guides.polyline import smooth_polyline
+def _curvature(g: CurvatureGuide, spacing: float, resolve: DesignResolver | None
+               ) -> SampledCurve:
+    from engine.guides.curvature import plane_from_curvature, space_from_curvature
 
-        pts = np.array([tuple(p) for p in g.points], dtype=np.float64)
-        return smooth_polyline(pts, g.smoothing, closed=g.closed, spacing=step)
-    if isinstance(g, MirrorGuide):
-        from engine.guides.mirror import mirror_curve
-        from engine.knotwork import build
+    heading = math.radians(g.heading)
+    if g.torsion is not None:
+        return space_from_curvature(g.kappa, g.torsion, g.length, start=g.start,
+                                    heading=heading, closed=g.closed, spacing=spacing)
+    return plane_from_curvature(g.kappa, g.length, start=g.start, heading=heading,
+                                closed=g.closed, spacing=spacing)
 
-        design = g.design
-        if design is None:
-            if resolve is None or g.design_id is None:
-                raise GeometryError("design_id: a referenced design must be resolved first")
-            design = resolve(g.design_id)
-        return mirror_curve(build(design), g.cord)
-    if isinstance(g, LatticeGuide):
-        from engine.guides.lattice import lattice_curve
 
-        return lattice_curve(g.width, g.height, g.steps, g.seed, random_moves=g.random_moves,
-                             closed=g.closed, start=g.start, spacing=step)
-    if isinstance(g, SpiralGuide):
-        from engine.guides.spiral import golden_spiral, triskele
+def _spline(g: SplineGuide, spacing: float, resolve: DesignResolver | None) -> SampledCurve:
+    import numpy as np
 
-        fn = golden_spiral if g.form == "golden" else triskele
-        return fn(g.turns, g.scale, center=g.center, rotation=math.radians(g.rotation),
-                  spacing=step)
-    raise GeometryError(f"unknown guide curve genotype {type(g).__name__}")
+    from engine.guides.spline import bspline_curve, catmull_rom_curve
+
+    pts = np.array([tuple(p) for p in g.points], dtype=np.float64)
+    if g.method == "catmull-rom":
+        return catmull_rom_curve(pts, closed=g.closed, spacing=spacing)
+    return bspline_curve(pts, g.degree, closed=g.closed, spacing=spacing)
+
+
+def _polyline(g: PolylineGuide, spacing: float, resolve: DesignResolver | None
+              ) -> SampledCurve:
+    import numpy as np
+
+    from engine.guides.polyline import smooth_polyline
+
+    pts = np.array([tuple(p) for p in g.points], dtype=np.float64)
+    return smooth_polyline(pts, g.smoothing, closed=g.closed, spacing=spacing)
+
+
+def _mirror(g: MirrorGuide, spacing: float, resolve: DesignResolver | None) -> SampledCurve:
+    from engine.guides.mirror import mirror_curve
+    from engine.knotwork import build
+
+    design = g.design
+    if design is None:
+        if resolve is None or g.design_id is None:
+            raise GeometryError("design_id: a referenced design must be resolved first")
+        design = resolve(g.design_id)
+    return mirror_curve(build(design), g.cord)  # at the assembly's own spacing
+
+
+def _lattice(g: LatticeGuide, spacing: float, resolve: DesignResolver | None) -> SampledCurve:
+    from engine.guides.lattice import lattice_curve
+
+    return lattice_curve(g.width, g.height, g.steps, g.seed, random_moves=g.random_moves,
+                         closed=g.closed, start=g.start, spacing=spacing)
+
+
+def _spiral(g: SpiralGuide, spacing: float, resolve: DesignResolver | None) -> SampledCurve:
+    from engine.guides.spiral import golden_spiral, triskele
+
+    fn = golden_spiral if g.form == "golden" else triskele
+    return fn(g.turns, g.scale, center=g.center, rotation=math.radians(g.rotation),
+              spacing=spacing)
+
+
+_BUILDERS: dict[type, Callable[[Any, float, DesignResolver | None], SampledCurve]] = {
+    CurvatureGuide: _curvature, SplineGuide: _spline, PolylineGuide: _polyline,
+    MirrorGuide: _mirror, LatticeGuide: _lattice, SpiralGuide: _spiral,
+}
 
 
 def guide_curve(guide: GuideCurveGenotype) -> SampledCurve:
