@@ -6,7 +6,7 @@
 * :mod:`.render` — filled (two passes, painter's order) or line art with hidden lines cut
 """
 
-from .build import Composition, build_composition, composition_from_dict
+from .build import Composition, build_composition, composition_info
 from .clip import clip_polyline, clip_ring
 from .pieces import PieceGeometry, piece_intervals, strand_pieces
 from .render import cut_lines, render_composition_png, render_composition_svg
@@ -19,7 +19,7 @@ __all__ = [
     "build_composition",
     "clip_polyline",
     "clip_ring",
-    "composition_from_dict",
+    "composition_info",
     "curve_portion",
     "cut_lines",
     "gather_strands",

@@ -12,13 +12,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from engine.adapters import from_schemas
 from engine.curves.sampled import SampledCurve
-from engine.elements.form import form_from_dict
 from engine.elements.frame import curve_frame
 from engine.elements.narrowing import fold_error
 from engine.elements.pose import PosedForm, pose
 from engine.errors import CelticError, FormFoldError, GeometryError
-from engine.guides.build import build_guide
+from engine.guide_curves import build_guide
 from engine.knotwork import build as build_design
 from schemas.composition import (
     CompositionGenotype,
@@ -168,7 +168,7 @@ def _element_strands(i: int, el: object, style: CompositionStyle,
             end = el.start + guide.length if guide.closed else guide.length
         portion = curve_portion(guide, el.start, end)
         try:
-            posed = pose(form_from_dict(el.form), portion, 0.0, portion.length, scale=el.scale)
+            posed = pose(from_schemas.form(el.form), portion, 0.0, portion.length, scale=el.scale)
         except FormFoldError as exc:
             # Restated on the element's guide: the arc lengths a designer sets start/end by.
             spans = [(el.start + a, el.start + b) for a, b in exc.spans]

@@ -20,16 +20,20 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+import engine.defaults as D
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 from engine.svg_writer import LINE_ART, document, empty_tag, end_tag, start_tag
 
-from .form import Form, form_from_dict
+from .form import Form
 from .pose import PosedForm, outline_loops, pose
+
+if TYPE_CHECKING:
+    from .sleeve import Sleeve
 
 __all__ = [
     "ElementStyle",
@@ -49,7 +53,7 @@ class ElementStyle:
 
     exterior_width: float = 0.055
     interior_width: float = 0.028
-    ink: str = "#1d1a16"
+    ink: str = D.INK
     fill: str = "#f1e4c4"
     background: str = "#faf6ec"
     margin: float = 0.4
@@ -170,7 +174,7 @@ def _document(body: Sequence[str], points: np.ndarray, style: ElementStyle) -> s
 
 
 def render_form_svg(
-    form: Form | Mapping[str, Any],
+    form: Form,
     curve: SampledCurve | str | None = None,
     *,
     style: ElementStyle | None = None,
@@ -186,7 +190,6 @@ def render_form_svg(
             ``stretch`` times the form's length (× scale); the drawn one is the drawing
             ``scale × stretch`` times its size, and the form covers all of it.
     """
-    form = form_from_dict(form)
     style = style or _style_for_length(form.length * scale)
     length = form.length * scale * stretch
     if curve is None and form.drawn is not None:
@@ -214,7 +217,7 @@ def _sleeve_line_path(ln: Any, style: ElementStyle) -> str:
 
 
 def render_sleeve_svg(
-    sleeve: Any,
+    sleeve: Sleeve,
     *,
     length: float = 3.0,
     width: float = 0.6,
@@ -241,10 +244,10 @@ def render_sleeved_cord(
     cord_curves: Sequence[Any],
     cords: Sequence[Any] | None = None,
     mapping: Mapping[str, str] | None = None,
-    width: float = 0.36,
+    width: float = D.CORD_WIDTH,
     *,
     style: ElementStyle | None = None,
-    sleeves: Mapping[str, Any] | None = None,
+    sleeves: Mapping[str, Sleeve] | None = None,
 ) -> str:
     """Knotwork cords drawn with their sleeves as line art (no crossings cut).
 
@@ -274,13 +277,12 @@ def render_sleeved_cord(
     return _document(body, np.vstack(allpts), style)
 
 
-def form_to_svg(form: Form | Mapping[str, Any], spacing: float = 0.01) -> str:
+def form_to_svg(form: Form, spacing: float = 0.01) -> str:
     """The form's genotype as designer's line art: straight skeleton, lines as paths.
 
     The skeleton is ``<path id="symmetry">`` from (0, 0) to (L, 0); each line's
     points ``(s, d)`` are drawn at ``(x, y) = (s, d)`` (y up, so SVG y = −d).
     """
-    form = form_from_dict(form)
     pts = [np.array([[0.0, 0.0], [form.length, 0.0]])]
     body = [empty_tag("path", {"id": "symmetry", "d": LINE_ART.d(pts[0]), "fill": "none",
                                "stroke": "#c2452d", "stroke-width": "0.01"})]

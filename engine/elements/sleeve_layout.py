@@ -31,10 +31,11 @@ from typing import Any
 
 import numpy as np
 
+import engine.defaults as D
 from engine.curves.sampled import SampledCurve
 from engine.errors import GeometryError
 
-from .builtins import builtin_sleeves
+from .builtins import builtin_sleeve_objects
 from .lines import ElementError
 from .sleeve import (
     _ENDS,
@@ -44,7 +45,6 @@ from .sleeve import (
     _marks,
     fit_sleeve,
     segment_turns,
-    sleeve_from_dict,
 )
 
 __all__ = ["SleevePlan", "sleeve_lines", "sleeve_plan"]
@@ -168,9 +168,9 @@ def sleeve_plan(
     cord_curve: Any,
     cord: Any = None,
     mapping: Mapping[str, str] | None = None,
-    width: float = 0.36,
+    width: float = D.CORD_WIDTH,
     *,
-    sleeves: Mapping[str, Sleeve | Mapping[str, Any]] | None = None,
+    sleeves: Mapping[str, Sleeve] | None = None,
     spacing: float = 0.01,
     period: float | None = None,
     joints: Any = None,
@@ -178,7 +178,7 @@ def sleeve_plan(
     """The sleeves of a knotwork cord, chosen segment by segment (arguments as
     :func:`sleeve_lines`), not yet fitted."""
     if sleeves is None:
-        sleeves = builtin_sleeves()
+        sleeves = builtin_sleeve_objects()
     mapping = dict(DEFAULT_SLEEVE_MAPPING if mapping is None else mapping)
     resolved: dict[str, Sleeve] = {}
     for turn in ("straight", "left", "right"):
@@ -187,7 +187,7 @@ def sleeve_plan(
             raise ElementError(f"the sleeve mapping has no entry for {turn!r} turns")
         if name not in sleeves:
             raise ElementError(f"sleeve {name!r} (for {turn!r} turns) is not known")
-        resolved[name] = sleeve_from_dict(sleeves[name])
+        resolved[name] = sleeves[name]
     if period is not None and not period > 0.0:
         raise GeometryError(f"the sleeve period must be positive, got {period}")
     names = tuple(mapping[turn] for turn in segment_turns(cord_curve, cord))
@@ -207,9 +207,9 @@ def sleeve_lines(
     cord_curve: Any,
     cord: Any = None,
     mapping: Mapping[str, str] | None = None,
-    width: float = 0.36,
+    width: float = D.CORD_WIDTH,
     *,
-    sleeves: Mapping[str, Sleeve | Mapping[str, Any]] | None = None,
+    sleeves: Mapping[str, Sleeve] | None = None,
     spacing: float = 0.01,
     period: float | None = None,
     hidden: Any = None,

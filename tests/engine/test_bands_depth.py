@@ -8,7 +8,7 @@ import pytest
 from engine.bands import interlace, interlace_svg
 from engine.composition import build_composition
 from engine.errors import CompositionConflict
-from engine.guides.build import build_guide
+from engine.guide_curves import build_guide
 from engine.render import RenderStyle
 from schemas.guide import GuideCurveGenotype
 

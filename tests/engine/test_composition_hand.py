@@ -10,7 +10,7 @@ from engine.composition import build_composition, render_composition_svg, strand
 from engine.composition.hand import hand_drawn
 from engine.elements import builtin_form
 from engine.elements.form import form_to_dict
-from engine.guides.build import build_guide
+from engine.guide_curves import build_guide
 from engine.render.noise import CLIP
 from engine.render.style import ArtifactStyle, DepthStyle, RenderStyle
 from schemas.guide import GuideCurveGenotype

@@ -12,10 +12,10 @@ from pydantic import ValidationError
 from scipy.special import fresnel
 
 from engine.errors import GeometryError
+from engine.guide_curves import build_guide
 from engine.guides import (
     GOLDEN_B,
     PHI,
-    build_guide,
     catmull_rom_spline,
     frenet_serret,
     lattice_walk,
