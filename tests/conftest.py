@@ -4,8 +4,10 @@ Options: ``--store-golden``, and ``--run-long`` for the tests marked ``long``
 (minutes each, e.g. the full fuzz run), which are deselected without it.
 
 Profiles (``HYPOTHESIS_PROFILE``): ``default`` — what every run uses unless told
-otherwise; ``thorough`` — ten times the examples, for a search before a release or
-after touching the tracer, solver or importer. Neither has a deadline: the suite runs
+otherwise, derandomized: the same examples on every run, so a verdict (CI's) never
+depends on the draw; ``thorough`` — ten times the examples, drawn at random, for a
+search before a release or after touching the tracer, solver, renderer or importer
+(what it finds becomes a test of its own). Neither has a deadline: the suite runs
 in parallel (pytest-xdist) on machines that are busy with other work, where a
 200 ms deadline fails a correct example because the machine was slow. A test whose
 examples are expensive asks for a share of the profile's count
@@ -20,7 +22,7 @@ from collections import Counter
 
 from hypothesis import settings
 
-settings.register_profile("default", deadline=None)
+settings.register_profile("default", deadline=None, derandomize=True)
 settings.register_profile("thorough", deadline=None, max_examples=1000)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 

@@ -84,6 +84,46 @@ def test_a_cord_along_a_wall_keeps_its_width() -> None:
     assert picture_defects(design) == []
 
 
+def test_a_run_with_two_opposite_pointed_corners_keeps_its_width() -> None:
+    # Found by the random layouts: a run bounces off two 'v' breaks, turning one way
+    # then the other, so each side holds one corner's outer point. The eye held the
+    # side with the smaller farthest point to the width and read 0.279 for 0.24; the
+    # band's width at a place is the smaller of the two sides' distances there.
+    design = DesignGenotype.model_validate({
+        "grid": {"width": 3, "height": 4, "breaks": [
+            {"at": [1, 2]}, {"at": [5, 6], "mirror": "v"}, {"at": [1, 4]},
+            {"at": [3, 4], "mirror": "v"}, {"at": [1, 6]}]},
+        "style": {"cord_width": 0.24, "outline_width": 0.0, "gap": 0.04,
+                  "corner": "pointed"}})
+    assert picture_defects(design) == []
+
+
+def test_the_width_eye_sees_a_band_widened_on_one_side() -> None:
+    # The same eye fails a fill whose one side bulges out by a fifth of its width.
+    from dataclasses import replace
+
+    from engine.knotwork import _render_style, build
+    from engine.render import run_polygons
+    from tests.engine.visual_quality import _width_defects
+
+    design = DesignGenotype.model_validate({"grid": {"width": 3, "height": 2}})
+    cords = build(design).render_inputs()
+    style = _render_style(design)
+    per_cord = run_polygons(cords, style)
+    width = style.cord_width - style.outline_width
+    assert _width_defects(per_cord, cords, width) == []
+    fills = [n for n, p in enumerate(per_cord[0]) if p.layer == "band" and p.state != "loop"]
+    poly = per_cord[0][fills[0]]
+    left, right = poly.parts[0], poly.parts[2]
+    away = left - right[::-1][np.linspace(0, len(right) - 1, len(left)).astype(int)]
+    away /= np.linalg.norm(away, axis=1)[:, None]
+    k = len(left)
+    bump = np.sin(np.clip((np.arange(k) - k / 3) / (k / 3), 0.0, 1.0) * np.pi)[:, None]
+    bulged = replace(poly, parts=(left + 0.2 * width * bump * away, *poly.parts[1:]))
+    per_cord[0][fills[0]] = bulged
+    assert any("wide" in d for d in _width_defects(per_cord, cords, width))
+
+
 def test_pointed_tips_beside_a_break_keep_the_gap() -> None:
     # A break a cell from the border: a cord bounces off each, back to back, and two
     # tips each a tip length further in overlapped (0.011 cell²). Such bounces stay

@@ -118,8 +118,10 @@ def _width_defects(per_cord, cords, width: float) -> list[str]:
     by share of each side, keeps the two sides of a tight loop facing each other
     although the outer side is far longer. A constant-width band gives ``width``
     from both sides; round a pointed corner only the outer point is farther (from
-    the inner corner), so the side with the smaller largest distance is held to
-    the width, and both sides' smallest distances too (no pinch)."""
+    the inner corner), so the width at a place is the smaller of the two sides'
+    distances there (a run with two corners turning opposite ways has an outer
+    point on each side), and both sides' smallest distances are held too (no
+    pinch)."""
     defects = []
     for i, polygons in enumerate(per_cord):
         fills = [p for p in polygons if p.layer == "band" and p.state != "loop"]
@@ -129,11 +131,12 @@ def _width_defects(per_cord, cords, width: float) -> list[str]:
             if centre is None or len(left) < 2 or len(right) < 2:
                 continue
             s_left, s_right = _along(left, centre), _along(right, centre)
-            d_lr = _facing_distances(left, s_left, right, s_right, width)
-            d_rl = _facing_distances(right, s_right, left, s_left, width)
+            at_lr, d_lr = _facing_distances(left, s_left, right, s_right, width)
+            at_rl, d_rl = _facing_distances(right, s_right, left, s_left, width)
             if d_lr.size == 0 or d_rl.size == 0:
                 continue
-            widest = min(d_lr.max(), d_rl.max())
+            widest = max(_smaller_facing(at_lr, d_lr, at_rl, d_rl).max(),
+                         _smaller_facing(at_rl, d_rl, at_lr, d_lr).max())
             narrowest = min(d_lr.min(), d_rl.min())
             if widest > (1 + WIDTH_TOLERANCE) * width or narrowest < (1 - WIDTH_TOLERANCE) * width:
                 defects.append(f"width: cord-{i} run {n} fill is {narrowest:.4f}–{widest:.4f} "
@@ -172,19 +175,32 @@ def _along(edge: np.ndarray, centre: tuple[np.ndarray, np.ndarray]) -> np.ndarra
 
 
 def _facing_distances(side: np.ndarray, s_side: np.ndarray, other: np.ndarray,
-                      s_other: np.ndarray, margin: float) -> np.ndarray:
+                      s_other: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray]:
     """Distance from each point of ``side`` (away from the run's ends) to the
-    stretch of ``other`` beside the same place on the centre line."""
+    stretch of ``other`` beside the same place on the centre line.
+
+    Returns:
+        ``(place, distance)``: the points' places on the centre line, their distances.
+    """
     s0, s1 = min(s_side[0], s_other[0]), max(s_side[-1], s_other[-1])
     keep = (s_side > s0 + margin) & (s_side < s1 - margin)
-    out = []
+    at, out = [], []
     for p, s in zip(side[keep], s_side[keep], strict=True):
         window = np.flatnonzero(np.abs(s_other - s) <= margin / 4)
         if window.size == 0:
             continue
         lo, hi = max(0, window[0] - 1), min(len(other), window[-1] + 2)
+        at.append(s)
         out.append(shapely.distance(shapely.LineString(other[lo:hi]), shapely.Point(p)))
-    return np.array(out)
+    return np.array(at), np.array(out)
+
+
+def _smaller_facing(at: np.ndarray, d: np.ndarray, other_at: np.ndarray,
+                    other_d: np.ndarray) -> np.ndarray:
+    """At each of one side's places, the smaller of its distance and the other
+    side's distance at the same place (interpolated along the centre line)."""
+    order = np.argsort(other_at, kind="stable")
+    return np.minimum(d, np.interp(at, other_at[order], other_d[order]))
 
 
 def _share(edge: np.ndarray) -> np.ndarray:
