@@ -16,8 +16,8 @@ repos:
         types_or: [python, pyi]
         require_serial: true
       - id: mypy
-        name: mypy engine schemas
-        entry: .venv/bin/mypy engine schemas
+        name: mypy
+        entry: .venv/bin/mypy
         language: system
         types: [python]
         pass_filenames: false

@@ -50,7 +50,8 @@ def problems(*codes: int) -> dict[int | str, dict[str, Any]]:
 
 def get_store(request: Request) -> Store:
     """The app's store."""
-    return request.app.state.store
+    store: Store = request.app.state.store
+    return store
 
 
 StoreDep = Annotated[Store, Depends(get_store)]
@@ -58,7 +59,8 @@ StoreDep = Annotated[Store, Depends(get_store)]
 
 def get_workers(request: Request) -> WorkerPool:
     """The app's worker pool: where every computation for a client runs."""
-    return request.app.state.workers
+    workers: WorkerPool = request.app.state.workers
+    return workers
 
 
 WorkersDep = Annotated[WorkerPool, Depends(get_workers)]

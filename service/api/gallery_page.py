@@ -111,7 +111,8 @@ def _card(item: dict[str, Any]) -> dict[str, Any]:
 
 def _query(store: Any, q: GalleryQuery) -> dict[str, Any]:
     return gallery_query(store, kind=q.kind, job=str(q.job) if q.job else None,
-                         generation=q.generation, current=bool(q.current), sort=q.order,
+                         generation=q.generation, current=bool(q.current),
+                         sort="fitness" if q.order == "fitness" else "created",
                          limit=q.limit, cursor=q.cursor)
 
 

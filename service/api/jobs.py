@@ -76,7 +76,8 @@ def jobs_router(settings: Settings) -> APIRouter:
     max_active = settings.max_jobs + settings.max_queued_jobs
 
     def job_store(request: Request) -> JobStore:
-        return request.app.state.job_store
+        jobs: JobStore = request.app.state.job_store
+        return jobs
 
     Jobs = Annotated[JobStore, Depends(job_store)]
 
@@ -179,13 +180,15 @@ def jobs_router(settings: Settings) -> APIRouter:
             for entry in job["progress"]["logbook"]:
                 if entry["generation"] > sent:
                     sent = entry["generation"]
-                    yield ServerSentEvent(id=str(sent), event="generation",
-                                          data=_event(job, entry))
+                    yield ServerSentEvent(  # type: ignore[misc]  # see the annotation
+                        id=str(sent), event="generation", data=_event(job, entry))
             if job["status"] in FINISHED:
-                yield ServerSentEvent(event="end", data=_event(job, None))
+                yield ServerSentEvent(  # type: ignore[misc]  # see the annotation
+                    event="end", data=_event(job, None))
                 return
             if job["awaiting_choice"] and not waiting:
-                yield ServerSentEvent(event="awaiting_choice", data=_event(job, None))
+                yield ServerSentEvent(  # type: ignore[misc]  # see the annotation
+                    event="awaiting_choice", data=_event(job, None))
             waiting = job["awaiting_choice"]
             if await request.is_disconnected():
                 return
@@ -258,7 +261,8 @@ def jobs_router(settings: Settings) -> APIRouter:
     ) -> JSONResponse:
         page = await run_in_threadpool(
             gallery_query, store, kind=kind, job=None if job is None else str(job),
-            generation=generation, current=current, sort=sort, limit=limit, cursor=cursor)
+            generation=generation, current=current,
+            sort="fitness" if sort == "fitness" else "created", limit=limit, cursor=cursor)
         return JSONResponse(page)
 
     return router

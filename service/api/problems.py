@@ -186,7 +186,7 @@ def install_handlers(app: FastAPI) -> None:
             exc.status_code
         )
         return problem_response(exc.status_code, str(exc.detail), slug=slug, errors=errors,
-                                headers=exc.headers)
+                                headers=dict(exc.headers) if exc.headers else None)
 
     @app.exception_handler(NotFound)
     async def _not_found(request: Request, exc: NotFound) -> Response:

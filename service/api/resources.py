@@ -13,7 +13,7 @@ No ``from __future__ import annotations`` here: the endpoints are closures over
 the kind's models and FastAPI must see those classes, not strings.
 """
 
-from typing import Annotated, Any, Union
+from typing import Annotated, Any, Protocol, Union, cast
 from uuid import UUID
 
 from fastapi import APIRouter, Depends, Header, Query, Request, Response
@@ -33,6 +33,15 @@ from service.settings import MIN_RENDER_PX, Settings
 from service.storage.store import Document, NotFound, Store, VersionMismatch
 
 __all__ = ["merge_patch", "render_router", "resource_router"]
+
+class _Body(Protocol):
+    """What every kind's create payload holds (its model is made per kind at run time,
+    so the type checker sees it through this)."""
+
+    name: str
+    tags: list[str]
+    genotype: BaseModel
+
 
 #: Renders of a stored document may change when it does; revalidate after a minute.
 ID_CACHE = "public, max-age=60"
@@ -157,13 +166,13 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         return JSONResponse(public(doc), status_code=status,
                             headers={"ETag": doc.etag, **headers})
 
-    async def checked(body: BaseModel, store: Store, workers: WorkerPool) -> dict[str, Any]:
+    async def checked(body: _Body, store: Store, workers: WorkerPool) -> dict[str, Any]:
         """The validated genotype as JSON, once the engine (in a worker) agrees it can be
         built."""
-        genotype = body.genotype  # type: ignore[attr-defined]
-        resolved = await prepared(kind, genotype, store)
+        resolved = await prepared(kind, body.genotype, store)
         await workers.run("check", {"kind": kind.name, "genotype": canonical_document(resolved)})
-        return genotype.model_dump(mode="json")
+        genotype: dict[str, Any] = body.genotype.model_dump(mode="json")
+        return genotype
 
     async def load(store: Store, id_: UUID) -> Document:
         return await run_in_threadpool(store.get, kind.name, str(id_))
@@ -190,8 +199,9 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
     async def create(
         body: Create, store: StoreDep, workers: WorkersDep  # type: ignore[valid-type]
     ) -> JSONResponse:
-        genotype = await checked(body, store, workers)
-        doc = await run_in_threadpool(store.create, kind.name, body.name, body.tags, genotype)
+        new = cast(_Body, body)
+        genotype = await checked(new, store, workers)
+        doc = await run_in_threadpool(store.create, kind.name, new.name, new.tags, genotype)
         return doc_response(doc, 201, Location=f"/v1/{kind.name}/{doc.id}")
 
     @router.get(
@@ -237,9 +247,10 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
             expected = _expected(versions, await load(store, id))
         else:
             expected = next(iter(versions)) if versions else None
-        genotype = await checked(body, store, workers)
+        new = cast(_Body, body)
+        genotype = await checked(new, store, workers)
         doc = await run_in_threadpool(
-            store.replace, kind.name, str(id), expected, body.name, body.tags, genotype)
+            store.replace, kind.name, str(id), expected, new.name, new.tags, genotype)
         return doc_response(doc)
 
     @router.patch(
@@ -259,10 +270,10 @@ def resource_router(kind: Kind, settings: Settings) -> APIRouter:
         expected = _expected(versions, current)
         merged = merge_patch(
             {"name": current.name, "tags": current.tags, "genotype": current.genotype},
-            body.model_dump(exclude_unset=True),
+            cast(BaseModel, body).model_dump(exclude_unset=True),
         )
         try:
-            new = Create.model_validate(merged)
+            new = cast(_Body, Create.model_validate(merged))
         except ValidationError as exc:
             raise invalid(validation_problems(exc.errors(include_input=False),
                                               document=merged)) from None

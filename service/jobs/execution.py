@@ -22,4 +22,4 @@ def run_context(spec: JobSpec) -> dict[str, Any]:
 def batches_for(mapper: Any, offspring: int) -> int:
     """How many batches a generation is cut into: a few per worker, so a cancel
     is seen between them, but never below one individual per batch."""
-    return max(1, min(offspring, 4 * mapper.workers))
+    return max(1, min(offspring, 4 * int(mapper.workers)))

@@ -13,7 +13,7 @@ from __future__ import annotations
 import uuid
 from typing import Any, Literal
 
-from sqlalchemy import and_, func, or_, select
+from sqlalchemy import SQLColumnExpression, and_, func, or_, select
 
 from service.jobs.store import population_ids
 from service.storage.models import GenotypeRow, JobRow
@@ -71,13 +71,10 @@ def gallery_query(store: Store, *, kind: str | None = None,
         where.append(GenotypeRow.job_id == str(job))
     if generation is not None:
         where.append(GenotypeRow.generation == generation)
-    if sort == "fitness":
-        # A total order over rows with and without a fitness, so keyset paging holds.
-        key = func.coalesce(GenotypeRow.fitness, NO_FITNESS)
-        order = [key.desc(), GenotypeRow.id.desc()]
-    else:
-        key = GenotypeRow.created_at
-        order = [key.desc(), GenotypeRow.id.desc()]
+    # A total order over rows with and without a fitness, so keyset paging holds.
+    key: SQLColumnExpression[Any] = (func.coalesce(GenotypeRow.fitness, NO_FITNESS)
+                               if sort == "fitness" else GenotypeRow.created_at)
+    order = [key.desc(), GenotypeRow.id.desc()]
     after_cursor = []
     if cursor is not None:
         value, after = _decode(cursor, sort)

@@ -154,6 +154,7 @@ class JobRunner:
             self.jobs.release([(job_id, owner)])
             return
         self._workers[job_id] = _Worker(process, owner)
+        assert process.pid is not None  # a started process has one
         self.jobs.started(job_id, owner, process.pid)
         log.info("job %s started in worker pid %s", job_id, process.pid)
 

@@ -12,6 +12,7 @@ Jobs are plain dicts of their columns (times naive UTC, as stored).
 
 from __future__ import annotations
 
+import builtins
 import hashlib
 import uuid
 from collections.abc import Callable, Iterable, Sequence
@@ -22,7 +23,7 @@ from sqlalchemy import func, insert, select, update
 from sqlalchemy.exc import IntegrityError
 
 from schemas.canonical import canonical_json
-from service.storage.db import Database
+from service.storage.db import Database, rows_changed
 from service.storage.models import GenotypeRow, JobRow, TagRow
 from service.storage.store import NotFound, decode_cursor, encode_cursor, now
 
@@ -151,7 +152,9 @@ class JobStore:
                     updated_at=at, timings={}))
                 # Read in the same transaction: the answer is the job as accepted
                 # (queued), not whatever the runner made of it a moment later.
-                created = _as_dict(s.get(JobRow, id_))
+                row = s.get(JobRow, id_)
+                assert row is not None  # inserted in this very transaction
+                created = _as_dict(row)
         except IntegrityError:  # a concurrent retry with the same key won the race
             earlier = self._by_key(idempotency_key or "", digest)
             if earlier is None:
@@ -187,7 +190,7 @@ class JobStore:
             return row._asdict()
 
     def list(self, *, limit: int, cursor: str | None = None
-             ) -> tuple[list[dict[str, Any]], int, str | None]:
+             ) -> tuple[builtins.list[dict[str, Any]], int, str | None]:
         """One page of jobs, newest first: ``(jobs, count of all jobs, next cursor)``."""
         q = select(JobRow)
         if cursor is not None:
@@ -248,7 +251,7 @@ class JobStore:
             row.updated_at = at
             return _as_dict(row)
 
-    def requeue_orphans(self, host: str, alive: Callable[[int], bool]) -> list[str]:
+    def requeue_orphans(self, host: str, alive: Callable[[int], bool]) -> builtins.list[str]:
         """Queue again the running jobs whose lease lapsed or whose server (on this
         host) is gone; they resume from their checkpoint."""
         at = now()
@@ -293,7 +296,7 @@ class JobStore:
                 JobRow.id == id_, JobRow.owner == owner, JobRow.status == "running")
                 .values(lease_until=now() + timedelta(seconds=lease_s))
                 .execution_options(synchronize_session=False))
-            return done.rowcount == 1
+            return rows_changed(done) == 1
 
     def cancel_requested(self, id_: str) -> bool:
         with self.db.read() as s:

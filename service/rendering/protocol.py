@@ -61,7 +61,7 @@ def _header(raw: bytes) -> dict[str, Any]:
 
 
 def _length(raw: bytes) -> int:
-    (n,) = _LENGTH.unpack(raw)
+    n = int(_LENGTH.unpack(raw)[0])
     if n > MAX_HEADER_BYTES:
         raise ProtocolError(f"header of {n} bytes is over {MAX_HEADER_BYTES}")
     return n

@@ -19,12 +19,12 @@ from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
 
-from sqlalchemy import Engine, create_engine, event, text
+from sqlalchemy import CursorResult, Engine, Result, create_engine, event, text
 from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
 from sqlalchemy.pool import StaticPool
 
-__all__ = ["BUSY_TIMEOUT_MS", "Database"]
+__all__ = ["BUSY_TIMEOUT_MS", "Database", "rows_changed"]
 
 #: How long a writer waits for the write lock before giving up.
 BUSY_TIMEOUT_MS = 30_000
@@ -60,6 +60,13 @@ def _sqlite_engine(url: str) -> Engine:
         conn.exec_driver_sql("BEGIN IMMEDIATE" if write else "BEGIN")
 
     return engine
+
+
+def rows_changed(result: Result[Any]) -> int:
+    """How many rows an UPDATE or DELETE changed (its result is a cursor's)."""
+    if not isinstance(result, CursorResult):  # pragma: no cover - SQLAlchemy's contract
+        raise TypeError(f"not the result of a data-changing statement: {type(result)}")
+    return result.rowcount
 
 
 class Database:

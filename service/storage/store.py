@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import base64
 import binascii
+import builtins
 import json
 import uuid
 from collections.abc import Callable, Sequence
@@ -21,7 +22,7 @@ from typing import Any, TypeVar
 from sqlalchemy import delete, func, insert, select, update
 from sqlalchemy.orm import Session
 
-from service.storage.db import Database
+from service.storage.db import Database, rows_changed
 from service.storage.errors import InvalidCursor, NotFound, ReadOnly, VersionMismatch
 from service.storage.models import GenotypeRow, TagRow
 
@@ -126,7 +127,7 @@ class Store:
 
     def list(
         self, kind: str, *, limit: int, cursor: str | None = None, tags: Sequence[str] = ()
-    ) -> tuple[list[Document], int, str | None]:
+    ) -> tuple[builtins.list[Document], int, str | None]:
         """One page, newest first: ``(documents, count of all matches, next cursor)``.
 
         Every tag in ``tags`` must be on a document for it to match.
@@ -199,7 +200,7 @@ class Store:
                         version=GenotypeRow.version + 1)
                 .execution_options(synchronize_session=False)
             )
-            if done.rowcount != 1:
+            if rows_changed(done) != 1:
                 self._raise_missing_or_stale(s, kind, id_)
             self._set_tags(s, id_, tags)
             return self._get(s, kind, id_)
@@ -214,7 +215,7 @@ class Store:
             ids = select(GenotypeRow.id).where(*cond).scalar_subquery()
             s.execute(delete(TagRow).where(TagRow.genotype_id == ids))
             done = s.execute(delete(GenotypeRow).where(*cond))
-            if done.rowcount != 1:
+            if rows_changed(done) != 1:
                 self._raise_missing_or_stale(s, kind, id_)
 
     def ensure_builtins(self, kind: str, items: Sequence[Document]) -> None:
@@ -270,8 +271,8 @@ class Store:
         return self._documents(s, [row])[0]
 
     @staticmethod
-    def _documents(s: Session, rows: Sequence[GenotypeRow]) -> list[Document]:
-        tags: dict[str, list[str]] = {r.id: [] for r in rows}
+    def _documents(s: Session, rows: Sequence[GenotypeRow]) -> builtins.list[Document]:
+        tags: dict[str, builtins.list[str]] = {r.id: [] for r in rows}
         if rows:
             for gid, tag in s.execute(
                 select(TagRow.genotype_id, TagRow.tag)

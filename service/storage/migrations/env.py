@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from alembic import context
+from sqlalchemy import Connection
 
 from service.storage.models import Base
 
@@ -10,7 +11,7 @@ config = context.config
 target_metadata = Base.metadata
 
 
-def _run(connection) -> None:
+def _run(connection: Connection) -> None:
     # Batch mode lets SQLite drop and alter columns (by copying the table).
     context.configure(connection=connection, target_metadata=target_metadata,
                       render_as_batch=True)
