@@ -40,6 +40,11 @@ class Knotwork:
     solution: CrossingSolution
 
     @cached_property
+    def style(self) -> RenderStyle:
+        """The design's style as the renderer takes it (converted once)."""
+        return _render_style(self.design)
+
+    @cached_property
     def curves(self) -> list[CordCurve]:
         """The smooth guide curve of every cord."""
         return self.curves_at(0.02)
@@ -66,7 +71,7 @@ class Knotwork:
         from engine.render import CordInput
 
         st = self.design.style
-        sleeves = _render_style(self.design).sleeves
+        sleeves = self.style.sleeves
         out = []
         for cord, curve in zip(self.trace.cords, curves or self.curves, strict=True):
             at = np.flatnonzero(cord.crossing)
@@ -170,10 +175,9 @@ def render_design_png(design: DesignGenotype, size: int, knot: Knotwork | None =
     from engine.render import scene_png
     from engine.render.coarse import applies, coarse_png, sample_spacing
 
-    style = _render_style(design)
-    bounds = _bounds(design)
+    knot = knot or build(design)
+    style, bounds = knot.style, _bounds(design)
     if applies(style, bounds, size):
-        knot = knot or build(design)
         spacing = sample_spacing(bounds, style.margin, size)
         return coarse_png(knot.render_inputs(knot.curves_at(spacing)), style, bounds, size)
     return scene_png(_scene(design, knot), size)
@@ -187,4 +191,4 @@ def _scene(design: DesignGenotype, knot: Knotwork | None) -> Scene:
     from engine.render import design_scene
 
     knot = knot or build(design)
-    return design_scene(knot.render_inputs(), _render_style(design), _bounds(design))
+    return design_scene(knot.render_inputs(), knot.style, _bounds(design))
