@@ -38,27 +38,25 @@ def test_one_by_one_grid_is_a_single_free_loop() -> None:
     assert t.cords[0].turns.tolist() == [2, 2, 2, 2]  # four left turns: a loop
 
 
-@given(grids())
-def test_agrees_exactly_with_the_literal_particle_walk(grid: Grid) -> None:
+def _assert_agrees_with_the_literal_walk(grid: Grid) -> None:
     fast = trace(grid)
     slow = trace_naive(grid)
     assert len(fast.cords) == len(slow)
     for cord, (sites, codes) in zip(fast.cords, slow, strict=True):
         assert cord.sites.tolist() == [list(s) for s in sites]
         assert cord.chain.tolist() == codes
+
+
+@given(grids())
+def test_agrees_exactly_with_the_literal_particle_walk(grid: Grid) -> None:
+    _assert_agrees_with_the_literal_walk(grid)
 
 
 def test_a_grid_too_wide_for_the_16_bit_diagonal_key_agrees_with_the_literal_walk() -> None:
     # p + q ≥ 16 384 puts the diagonal keys past 2¹⁶: the tracer sorts wider keys.
     p = 16_400
     breaks = [(x, 2) for x in range(3, 2 * p, 14)] + [(x, 1) for x in range(6, 2 * p, 22)]
-    grid = Grid.with_breaks(p, 2, breaks)
-    fast = trace(grid)
-    slow = trace_naive(grid)
-    assert len(fast.cords) == len(slow)
-    for cord, (sites, codes) in zip(fast.cords, slow, strict=True):
-        assert cord.sites.tolist() == [list(s) for s in sites]
-        assert cord.chain.tolist() == codes
+    _assert_agrees_with_the_literal_walk(Grid.with_breaks(p, 2, breaks))
 
 
 @given(grids())
