@@ -98,6 +98,20 @@ def test_a_run_with_two_opposite_pointed_corners_keeps_its_width() -> None:
     assert picture_defects(design) == []
 
 
+@pytest.mark.xfail(strict=True, reason="known: with hand-drawn noise two runs of one cord "
+                   "overlap by 0.00009 cell²; not yet fixed")
+def test_hand_drawn_noise_keeps_runs_of_one_cord_apart() -> None:
+    # Found by a seeded search of the random layouts with artifacts.
+    design = DesignGenotype.model_validate({
+        "grid": {"width": 5, "height": 4, "breaks": [
+            {"at": [1, 2]}, {"at": [1, 4]}, {"at": [1, 6]}, {"at": [2, 1]}, {"at": [3, 2]},
+            {"at": [8, 3]}, {"at": [6, 3]}, {"at": [2, 3]}, {"at": [5, 2], "mirror": "v"},
+            {"at": [6, 7]}]},
+        "style": {"cord_width": 0.24, "outline_width": 0.02, "gap": 0.04,
+                  "artifacts": {"seed": 2589}}})
+    assert picture_defects(design) == []
+
+
 def test_the_width_eye_sees_a_band_widened_on_one_side() -> None:
     # The same eye fails a fill whose one side bulges out by a fifth of its width.
     from dataclasses import replace
